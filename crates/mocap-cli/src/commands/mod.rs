@@ -1,0 +1,7 @@
+//! One module per sub-command.
+
+pub mod convert;
+pub mod info;
+
+/// Error type of a command: anything displayable.
+pub type CmdResult = Result<std::process::ExitCode, Box<dyn std::error::Error>>;

@@ -1,0 +1,1 @@
+//! mocap-features (being implemented).

@@ -1,0 +1,32 @@
+//! Motion-capture trial input and output.
+//!
+//! `mocap-io` owns the one in-memory representation of a trial that every later stage of
+//! mocap-label uses, [`Trial`], and the readers and writers of the formats labs produce:
+//!
+//! - [`c3d`]: C3D read and write (Intel, DEC and MIPS processors; integer and float storage);
+//! - [`tdf`]: BTS TDF read, and write-back of the Data3D block;
+//! - [`trc`]: OpenSim TRC read and write;
+//! - [`markerset`]: marker-set definitions (the project's XML schema, OpenSim MarkerSet XML,
+//!   `.osim` models) and the built-in sets `ior-full`, `ior-lower` and `plug-in-gait`.
+//!
+//! No machine learning lives here. Nothing in this crate panics on bad input: every reader
+//! returns an [`Error`] naming the problem, and no reader allocates more than a small
+//! multiple of its input's size, whatever the headers claim.
+//!
+//! [`read_trial`] and [`write_trial`] pick the format from the file extension; writes go to a
+//! temporary file in the target folder and are renamed into place, and a write over the
+//! input file is refused by [`write_trial_checked`].
+#![deny(missing_docs)]
+
+pub mod c3d;
+mod error;
+mod file;
+pub mod markerset;
+pub mod params;
+pub mod tdf;
+pub mod trc;
+mod trial;
+
+pub use error::{Error, Result};
+pub use file::{atomic_write, read_trial, same_file, write_trial, write_trial_checked, Format};
+pub use trial::{bare_label, is_generic_label, AnalogData, Event, FormatExtra, Trial};

@@ -1,0 +1,385 @@
+//! The in-memory trial that every stage of mocap-label uses.
+
+use ndarray::{Array2, Array3, ArrayView2, Axis};
+
+use crate::params::Parameters;
+
+/// Analog channels of a trial, with scaled values.
+///
+/// `data` is samples x channels; sample `s` is at time `s / rate` seconds from the first
+/// point frame. Values are in the channels' physical units (C3D OFFSET, SCALE and
+/// GEN_SCALE already applied).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalogData {
+    /// Channel labels (one per column of `data`; may be empty strings).
+    pub labels: Vec<String>,
+    /// Channel descriptions (same length as `labels`).
+    pub descriptions: Vec<String>,
+    /// Channel units (same length as `labels`).
+    pub units: Vec<String>,
+    /// Sampling rate in Hz (0 when the file gives none and it cannot be derived).
+    pub rate: f64,
+    /// Scaled samples, samples x channels.
+    pub data: Array2<f32>,
+}
+
+impl Default for AnalogData {
+    fn default() -> Self {
+        AnalogData {
+            labels: Vec::new(),
+            descriptions: Vec::new(),
+            units: Vec::new(),
+            rate: 0.0,
+            data: Array2::zeros((0, 0)),
+        }
+    }
+}
+
+impl AnalogData {
+    /// Number of channels.
+    pub fn channels(&self) -> usize {
+        self.data.ncols()
+    }
+    /// Number of samples per channel.
+    pub fn samples(&self) -> usize {
+        self.data.nrows()
+    }
+}
+
+/// A time event (foot strike, foot off, ...).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// Event label, e.g. "Foot Strike".
+    pub label: String,
+    /// Context, e.g. "Left", "Right", "General" (may be empty).
+    pub context: String,
+    /// Time in seconds from the start of the acquisition (C3D EVENT:TIMES convention).
+    pub time: f64,
+    /// Free description (may be empty).
+    pub description: String,
+}
+
+/// Format-specific state kept so that writing back to the same format loses nothing.
+///
+/// Code that only works with point data can ignore it; writers of another format ignore
+/// what they cannot express.
+#[derive(Debug, Clone, Default, PartialEq)]
+#[non_exhaustive]
+pub enum FormatExtra {
+    /// Nothing beyond the common fields (a generated trial, or TRC).
+    #[default]
+    None,
+    /// Details of the C3D file the trial came from.
+    C3d(crate::c3d::C3dInfo),
+    /// The blocks of the TDF file the trial came from.
+    Tdf(crate::tdf::TdfInfo),
+}
+
+/// One motion-capture trial: 3D points over frames, plus analog data, events and the
+/// source file's metadata.
+///
+/// Points are addressed by index; `labels[i]` names point `i` and may be empty or generic
+/// ("*12", "Unlabeled 3"). A missing sample is NaN in all three coordinates of `points`
+/// and has a negative residual.
+///
+/// Invariants kept by every constructor and reader of this crate (check them with
+/// [`Trial::validate`] after changing fields by hand):
+/// `points` is frames x points x 3, `residuals` and `camera_masks` are frames x points,
+/// and `labels` and `descriptions` have one entry per point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trial {
+    /// Coordinates, frames x points x 3, in `units`; NaN = missing.
+    pub points: Array3<f32>,
+    /// Residual per sample, frames x points; negative = invalid (missing) sample,
+    /// 0 = valid with no residual information.
+    pub residuals: Array2<f32>,
+    /// Camera contribution mask per sample (C3D residual word high byte), frames x points.
+    pub camera_masks: Array2<u8>,
+    /// Point labels, one per point.
+    pub labels: Vec<String>,
+    /// Point descriptions, one per point.
+    pub descriptions: Vec<String>,
+    /// Length unit of `points`, e.g. "mm" or "m".
+    pub units: String,
+    /// Point frame rate in Hz.
+    pub rate: f64,
+    /// Number of the first frame (1-based, as in C3D's header).
+    pub first_frame: u32,
+    /// Analog channels.
+    pub analog: AnalogData,
+    /// Events.
+    pub events: Vec<Event>,
+    /// The complete parameter section (C3D), or empty for formats without one.
+    pub parameters: Parameters,
+    /// Format-specific state for lossless write-back.
+    pub extra: FormatExtra,
+}
+
+impl Trial {
+    /// An empty trial of `frames` x `points`, every sample missing, at `rate` Hz, in mm,
+    /// with empty labels.
+    pub fn new(frames: usize, points: usize, rate: f64) -> Trial {
+        Trial {
+            points: Array3::from_elem((frames, points, 3), f32::NAN),
+            residuals: Array2::from_elem((frames, points), -1.0),
+            camera_masks: Array2::zeros((frames, points)),
+            labels: vec![String::new(); points],
+            descriptions: vec![String::new(); points],
+            units: "mm".to_string(),
+            rate,
+            first_frame: 1,
+            analog: AnalogData::default(),
+            events: Vec::new(),
+            parameters: Parameters::default(),
+            extra: FormatExtra::None,
+        }
+    }
+
+    /// Number of frames.
+    pub fn frames(&self) -> usize {
+        self.points.shape()[0]
+    }
+
+    /// Number of points (trajectories).
+    pub fn n_points(&self) -> usize {
+        self.points.shape()[1]
+    }
+
+    /// The position of point `p` at frame `f`, or `None` when missing or out of range.
+    pub fn point(&self, f: usize, p: usize) -> Option<[f32; 3]> {
+        if f >= self.frames() || p >= self.n_points() {
+            return None;
+        }
+        let v = [
+            self.points[[f, p, 0]],
+            self.points[[f, p, 1]],
+            self.points[[f, p, 2]],
+        ];
+        if v.iter().all(|c| c.is_finite()) {
+            Some(v)
+        } else {
+            None
+        }
+    }
+
+    /// Sets point `p` at frame `f` (residual 0) or clears it (`None`: NaN, residual -1).
+    /// Out-of-range indices are ignored.
+    pub fn set_point(&mut self, f: usize, p: usize, v: Option<[f32; 3]>) {
+        if f >= self.frames() || p >= self.n_points() {
+            return;
+        }
+        match v {
+            Some(v) => {
+                for (c, x) in v.iter().enumerate() {
+                    self.points[[f, p, c]] = *x;
+                }
+                self.residuals[[f, p]] = 0.0;
+            }
+            None => {
+                for c in 0..3 {
+                    self.points[[f, p, c]] = f32::NAN;
+                }
+                self.residuals[[f, p]] = -1.0;
+                self.camera_masks[[f, p]] = 0;
+            }
+        }
+    }
+
+    /// Whether point `p` has data at frame `f`.
+    pub fn is_visible(&self, f: usize, p: usize) -> bool {
+        self.point(f, p).is_some()
+    }
+
+    /// The frames x points visibility matrix.
+    pub fn visibility(&self) -> Array2<bool> {
+        let (nf, np) = (self.frames(), self.n_points());
+        Array2::from_shape_fn((nf, np), |(f, p)| {
+            self.points[[f, p, 0]].is_finite()
+                && self.points[[f, p, 1]].is_finite()
+                && self.points[[f, p, 2]].is_finite()
+        })
+    }
+
+    /// Number of visible points at each frame.
+    pub fn visible_per_frame(&self) -> Vec<usize> {
+        self.visibility()
+            .axis_iter(Axis(0))
+            .map(|row| row.iter().filter(|v| **v).count())
+            .collect()
+    }
+
+    /// Index (0-based) of the first and last frame with at least one visible point, or
+    /// `None` when the trial has no data.
+    pub fn data_range(&self) -> Option<(usize, usize)> {
+        let counts = self.visible_per_frame();
+        let first = counts.iter().position(|c| *c > 0)?;
+        let last = counts.iter().rposition(|c| *c > 0)?;
+        Some((first, last))
+    }
+
+    /// The frames x 3 trajectory of point `p`.
+    ///
+    /// # Panics
+    /// Panics if `p >= self.n_points()`.
+    pub fn trajectory(&self, p: usize) -> ArrayView2<'_, f32> {
+        self.points.index_axis(Axis(1), p)
+    }
+
+    /// Appends a point with the given label and frames x 3 data (NaN = missing).
+    ///
+    /// Returns the new point's index, or an error when `data` has the wrong shape.
+    pub fn push_point(
+        &mut self,
+        label: impl Into<String>,
+        data: ArrayView2<'_, f32>,
+    ) -> crate::Result<usize> {
+        if data.shape() != [self.frames(), 3] {
+            return Err(crate::Error::invalid(
+                "trial",
+                format!(
+                    "point data of shape {:?} pushed into a trial of {} frames",
+                    data.shape(),
+                    self.frames()
+                ),
+            ));
+        }
+        let p = self.n_points();
+        let nf = self.frames();
+        let mut pts = Array3::from_elem((nf, p + 1, 3), f32::NAN);
+        pts.slice_mut(ndarray::s![.., ..p, ..]).assign(&self.points);
+        pts.slice_mut(ndarray::s![.., p, ..]).assign(&data);
+        let mut res = Array2::from_elem((nf, p + 1), -1.0f32);
+        res.slice_mut(ndarray::s![.., ..p]).assign(&self.residuals);
+        let mut cam = Array2::zeros((nf, p + 1));
+        cam.slice_mut(ndarray::s![.., ..p])
+            .assign(&self.camera_masks);
+        for f in 0..nf {
+            if data.row(f).iter().all(|v| v.is_finite()) {
+                res[[f, p]] = 0.0;
+            }
+        }
+        self.points = pts;
+        self.residuals = res;
+        self.camera_masks = cam;
+        self.labels.push(label.into());
+        self.descriptions.push(String::new());
+        Ok(p)
+    }
+
+    /// Checks the shape invariants documented on [`Trial`].
+    pub fn validate(&self) -> crate::Result<()> {
+        let (nf, np) = (self.frames(), self.n_points());
+        let bad = |what: String| Err(crate::Error::invalid("trial", what));
+        if self.points.shape()[2] != 3 {
+            return bad(format!(
+                "points have {} coordinates",
+                self.points.shape()[2]
+            ));
+        }
+        if self.residuals.shape() != [nf, np] {
+            return bad(format!("residuals shape {:?}", self.residuals.shape()));
+        }
+        if self.camera_masks.shape() != [nf, np] {
+            return bad(format!("camera mask shape {:?}", self.camera_masks.shape()));
+        }
+        if self.labels.len() != np || self.descriptions.len() != np {
+            return bad(format!(
+                "{} labels / {} descriptions for {} points",
+                self.labels.len(),
+                self.descriptions.len(),
+                np
+            ));
+        }
+        let a = &self.analog;
+        let nc = a.channels();
+        if a.labels.len() != nc || a.units.len() != nc || a.descriptions.len() != nc {
+            return bad(format!("analog metadata does not match {nc} channels"));
+        }
+        Ok(())
+    }
+
+    /// The label of point `p` without a `Subject:` prefix, or "" when out of range.
+    pub fn bare_label(&self, p: usize) -> &str {
+        self.labels.get(p).map(|l| bare_label(l)).unwrap_or("")
+    }
+}
+
+/// A label without any `Subject:` prefix, trimmed: `"Derrick:LASI"` -> `"LASI"`.
+pub fn bare_label(label: &str) -> &str {
+    let l = label.trim();
+    match l.rfind(':') {
+        Some(i) => l[i + 1..].trim(),
+        None => l,
+    }
+}
+
+/// Whether a label is generic (carries no marker identity): empty, "*12", "M003",
+/// "Unlabeled 3", "Channel012", "Mk19", "100000", "Point4", "V_..." not included.
+pub fn is_generic_label(label: &str) -> bool {
+    let l = bare_label(label);
+    if l.is_empty() {
+        return true;
+    }
+    let lower = l.to_ascii_lowercase();
+    if lower.starts_with('*') {
+        return true;
+    }
+    if lower.chars().all(|c| c.is_ascii_digit()) {
+        return true;
+    }
+    for prefix in [
+        "unlabeled",
+        "unlabelled",
+        "channel",
+        "point",
+        "marker",
+        "mk",
+        "m",
+        "traj",
+        "track",
+    ] {
+        if let Some(rest) = lower.strip_prefix(prefix) {
+            let rest = rest.trim_start_matches([' ', '_', '-', '#']);
+            if !rest.is_empty() && rest.chars().all(|c| c.is_ascii_digit()) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels() {
+        assert_eq!(bare_label("Derrick:LASI"), "LASI");
+        assert_eq!(bare_label(" RKNE "), "RKNE");
+        assert!(is_generic_label("*12"));
+        assert!(is_generic_label("Unlabeled 3"));
+        assert!(is_generic_label("Channel012"));
+        assert!(is_generic_label("Mk19"));
+        assert!(is_generic_label(""));
+        assert!(!is_generic_label("LASI"));
+        assert!(!is_generic_label("MT5"));
+    }
+
+    #[test]
+    fn push_and_range() {
+        let mut t = Trial::new(5, 0, 100.0);
+        let mut d = ndarray::Array2::from_elem((5, 3), f32::NAN);
+        d.row_mut(2).fill(1.0);
+        d.row_mut(3).fill(2.0);
+        let p = t.push_point("A", d.view()).unwrap();
+        assert_eq!(p, 0);
+        assert_eq!(t.data_range(), Some((2, 3)));
+        assert_eq!(t.visible_per_frame(), vec![0, 0, 1, 1, 0]);
+        assert_eq!(t.residuals[[2, 0]], 0.0);
+        assert_eq!(t.residuals[[0, 0]], -1.0);
+        t.validate().unwrap();
+        assert!(t
+            .push_point("B", ndarray::Array2::zeros((4, 3)).view())
+            .is_err());
+    }
+}

@@ -1,0 +1,1 @@
+//! mocap-model (being implemented).

@@ -1,0 +1,1 @@
+//! mocap-synth (being implemented).
