@@ -1,1 +1,104 @@
-//! mocap-features (being implemented).
+//! Everything between a read [`mocap_io::Trial`] and the numbers the labelling network
+//! sees, computed in Rust only (the Python trainer reads what [`export`] writes, so the
+//! features exist in exactly one place).
+//!
+//! Pipeline: [`reorder::reorder`] (labelled trial -> marker-set order + extraneous
+//! trajectories) or [`pieces::split_pieces`] (unlabelled trial -> trajectory pieces),
+//! then [`preprocess::prepare`] (metres, gap filling, Butterworth filtfilt, body frame),
+//! [`windows::windows`], and [`features::FeatureExtractor::compute`]. Every setting is in
+//! [`config::FeatureConfig`], which is saved with every export and every model.
+//!
+//! # Feature layout
+//!
+//! A window of marker m over frames `first..=last` (true length L <= T) becomes T x F
+//! f32 values, frame-major; frames `L..T` are all zero. With K = `neighbours`, the F
+//! values of frame t are:
+//!
+//! | index | value |
+//! |---|---|
+//! | own block (relative, body: 2 values) | `[|v_m|, |a_m|]` |
+//! | own block (absolute: 5 values) | `[x_m, y_m, z_m, |v_m|, |a_m|]` (lab frame) |
+//! | then for k = 0..K, 6 values each | `[c0, c1, c2, |v_k|, |a_k|, vis_k]` |
+//!
+//! so F = 2 + 6K (relative, body) or 5 + 6K (absolute); the default (relative, K = 10)
+//! has F = 62. Neighbour k's `c` is:
+//! - relative: `p_k - p_m` in lab axes;
+//! - body: `p_k - p_m` in the window's body frame (forward, left, up; see [`body`]);
+//! - absolute: `p_k` in lab axes.
+//!
+//! Units: positions in metres (converted from the trial's units), `|v|` and `|a|` are the
+//! norms of backward differences of the same series (`c` for neighbours, the lab
+//! position for m) times the rate (m/s, m/s^2) when `rate_scaled` (default), else per
+//! frame. The first frame's speed copies the second's, the first two accelerations copy
+//! the third's (as auto-marker-label); a difference that needs a missing sample is 0.
+//! Every position is divided by `scales.position`, neighbour norms by
+//! `scales.velocity` / `scales.acceleration`, own norms by `scales.own_velocity` /
+//! `scales.own_acceleration` (all 1 when `scales` is `None`). `vis_k` is 1 when
+//! neighbour k and m are both visible at that frame, else 0 and the neighbour's five
+//! other values are 0. Slots beyond the available neighbours are all zero.
+//!
+//! Neighbour choice (per window, same for all its frames): every other point visible
+//! together with m in at least one frame of the window is a candidate; candidates
+//! visible together with m in at least half the window's frames come first, and within
+//! each of those two tiers candidates are ordered by mean distance to m over the frames
+//! where both are visible (nearest first), then by more shared frames. Unlike the
+//! thesis (which ranks by visibility count alone as soon as any neighbour has a gap, and
+//! fills missing samples with the mean of the other markers), a briefly hidden near
+//! neighbour keeps its place and its missing frames are flagged, not invented.
+//! Ties are broken by the neighbours' coordinates, never by point index, so the features
+//! do not depend on the order of points in the trial (the network labels shuffled
+//! unlabelled pieces).
+//!
+//! No value is ever NaN or infinite.
+#![deny(missing_docs)]
+
+pub mod body;
+mod butter;
+pub mod config;
+pub mod export;
+pub mod features;
+pub mod pieces;
+pub mod preprocess;
+pub mod reorder;
+pub mod windows;
+
+pub use config::{FeatureConfig, FilterConfig, Scales, Variant, Vertical};
+pub use export::{export, ExportOptions, ExportSummary, FileSource, MemorySource, TrialSource};
+pub use features::{compute_array, FeatureExtractor, ScaleAccumulator};
+pub use pieces::{split_pieces, split_pieces_with_gap, Piece};
+pub use preprocess::{prepare, Prepared};
+pub use reorder::{reorder, Reordered};
+pub use windows::{windows, Window};
+
+/// Everything that can go wrong in this crate.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An invalid setting.
+    #[error("invalid feature configuration: {0}")]
+    Config(String),
+    /// A buffer or array of the wrong size.
+    #[error("shape mismatch: {0}")]
+    Shape(String),
+    /// A window outside its trial.
+    #[error("bad window: {0}")]
+    Window(String),
+    /// Reading a trial failed.
+    #[error(transparent)]
+    Trial(#[from] mocap_io::Error),
+    /// Writing an export failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder concerned.
+        path: std::path::PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A JSON (de)serialisation failed.
+    #[error("JSON: {0}")]
+    Json(#[from] serde_json::Error),
+    /// Nothing to export.
+    #[error("{0}")]
+    Empty(String),
+}

@@ -1,0 +1,256 @@
+//! The body-aligned frame of [`crate::config::Variant::Body`]: vertical axis detected from
+//! the trial, heading from the marker cloud's horizontal motion.
+//!
+//! - Up: with [`Vertical::Auto`], the lab axis along which the marker cloud is most
+//!   spread out within a frame (mean over frames of the per-frame standard deviation;
+//!   a body is taller than it is wide or deep), signed towards the side of the cloud's
+//!   mean coordinate (markers are above a floor at 0). Z-up and Y-up labs both work.
+//! - Heading: the cloud's horizontal velocity per frame (mean displacement of the points
+//!   visible in both frames, so points appearing or vanishing do not move it), averaged
+//!   over ±0.5 s; where its speed is at least `heading_min_speed` m/s, forward is its
+//!   direction. Frames where the cloud is (nearly) still take the nearest moving frame's
+//!   heading; a trial that never moves (treadmill, static trial) uses the first
+//!   horizontal lab axis (X for Z-up and Y-up labs, Y for X-up) as forward.
+//! - Left = up x forward; body coordinates of a vector d are (d.forward, d.left, d.up).
+
+use ndarray::Array3;
+
+use crate::config::{FeatureConfig, Vertical};
+
+/// Per-frame body-aligned axes of a trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyFrame {
+    /// Index of the lab axis that points up (0 = X, 1 = Y, 2 = Z).
+    pub up_axis: usize,
+    /// +1 when the positive lab axis points up, -1 when the negative one does.
+    pub up_sign: f64,
+    /// Unit horizontal forward direction per frame, in lab coordinates.
+    pub forward: Vec<[f64; 3]>,
+    /// Whether any frame had enough motion to define the heading.
+    pub moving: bool,
+}
+
+impl BodyFrame {
+    /// The unit up vector.
+    pub fn up(&self) -> [f64; 3] {
+        let mut u = [0.0; 3];
+        u[self.up_axis] = self.up_sign;
+        u
+    }
+
+    /// Detects the frame from positions in metres (frames x points x 3, NaN = missing).
+    pub fn detect(pts: &Array3<f64>, rate: f64, cfg: &FeatureConfig) -> BodyFrame {
+        let (nf, np) = (pts.shape()[0], pts.shape()[1]);
+        let vis = |f: usize, p: usize| pts[[f, p, 0]].is_finite();
+        // Vertical axis.
+        let (up_axis, up_sign) = match cfg.vertical {
+            Vertical::X => (0, 1.0),
+            Vertical::Y => (1, 1.0),
+            Vertical::Z => (2, 1.0),
+            Vertical::Auto => {
+                let mut spread = [0.0f64; 3];
+                let mut mean = [0.0f64; 3];
+                let mut nmean = 0usize;
+                for f in 0..nf {
+                    let mut s = [0.0f64; 3];
+                    let mut s2 = [0.0f64; 3];
+                    let mut n = 0usize;
+                    for p in 0..np {
+                        if vis(f, p) {
+                            for c in 0..3 {
+                                let v = pts[[f, p, c]];
+                                s[c] += v;
+                                s2[c] += v * v;
+                            }
+                            n += 1;
+                        }
+                    }
+                    if n >= 2 {
+                        for c in 0..3 {
+                            let m = s[c] / n as f64;
+                            spread[c] += (s2[c] / n as f64 - m * m).max(0.0).sqrt();
+                        }
+                    }
+                    for c in 0..3 {
+                        mean[c] += s[c];
+                    }
+                    nmean += n;
+                }
+                let mut axis = 2;
+                for c in [1usize, 0] {
+                    if spread[c] > spread[axis] {
+                        axis = c;
+                    }
+                }
+                let sign = if nmean > 0 && mean[axis] < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                (axis, sign)
+            }
+        };
+        let h1 = (up_axis + 1) % 3;
+        let h2 = (up_axis + 2) % 3;
+        // Cloud horizontal velocity per frame (m/s when rate is valid, else m/frame).
+        let r = if rate.is_finite() && rate > 0.0 {
+            rate
+        } else {
+            1.0
+        };
+        let mut vx = vec![0.0f64; nf + 1];
+        let mut vy = vec![0.0f64; nf + 1];
+        let mut w = vec![0.0f64; nf + 1];
+        for f in 0..nf {
+            let (mut a, mut b, mut n) = (0.0, 0.0, 0usize);
+            if f > 0 {
+                for p in 0..np {
+                    if vis(f, p) && vis(f - 1, p) {
+                        a += pts[[f, p, h1]] - pts[[f - 1, p, h1]];
+                        b += pts[[f, p, h2]] - pts[[f - 1, p, h2]];
+                        n += 1;
+                    }
+                }
+            }
+            let (ma, mb, wf) = if n > 0 {
+                (a / n as f64 * r, b / n as f64 * r, 1.0)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            vx[f + 1] = vx[f] + ma;
+            vy[f + 1] = vy[f] + mb;
+            w[f + 1] = w[f] + wf;
+        }
+        let half = ((0.5 * r).round() as usize).max(1);
+        let mut fwd: Vec<Option<[f64; 2]>> = vec![None; nf];
+        for (f, slot) in fwd.iter_mut().enumerate() {
+            let a = f.saturating_sub(half);
+            let b = (f + half + 1).min(nf);
+            let n = w[b] - w[a];
+            if n > 0.0 {
+                let (x, y) = ((vx[b] - vx[a]) / n, (vy[b] - vy[a]) / n);
+                let s = (x * x + y * y).sqrt();
+                if s >= cfg.heading_min_speed && s > 0.0 {
+                    *slot = Some([x / s, y / s]);
+                }
+            }
+        }
+        let moving = fwd.iter().any(|v| v.is_some());
+        // Fill still frames from the nearest moving frame (forward, then backward).
+        let mut last = None;
+        for v in fwd.iter_mut() {
+            match v {
+                Some(x) => last = Some(*x),
+                None => *v = last,
+            }
+        }
+        let mut next = None;
+        for v in fwd.iter_mut().rev() {
+            match v {
+                Some(x) => next = Some(*x),
+                None => *v = next,
+            }
+        }
+        let forward = fwd
+            .into_iter()
+            .map(|v| {
+                let [a, b] = v.unwrap_or([1.0, 0.0]);
+                let mut out = [0.0; 3];
+                out[h1] = a;
+                out[h2] = b;
+                out
+            })
+            .collect();
+        BodyFrame {
+            up_axis,
+            up_sign,
+            forward,
+            moving,
+        }
+    }
+
+    /// The (forward, left, up) unit axes averaged over frames `first..=last` (the
+    /// forward direction is the normalised mean of the per-frame directions).
+    pub fn axes(&self, first: usize, last: usize) -> [[f64; 3]; 3] {
+        let up = self.up();
+        let mut f = [0.0f64; 3];
+        for v in self.forward.iter().take(last + 1).skip(first) {
+            for c in 0..3 {
+                f[c] += v[c];
+            }
+        }
+        let n = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+        if n > 1e-12 {
+            for v in f.iter_mut() {
+                *v /= n;
+            }
+        } else {
+            f = [0.0; 3];
+            f[(self.up_axis + 1) % 3] = 1.0;
+        }
+        let left = cross(up, f);
+        [f, left, up]
+    }
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 3-point "body" 1.6 m tall walking at 1.2 m/s along `dir` in a lab with
+    /// `up` as the vertical axis.
+    fn walker(up: usize, dir: [f64; 2]) -> Array3<f64> {
+        let nf = 200;
+        let mut a = Array3::from_elem((nf, 3, 3), f64::NAN);
+        let (h1, h2) = ((up + 1) % 3, (up + 2) % 3);
+        for f in 0..nf {
+            let t = f as f64 / 100.0;
+            for (p, (dh, dl)) in [(0.1, 0.0), (1.0, 0.15), (1.6, -0.1)].iter().enumerate() {
+                a[[f, p, up]] = *dh;
+                a[[f, p, h1]] = 1.2 * t * dir[0] + dl * -dir[1];
+                a[[f, p, h2]] = 1.2 * t * dir[1] + dl * dir[0];
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn detects_z_up_and_y_up() {
+        let cfg = FeatureConfig::default();
+        for up in [1usize, 2] {
+            let d = [0.6f64, 0.8];
+            let b = BodyFrame::detect(&walker(up, d), 100.0, &cfg);
+            assert_eq!(b.up_axis, up);
+            assert_eq!(b.up_sign, 1.0);
+            assert!(b.moving);
+            let [f, l, u] = b.axes(10, 19);
+            let (h1, h2) = ((up + 1) % 3, (up + 2) % 3);
+            assert!((f[h1] - 0.6).abs() < 1e-9 && (f[h2] - 0.8).abs() < 1e-9);
+            assert_eq!(u[up], 1.0);
+            // left is perpendicular to both.
+            let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            assert!(dot(l, f).abs() < 1e-12 && dot(l, u).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn still_trial_falls_back() {
+        let mut a = walker(2, [1.0, 0.0]);
+        for f in 0..a.shape()[0] {
+            for p in 0..3 {
+                a[[f, p, 0]] = 0.0;
+            }
+        }
+        let b = BodyFrame::detect(&a, 100.0, &FeatureConfig::default());
+        assert!(!b.moving);
+        assert_eq!(b.axes(0, 9)[0], [1.0, 0.0, 0.0]);
+    }
+}

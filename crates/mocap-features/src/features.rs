@@ -1,0 +1,393 @@
+//! Feature vectors (thesis 5.3.3-5.3.5): for the window of marker m, its K nearest
+//! neighbours by trajectory similarity and, per frame, their positions, speeds and
+//! accelerations. The exact layout is documented in the crate docs ([`crate`]).
+
+use ndarray::Array3;
+
+use crate::config::{FeatureConfig, Scales, Variant, PER_NEIGHBOUR};
+use crate::preprocess::Prepared;
+use crate::windows::Window;
+use crate::Error;
+
+/// One neighbour candidate of the current window (scratch, reused).
+#[derive(Debug, Clone, Copy)]
+struct Cand {
+    /// 0 when visible together with m in at least half the window's frames, else 1.
+    tier: u8,
+    /// Mean distance to m over the co-visible frames (metres).
+    mean: f64,
+    /// Number of co-visible frames.
+    n: u32,
+    /// Tie-break on values (not on the point index, which would break invariance to
+    /// point order): sum of the coordinates over the co-visible frames.
+    tb: f64,
+    /// Point index.
+    q: u32,
+}
+
+fn cand_order(a: &Cand, b: &Cand) -> std::cmp::Ordering {
+    a.tier
+        .cmp(&b.tier)
+        .then(a.mean.total_cmp(&b.mean))
+        .then(b.n.cmp(&a.n))
+        .then(a.tb.total_cmp(&b.tb))
+}
+
+/// Computes feature windows into caller-provided buffers, reusing its scratch space:
+/// after the first call on a trial of a given size, computing does not allocate.
+#[derive(Debug, Clone)]
+pub struct FeatureExtractor {
+    cfg: FeatureConfig,
+    scales: Scales,
+    t: usize,
+    f: usize,
+    k: usize,
+    cands: Vec<Cand>,
+    /// Per frame of the window: value vector of the current series.
+    c: Vec<[f64; 3]>,
+    vis: Vec<bool>,
+    speed: Vec<f64>,
+    acc: Vec<f64>,
+}
+
+impl FeatureExtractor {
+    /// An extractor for `cfg` (T = `cfg.window`, F = `cfg.n_features()`, scales from
+    /// `cfg.scales`, all 1 when none).
+    pub fn new(cfg: &FeatureConfig) -> FeatureExtractor {
+        let t = cfg.window.max(1);
+        FeatureExtractor {
+            cfg: cfg.clone(),
+            scales: cfg.scales_or_one(),
+            t,
+            f: cfg.n_features(),
+            k: cfg.neighbours,
+            cands: Vec::new(),
+            c: vec![[0.0; 3]; t],
+            vis: vec![false; t],
+            speed: vec![0.0; t],
+            acc: vec![0.0; t],
+        }
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &FeatureConfig {
+        &self.cfg
+    }
+
+    /// Values per window, T x F.
+    pub fn window_size(&self) -> usize {
+        self.t * self.f
+    }
+
+    /// Fills `out` (`windows.len() * T * F` values, window-major, then frame, then
+    /// feature) with the features of `windows` of `prepared`; frames after a window's
+    /// length are zero. Every value is finite.
+    ///
+    /// Errors (nothing written past the failing window): `out` of the wrong length, a
+    /// window naming a point or frame outside the trial, `first > last`, or a window
+    /// longer than T.
+    pub fn compute(
+        &mut self,
+        prepared: &Prepared,
+        windows: &[Window],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        let ws = self.window_size();
+        if out.len() != windows.len() * ws {
+            return Err(Error::Shape(format!(
+                "output of {} values for {} windows of {} x {}",
+                out.len(),
+                windows.len(),
+                self.t,
+                self.f
+            )));
+        }
+        let std = prepared.points.as_standard_layout();
+        let data = std.as_slice().unwrap_or(&[]);
+        let (nf, np) = (prepared.frames(), prepared.n_points());
+        if data.len() != nf * np * 3 {
+            return Err(Error::Shape("prepared points are not frames x points x 3".into()));
+        }
+        let body = match (self.cfg.variant, &prepared.body) {
+            (Variant::Body, None) => {
+                return Err(Error::Shape(
+                    "the body variant needs a trial prepared with variant body".into(),
+                ))
+            }
+            (_, b) => b.as_ref(),
+        };
+        let rate = if self.cfg.rate_scaled && prepared.rate.is_finite() && prepared.rate > 0.0
+        {
+            prepared.rate
+        } else {
+            1.0
+        };
+        if self.cands.capacity() < np {
+            self.cands.reserve(np);
+        }
+        for (w, o) in windows.iter().zip(out.chunks_exact_mut(ws)) {
+            let (m, a, b) = (w.marker as usize, w.first as usize, w.last as usize);
+            if m >= np || b >= nf || a > b || b - a + 1 > self.t {
+                return Err(Error::Window(format!(
+                    "window {w:?} outside a trial of {nf} frames x {np} points or longer than {}",
+                    self.t
+                )));
+            }
+            let axes = body.map(|bf| bf.axes(a, b));
+            self.one(data, np, m, a, b, rate, axes, o);
+        }
+        Ok(())
+    }
+
+    /// Computes one window into `o` (T x F).
+    #[allow(clippy::too_many_arguments)]
+    fn one(
+        &mut self,
+        data: &[f64],
+        np: usize,
+        m: usize,
+        a: usize,
+        b: usize,
+        rate: f64,
+        axes: Option<[[f64; 3]; 3]>,
+        o: &mut [f32],
+    ) {
+        o.fill(0.0);
+        let len = b - a + 1;
+        let f = self.f;
+        let at = |fr: usize, p: usize| -> [f64; 3] {
+            let i = (fr * np + p) * 3;
+            [data[i], data[i + 1], data[i + 2]]
+        };
+        let s = self.scales;
+        // Own marker block.
+        for t in 0..len {
+            let v = at(a + t, m);
+            self.vis[t] = v[0].is_finite();
+            self.c[t] = if self.vis[t] { v } else { [0.0; 3] };
+        }
+        derivs(&self.c[..len], &self.vis[..len], rate, &mut self.speed, &mut self.acc);
+        let own = self.cfg.own_features();
+        for t in 0..len {
+            let row = &mut o[t * f..t * f + own];
+            if self.cfg.variant == Variant::Absolute {
+                for c in 0..3 {
+                    row[c] = (self.c[t][c] / s.position) as f32;
+                }
+            }
+            row[own - 2] = (self.speed[t] / s.own_velocity) as f32;
+            row[own - 1] = (self.acc[t] / s.own_acceleration) as f32;
+        }
+        // Candidates (`c` still holds the own positions here).
+        self.cands.clear();
+        for q in 0..np {
+            if q == m {
+                continue;
+            }
+            let (mut n, mut sum, mut tb) = (0u32, 0.0f64, 0.0f64);
+            for t in 0..len {
+                if !self.vis[t] {
+                    continue;
+                }
+                let pq = at(a + t, q);
+                if !pq[0].is_finite() {
+                    continue;
+                }
+                let pm = self.c[t];
+                let d = [pq[0] - pm[0], pq[1] - pm[1], pq[2] - pm[2]];
+                sum += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                tb += pq[0] + pq[1] + pq[2];
+                n += 1;
+            }
+            if n == 0 {
+                continue;
+            }
+            self.cands.push(Cand {
+                tier: if 2 * n as usize >= len { 0 } else { 1 },
+                mean: sum / n as f64,
+                n,
+                tb,
+                q: q as u32,
+            });
+        }
+        let k = self.k.min(self.cands.len());
+        if k == 0 {
+            return;
+        }
+        if self.cands.len() > k {
+            self.cands.select_nth_unstable_by(k - 1, cand_order);
+        }
+        self.cands[..k].sort_unstable_by(cand_order);
+        for slot in 0..k {
+            let q = self.cands[slot].q as usize;
+            // The neighbour's series replaces `c` (own positions are re-read from data).
+            for t in 0..len {
+                let pm = at(a + t, m);
+                let pq = at(a + t, q);
+                let vis = pm[0].is_finite() && pq[0].is_finite();
+                self.vis[t] = vis;
+                self.c[t] = if !vis {
+                    [0.0; 3]
+                } else {
+                    match self.cfg.variant {
+                        Variant::Absolute => pq,
+                        Variant::Relative => [pq[0] - pm[0], pq[1] - pm[1], pq[2] - pm[2]],
+                        Variant::Body => {
+                            let d = [pq[0] - pm[0], pq[1] - pm[1], pq[2] - pm[2]];
+                            match axes {
+                                Some(ax) => [dot(ax[0], d), dot(ax[1], d), dot(ax[2], d)],
+                                None => d,
+                            }
+                        }
+                    }
+                };
+            }
+            derivs(&self.c[..len], &self.vis[..len], rate, &mut self.speed, &mut self.acc);
+            let base = own + slot * PER_NEIGHBOUR;
+            for t in 0..len {
+                let row = &mut o[t * f + base..t * f + base + PER_NEIGHBOUR];
+                if !self.vis[t] {
+                    continue;
+                }
+                row[0] = (self.c[t][0] / s.position) as f32;
+                row[1] = (self.c[t][1] / s.position) as f32;
+                row[2] = (self.c[t][2] / s.position) as f32;
+                row[3] = (self.speed[t] / s.velocity) as f32;
+                row[4] = (self.acc[t] / s.acceleration) as f32;
+                row[5] = 1.0;
+            }
+        }
+        // Guard against overflow to inf in f32 (absurd coordinates): clamp.
+        for v in o.iter_mut() {
+            if !v.is_finite() {
+                *v = if v.is_nan() { 0.0 } else { v.signum() * f32::MAX };
+            }
+        }
+    }
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Speed and acceleration norms of a series by backward differences, scaled by `rate`
+/// (see the crate docs): `v[t] = |c[t] - c[t-1]| r` when t and t-1 are visible, `v[0] =
+/// v[1]`; `a[t] = |(c[t] - c[t-1]) - (c[t-1] - c[t-2])| r^2` when t, t-1, t-2 are
+/// visible, `a[0] = a[1] = a[2]`; anything undefined is 0.
+fn derivs(c: &[[f64; 3]], vis: &[bool], rate: f64, speed: &mut [f64], acc: &mut [f64]) {
+    let len = c.len();
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let sub = |x: [f64; 3], y: [f64; 3]| [x[0] - y[0], x[1] - y[1], x[2] - y[2]];
+    for t in 0..len {
+        speed[t] = 0.0;
+        acc[t] = 0.0;
+    }
+    for t in 1..len {
+        if vis[t] && vis[t - 1] {
+            speed[t] = norm(sub(c[t], c[t - 1])) * rate;
+        }
+        if t >= 2 && vis[t] && vis[t - 1] && vis[t - 2] {
+            let d1 = sub(c[t], c[t - 1]);
+            let d0 = sub(c[t - 1], c[t - 2]);
+            acc[t] = norm(sub(d1, d0)) * rate * rate;
+        }
+    }
+    if len >= 2 && vis[0] && vis[1] {
+        speed[0] = speed[1];
+    }
+    if len >= 3 && vis[0] && vis[1] && vis[2] {
+        acc[0] = acc[2];
+        acc[1] = acc[2];
+    }
+}
+
+/// Running means of the unscaled feature magnitudes over windows (thesis 5.3.4), from
+/// which [`Scales`] are made.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ScaleAccumulator {
+    sums: [f64; 5],
+    counts: [u64; 5],
+    windows: u64,
+}
+
+impl ScaleAccumulator {
+    /// Adds one window of features computed WITHOUT scales (`cfg.scales = None`), of
+    /// true length `len`: neighbour coordinates (absolute values) and norms count where
+    /// the neighbour's visibility flag is 1; own norms count on every true frame.
+    pub fn add(&mut self, cfg: &FeatureConfig, window: &[f32], len: usize) {
+        let f = cfg.n_features();
+        let own = cfg.own_features();
+        for t in 0..len.min(cfg.window) {
+            let Some(row) = window.get(t * f..(t + 1) * f) else {
+                return;
+            };
+            self.sums[3] += row[own - 2] as f64;
+            self.sums[4] += row[own - 1] as f64;
+            self.counts[3] += 1;
+            self.counts[4] += 1;
+            for k in 0..cfg.neighbours {
+                let n = &row[own + k * PER_NEIGHBOUR..own + (k + 1) * PER_NEIGHBOUR];
+                if n[5] != 1.0 {
+                    continue;
+                }
+                self.sums[0] += (n[0].abs() + n[1].abs() + n[2].abs()) as f64;
+                self.counts[0] += 3;
+                self.sums[1] += n[3] as f64;
+                self.counts[1] += 1;
+                self.sums[2] += n[4] as f64;
+                self.counts[2] += 1;
+            }
+        }
+        self.windows += 1;
+    }
+
+    /// Merges another accumulator into this one.
+    pub fn merge(&mut self, other: &ScaleAccumulator) {
+        for i in 0..5 {
+            self.sums[i] += other.sums[i];
+            self.counts[i] += other.counts[i];
+        }
+        self.windows += other.windows;
+    }
+
+    /// The means as scales; a mean that is zero or has no samples becomes 1 (no scaling).
+    pub fn finish(&self) -> Scales {
+        let m = |i: usize| {
+            let v = if self.counts[i] > 0 {
+                self.sums[i] / self.counts[i] as f64
+            } else {
+                0.0
+            };
+            if v.is_finite() && v > 0.0 {
+                v
+            } else {
+                1.0
+            }
+        };
+        Scales {
+            position: m(0),
+            velocity: m(1),
+            acceleration: m(2),
+            own_velocity: m(3),
+            own_acceleration: m(4),
+            windows: self.windows,
+        }
+    }
+}
+
+/// Convenience: features of all `windows` as a new `N x T x F` array (allocates the
+/// output; use [`FeatureExtractor::compute`] with a reused buffer in loops).
+pub fn compute_array(
+    prepared: &Prepared,
+    windows: &[Window],
+    cfg: &FeatureConfig,
+) -> Result<Array3<f32>, Error> {
+    let mut fx = FeatureExtractor::new(cfg);
+    let (t, f) = (cfg.window.max(1), cfg.n_features());
+    let mut out = Array3::<f32>::zeros((windows.len(), t, f));
+    let slice = out
+        .as_slice_mut()
+        .ok_or_else(|| Error::Shape("output array not contiguous".into()))?;
+    fx.compute(prepared, windows, slice)?;
+    Ok(out)
+}

@@ -1,0 +1,117 @@
+//! Windows (thesis 5.3.2): which frames of which marker one network input covers.
+//!
+//! Cutting rule: for every point, every continuous run of samples of the prepared trial
+//! (after gap filling) is cut into windows starting at the run's first frame and every
+//! `step` frames after it; a window is `min(T, frames left in the run)` long, and cutting
+//! stops at the first window that reaches the run's last frame (so the last, possibly
+//! partial, window is kept and no window lies wholly inside another's tail). A window
+//! therefore never contains a missing frame of its own marker, and a point without data
+//! gets no window.
+
+use crate::config::FeatureConfig;
+use crate::preprocess::Prepared;
+
+/// One window: point `marker` of trial `trial` over frames `first..=last` (inclusive).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub struct Window {
+    /// Index of the trial (caller-defined, e.g. its position in an export's trial list).
+    pub trial: u32,
+    /// Index of the point in the prepared trial.
+    pub marker: u32,
+    /// First frame.
+    pub first: u32,
+    /// Last frame (inclusive).
+    pub last: u32,
+}
+
+impl Window {
+    /// True length in frames (`last - first + 1`, at most the configured T).
+    pub fn len(&self) -> usize {
+        (self.last - self.first) as usize + 1
+    }
+
+    /// Always false (a window has at least one frame).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+}
+
+/// Cuts the windows of one point over `first..=last`, a continuous run, appending them to
+/// `out` (see the module docs for the rule). `window` and `step` of 0 are taken as 1.
+pub fn cut_run(
+    trial: u32,
+    marker: u32,
+    first: usize,
+    last: usize,
+    window: usize,
+    step: usize,
+    out: &mut Vec<Window>,
+) {
+    let (t, s) = (window.max(1), step.max(1));
+    let mut a = first;
+    loop {
+        let b = (a + t - 1).min(last);
+        out.push(Window {
+            trial,
+            marker,
+            first: a as u32,
+            last: b as u32,
+        });
+        if b >= last {
+            break;
+        }
+        a += s;
+        if a > last {
+            break;
+        }
+    }
+}
+
+/// All windows of every point of a prepared trial, ordered by point then frame.
+pub fn windows(prepared: &Prepared, trial_index: u32, cfg: &FeatureConfig) -> Vec<Window> {
+    let mut out = Vec::new();
+    for p in 0..prepared.n_points() {
+        windows_of_point(prepared, trial_index, p, cfg, &mut out);
+    }
+    out
+}
+
+/// The windows of point `p` only, appended to `out`.
+pub fn windows_of_point(
+    prepared: &Prepared,
+    trial_index: u32,
+    p: usize,
+    cfg: &FeatureConfig,
+    out: &mut Vec<Window>,
+) {
+    if p >= prepared.n_points() {
+        return;
+    }
+    let nf = prepared.frames();
+    let rs = crate::preprocess::runs((0..nf).map(|f| prepared.points[[f, p, 0]].is_finite()));
+    for (a, b) in rs {
+        cut_run(trial_index, p as u32, a, b, cfg.window, cfg.step, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cut(first: usize, last: usize, t: usize, s: usize) -> Vec<(u32, u32)> {
+        let mut v = Vec::new();
+        cut_run(0, 0, first, last, t, s, &mut v);
+        v.iter().map(|w| (w.first, w.last)).collect()
+    }
+
+    #[test]
+    fn cutting() {
+        assert_eq!(cut(0, 22, 10, 5), vec![(0, 9), (5, 14), (10, 19), (15, 22)]);
+        assert_eq!(cut(0, 22, 10, 10), vec![(0, 9), (10, 19), (20, 22)]);
+        assert_eq!(cut(3, 5, 10, 5), vec![(3, 5)]);
+        assert_eq!(cut(7, 7, 10, 5), vec![(7, 7)]);
+        assert_eq!(cut(0, 19, 10, 10), vec![(0, 9), (10, 19)]);
+        assert_eq!(cut(0, 9, 10, 5), vec![(0, 9)]);
+        assert_eq!(cut(0, 30, 10, 15), vec![(0, 9), (15, 24), (30, 30)]);
+    }
+}
