@@ -21,6 +21,7 @@ struct Cli {
 enum Command {
     Info(commands::info::Args),
     Convert(commands::convert::Args),
+    Windows(commands::windows::Args),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +36,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info(a) => commands::info::run(a),
         Command::Convert(a) => commands::convert::run(a),
+        Command::Windows(a) => commands::windows::run(a),
     };
     match result {
         Ok(code) => code,

@@ -12,7 +12,9 @@ fn trial(markers: usize, frames: usize) -> Trial {
     let mut t = Trial::new(frames, markers, 100.0);
     let mut seed = 12345u64;
     let mut rnd = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((seed >> 33) as f64) / (1u64 << 31) as f64
     };
     let offs: Vec<[f64; 3]> = (0..markers)

@@ -190,10 +190,7 @@ impl FeatureConfig {
         }
         if self.filter.enabled {
             if !(1..=8).contains(&self.filter.order) {
-                return bad(format!(
-                    "filter order {} outside 1..=8",
-                    self.filter.order
-                ));
+                return bad(format!("filter order {} outside 1..=8", self.filter.order));
             }
             if !(self.filter.cutoff_hz.is_finite() && self.filter.cutoff_hz > 0.0) {
                 return bad(format!("filter cut-off {} Hz", self.filter.cutoff_hz));

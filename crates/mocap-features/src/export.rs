@@ -273,11 +273,11 @@ pub fn export(
         let mut buf = vec![0.0f32; chunk * ws];
         let mut acc = ScaleAccumulator::default();
         let mut pick = Vec::with_capacity(chunk);
-        for i in 0..n {
+        for (i, fail) in failed.iter_mut().enumerate() {
             let l = match load_one(src, i, set, &raw) {
                 Ok(l) => l,
                 Err(e) if opts.skip_unreadable => {
-                    failed[i] = true;
+                    *fail = true;
                     skipped.push((src.path(i), e.to_string()));
                     continue;
                 }
@@ -322,8 +322,8 @@ pub fn export(
     let mut trials: Vec<TrialEntry> = Vec::new();
     let mut class_counts = vec![0u64; classes.len()];
     let mut total = 0u64;
-    for i in 0..n {
-        if failed[i] {
+    for (i, &fail) in failed.iter().enumerate() {
+        if fail {
             continue;
         }
         let l = match load_one(src, i, set, &cfg) {
@@ -429,7 +429,13 @@ fn remove_stale(out: &Path, n: usize) {
     }
 }
 
-fn flush(shard: &mut Shard, out: &Path, index: usize, t: usize, f: usize) -> Result<ShardEntry, Error> {
+fn flush(
+    shard: &mut Shard,
+    out: &Path,
+    index: usize,
+    t: usize,
+    f: usize,
+) -> Result<ShardEntry, Error> {
     let n = shard.len();
     let name = shard_name(index);
     let path = out.join(&name);
@@ -481,8 +487,8 @@ pub fn write_safetensors(
         );
         off = e;
     }
-    let mut h = serde_json::to_vec(&serde_json::Value::Object(header))
-        .map_err(std::io::Error::other)?;
+    let mut h =
+        serde_json::to_vec(&serde_json::Value::Object(header)).map_err(std::io::Error::other)?;
     while h.len() % 8 != 0 {
         h.push(b' ');
     }

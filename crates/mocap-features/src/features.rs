@@ -106,7 +106,9 @@ impl FeatureExtractor {
         let data = std.as_slice().unwrap_or(&[]);
         let (nf, np) = (prepared.frames(), prepared.n_points());
         if data.len() != nf * np * 3 {
-            return Err(Error::Shape("prepared points are not frames x points x 3".into()));
+            return Err(Error::Shape(
+                "prepared points are not frames x points x 3".into(),
+            ));
         }
         let body = match (self.cfg.variant, &prepared.body) {
             (Variant::Body, None) => {
@@ -116,8 +118,7 @@ impl FeatureExtractor {
             }
             (_, b) => b.as_ref(),
         };
-        let rate = if self.cfg.rate_scaled && prepared.rate.is_finite() && prepared.rate > 0.0
-        {
+        let rate = if self.cfg.rate_scaled && prepared.rate.is_finite() && prepared.rate > 0.0 {
             prepared.rate
         } else {
             1.0
@@ -166,13 +167,19 @@ impl FeatureExtractor {
             self.vis[t] = v[0].is_finite();
             self.c[t] = if self.vis[t] { v } else { [0.0; 3] };
         }
-        derivs(&self.c[..len], &self.vis[..len], rate, &mut self.speed, &mut self.acc);
+        derivs(
+            &self.c[..len],
+            &self.vis[..len],
+            rate,
+            &mut self.speed,
+            &mut self.acc,
+        );
         let own = self.cfg.own_features();
         for t in 0..len {
             let row = &mut o[t * f..t * f + own];
             if self.cfg.variant == Variant::Absolute {
-                for c in 0..3 {
-                    row[c] = (self.c[t][c] / s.position) as f32;
+                for (r, c) in row.iter_mut().zip(self.c[t]) {
+                    *r = (c / s.position) as f32;
                 }
             }
             row[own - 2] = (self.speed[t] / s.own_velocity) as f32;
@@ -242,7 +249,13 @@ impl FeatureExtractor {
                     }
                 };
             }
-            derivs(&self.c[..len], &self.vis[..len], rate, &mut self.speed, &mut self.acc);
+            derivs(
+                &self.c[..len],
+                &self.vis[..len],
+                rate,
+                &mut self.speed,
+                &mut self.acc,
+            );
             let base = own + slot * PER_NEIGHBOUR;
             for t in 0..len {
                 let row = &mut o[t * f + base..t * f + base + PER_NEIGHBOUR];
@@ -260,7 +273,11 @@ impl FeatureExtractor {
         // Guard against overflow to inf in f32 (absurd coordinates): clamp.
         for v in o.iter_mut() {
             if !v.is_finite() {
-                *v = if v.is_nan() { 0.0 } else { v.signum() * f32::MAX };
+                *v = if v.is_nan() {
+                    0.0
+                } else {
+                    v.signum() * f32::MAX
+                };
             }
         }
     }
@@ -300,6 +317,10 @@ fn derivs(c: &[[f64; 3]], vis: &[bool], rate: f64, speed: &mut [f64], acc: &mut 
         acc[1] = acc[2];
     }
 }
+
+/// Smallest scales [`ScaleAccumulator::finish`] returns: position 1 mm, speeds 1 mm/s,
+/// accelerations 10 mm/s^2 (in metres; the same numbers per frame when not rate-scaled).
+pub const SCALE_FLOORS: [f64; 5] = [1e-3, 1e-3, 1e-2, 1e-3, 1e-2];
 
 /// Running means of the unscaled feature magnitudes over windows (thesis 5.3.4), from
 /// which [`Scales`] are made.
@@ -350,16 +371,18 @@ impl ScaleAccumulator {
         self.windows += other.windows;
     }
 
-    /// The means as scales; a mean that is zero or has no samples becomes 1 (no scaling).
+    /// The means as scales. A mean without samples (or not finite) becomes 1 (no
+    /// scaling); a mean below [`SCALE_FLOORS`] (e.g. a training set of rigid motion,
+    /// whose relative speeds are all ~0) is raised to the floor, so that scaling never
+    /// amplifies rounding noise.
     pub fn finish(&self) -> Scales {
         let m = |i: usize| {
-            let v = if self.counts[i] > 0 {
-                self.sums[i] / self.counts[i] as f64
-            } else {
-                0.0
-            };
-            if v.is_finite() && v > 0.0 {
-                v
+            if self.counts[i] == 0 {
+                return 1.0;
+            }
+            let v = self.sums[i] / self.counts[i] as f64;
+            if v.is_finite() {
+                v.max(SCALE_FLOORS[i])
             } else {
                 1.0
             }

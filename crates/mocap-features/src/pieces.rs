@@ -110,10 +110,26 @@ mod tests {
         assert_eq!(
             p,
             vec![
-                Piece { source: 0, first: 0, last: 2 },
-                Piece { source: 0, first: 4, last: 5 },
-                Piece { source: 0, first: 9, last: 9 },
-                Piece { source: 1, first: 3, last: 6 },
+                Piece {
+                    source: 0,
+                    first: 0,
+                    last: 2
+                },
+                Piece {
+                    source: 0,
+                    first: 4,
+                    last: 5
+                },
+                Piece {
+                    source: 0,
+                    first: 9,
+                    last: 9
+                },
+                Piece {
+                    source: 1,
+                    first: 3,
+                    last: 6
+                },
             ]
         );
         assert_eq!(s.n_points(), 4);
@@ -124,8 +140,19 @@ mod tests {
         assert_eq!(p[3].len(), 4);
         s.validate().unwrap();
         let (s2, p2) = split_pieces_with_gap(&t, 1);
-        assert_eq!(p2[0], Piece { source: 0, first: 0, last: 5 });
+        assert_eq!(
+            p2[0],
+            Piece {
+                source: 0,
+                first: 0,
+                last: 5
+            }
+        );
         assert_eq!(p2.len(), 3);
-        assert_eq!(s2.point(3, 0), None, "the short gap stays NaN inside the piece");
+        assert_eq!(
+            s2.point(3, 0),
+            None,
+            "the short gap stays NaN inside the piece"
+        );
     }
 }

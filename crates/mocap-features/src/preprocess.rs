@@ -112,7 +112,7 @@ pub fn fill_gaps(x: &mut [f64], max_gap: usize) {
 /// The filter a config asks for at `rate`, or `None` when the data stays unfiltered
 /// (filter disabled, cut-off at or above Nyquist, bad cut-off or rate).
 pub fn filter_for(cfg: &FeatureConfig, rate: f64) -> Option<Iir> {
-    if !cfg.filter.enabled || !(rate.is_finite() && rate > 0.0) {
+    if !(cfg.filter.enabled && rate.is_finite() && rate > 0.0) {
         return None;
     }
     let wn = cfg.filter.cutoff_hz / (rate / 2.0);

@@ -111,7 +111,10 @@ mod tests {
     fn reorders_and_keeps_extraneous() {
         let set = MarkerSet {
             name: "t".into(),
-            markers: ["A", "B", "C"].iter().map(|l| MarkerDef::new(l, "")).collect(),
+            markers: ["A", "B", "C"]
+                .iter()
+                .map(|l| MarkerDef::new(l, ""))
+                .collect(),
         };
         let mut t = Trial::new(4, 5, 100.0);
         t.labels = vec![

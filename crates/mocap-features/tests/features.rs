@@ -133,7 +133,11 @@ fn absolute_layout_and_acceleration_units() {
     }];
     let x = compute_array(&p, &w, &cfg).unwrap();
     for f in 0..10 {
-        let v = if f == 0 { 0.1 } else { 0.1 * (2 * f - 1) as f64 };
+        let v = if f == 0 {
+            0.1
+        } else {
+            0.1 * (2 * f - 1) as f64
+        };
         assert!(close(x[[0, f, 0]], (f * f) as f64 * 1e-3));
         assert!(close(x[[0, f, 3]], v), "frame {f}: {} vs {v}", x[[0, f, 3]]);
         assert!(close(x[[0, f, 4]], 20.0), "20 m/s^2");
@@ -166,7 +170,11 @@ fn rate_scaled_derivatives_are_comparable() {
         }];
         let x = compute_array(&p, &w, &cfg).unwrap();
         let s5 = 5.0 / rate;
-        assert!((x[[0, 0, 1]] as f64 - 4.0).abs() < 0.05 * 4.0, "acc {}", x[[0, 0, 1]]);
+        assert!(
+            (x[[0, 0, 1]] as f64 - 4.0).abs() < 0.05 * 4.0,
+            "acc {}",
+            x[[0, 0, 1]]
+        );
         vals.push((x[[0, 0, 0]] as f64, 1.5 + 4.0 * s5));
     }
     for (v, expect) in &vals {
@@ -352,19 +360,49 @@ fn bad_windows_and_buffers_are_errors() {
     let ws = fx.window_size();
     let mut out = vec![0.0f32; ws];
     for w in [
-        Window { trial: 0, marker: 9, first: 0, last: 3 },
-        Window { trial: 0, marker: 0, first: 25, last: 35 },
-        Window { trial: 0, marker: 0, first: 5, last: 4 },
-        Window { trial: 0, marker: 0, first: 0, last: 10 },
+        Window {
+            trial: 0,
+            marker: 9,
+            first: 0,
+            last: 3,
+        },
+        Window {
+            trial: 0,
+            marker: 0,
+            first: 25,
+            last: 35,
+        },
+        Window {
+            trial: 0,
+            marker: 0,
+            first: 5,
+            last: 4,
+        },
+        Window {
+            trial: 0,
+            marker: 0,
+            first: 0,
+            last: 10,
+        },
     ] {
         assert!(fx.compute(&p, &[w], &mut out).is_err(), "{w:?}");
     }
-    let ok = Window { trial: 0, marker: 0, first: 0, last: 9 };
+    let ok = Window {
+        trial: 0,
+        marker: 0,
+        first: 0,
+        last: 9,
+    };
     assert!(fx.compute(&p, &[ok], &mut out[..ws - 1]).is_err());
     fx.compute(&p, &[ok], &mut out).unwrap();
     // Body variant on a trial prepared without the body frame.
-    let body = FeatureConfig { variant: Variant::Body, ..cfg };
-    assert!(FeatureExtractor::new(&body).compute(&p, &[ok], &mut out).is_err());
+    let body = FeatureConfig {
+        variant: Variant::Body,
+        ..cfg
+    };
+    assert!(FeatureExtractor::new(&body)
+        .compute(&p, &[ok], &mut out)
+        .is_err());
 }
 
 #[test]
@@ -383,9 +421,18 @@ fn windows_counts() {
         .filter(|x| x.marker == 2)
         .map(|x| (x.first, x.last))
         .collect();
-    assert_eq!(c, vec![(0, 2), (4, 13), (9, 18), (14, 23), (19, 28), (24, 29)]);
+    assert_eq!(
+        c,
+        vec![(0, 2), (4, 13), (9, 18), (14, 23), (19, 28), (24, 29)]
+    );
     // With gap filling (max_gap 3) C is one run again.
     let filled = FeatureConfig { max_gap: 3, ..cfg };
     let pf = prepare(&scene(), &filled);
-    assert_eq!(windows(&pf, 0, &filled).iter().filter(|x| x.marker == 2).count(), 5);
+    assert_eq!(
+        windows(&pf, 0, &filled)
+            .iter()
+            .filter(|x| x.marker == 2)
+            .count(),
+        5
+    );
 }

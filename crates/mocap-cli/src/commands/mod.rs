@@ -2,6 +2,7 @@
 
 pub mod convert;
 pub mod info;
+pub mod windows;
 
 /// Error type of a command: anything displayable.
 pub type CmdResult = Result<std::process::ExitCode, Box<dyn std::error::Error>>;

@@ -1,0 +1,174 @@
+//! `mocap-label windows --markerset SET --out DIR [options] TRIALS...`
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use mocap_features::{export, ExportOptions, FeatureConfig, FileSource, Variant};
+use mocap_io::markerset::MarkerSet;
+
+use super::CmdResult;
+
+/// Export a training set: feature windows of labelled trials as safetensors shards
+/// plus manifest.json (see the mocap-features crate docs for the feature layout).
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  mocap-label windows --markerset ior-full --out train/ data/*.c3d\n  mocap-label windows --markerset set.json --out val/ --config train/manifest.json val/*.c3d\n  mocap-label windows --markerset plug-in-gait --out w/ --variant body --neighbours 12 --unlabelled-class t.c3d"
+)]
+pub struct Args {
+    /// Marker set: a built-in name (ior-full, ior-lower, plug-in-gait) or a marker-set
+    /// JSON file.
+    #[arg(long)]
+    markerset: String,
+    /// Output folder (created when missing).
+    #[arg(long)]
+    out: PathBuf,
+    /// Feature configuration JSON (a FeatureConfig, or an export's manifest.json whose
+    /// config, scales included, is reused). Options below override it.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Window length T in frames.
+    #[arg(long)]
+    window: Option<usize>,
+    /// Step between window starts in frames.
+    #[arg(long)]
+    step: Option<usize>,
+    /// Number of neighbours K.
+    #[arg(long)]
+    neighbours: Option<usize>,
+    /// Feature variant.
+    #[arg(long, value_parser = ["relative", "absolute", "body"])]
+    variant: Option<String>,
+    /// Give extraneous trajectories (labels not in the set) the class "unlabelled".
+    #[arg(long)]
+    unlabelled_class: bool,
+    /// Longest interior gap (frames) filled by linear interpolation.
+    #[arg(long)]
+    max_gap: Option<usize>,
+    /// Low-pass cut-off in Hz.
+    #[arg(long)]
+    cutoff: Option<f64>,
+    /// Butterworth order.
+    #[arg(long)]
+    order: Option<usize>,
+    /// Do not low-pass filter.
+    #[arg(long)]
+    no_filter: bool,
+    /// Recompute the scales even when the configuration has some.
+    #[arg(long)]
+    rescale: bool,
+    /// Windows per shard.
+    #[arg(long, default_value_t = 20_000)]
+    shard_size: usize,
+    /// Skip unreadable trials (listed in the manifest) instead of failing.
+    #[arg(long)]
+    skip_unreadable: bool,
+    /// Labelled trials (.c3d, .tdf, .trc).
+    #[arg(required = true)]
+    trials: Vec<PathBuf>,
+}
+
+/// Resolves `--markerset`: an existing .json file, else a built-in name.
+pub fn load_markerset(spec: &str) -> Result<MarkerSet, Box<dyn std::error::Error>> {
+    let p = Path::new(spec);
+    if p.is_file() {
+        let bytes = std::fs::read(p)?;
+        let is_json = p
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        if is_json {
+            return Ok(serde_json::from_slice(&bytes)
+                .map_err(|e| format!("{}: not a marker-set JSON: {e}", p.display()))?);
+        }
+        return Err(format!(
+            "{}: only marker-set JSON files and built-in names are supported here",
+            p.display()
+        )
+        .into());
+    }
+    Ok(MarkerSet::builtin(spec)?)
+}
+
+fn load_config(path: &Path) -> Result<FeatureConfig, Box<dyn std::error::Error>> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_slice(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let cfg = match v.get("config") {
+        Some(c) if v.get("format").is_some() => c.clone(),
+        _ => v,
+    };
+    Ok(serde_json::from_value(cfg).map_err(|e| format!("{}: {e}", path.display()))?)
+}
+
+/// Runs `windows`.
+pub fn run(args: Args) -> CmdResult {
+    let set = load_markerset(&args.markerset)?;
+    let mut cfg = match &args.config {
+        Some(p) => load_config(p)?,
+        None => FeatureConfig::default(),
+    };
+    if let Some(v) = args.window {
+        cfg.window = v;
+    }
+    if let Some(v) = args.step {
+        cfg.step = v;
+    }
+    if let Some(v) = args.neighbours {
+        cfg.neighbours = v;
+    }
+    if let Some(v) = &args.variant {
+        cfg.variant = match v.as_str() {
+            "absolute" => Variant::Absolute,
+            "body" => Variant::Body,
+            _ => Variant::Relative,
+        };
+    }
+    if args.unlabelled_class {
+        cfg.unlabelled_class = true;
+    }
+    if let Some(v) = args.max_gap {
+        cfg.max_gap = v;
+    }
+    if let Some(v) = args.cutoff {
+        cfg.filter.cutoff_hz = v;
+    }
+    if let Some(v) = args.order {
+        cfg.filter.order = v;
+    }
+    if args.no_filter {
+        cfg.filter.enabled = false;
+    }
+    if args.rescale {
+        cfg.scales = None;
+    }
+    cfg.markerset = set.name.clone();
+    let opts = ExportOptions {
+        shard_size: args.shard_size,
+        skip_unreadable: args.skip_unreadable,
+        ..ExportOptions::default()
+    };
+    let mut src = FileSource {
+        paths: args.trials.clone(),
+    };
+    let s = export::export(&mut src, &set, &cfg, &args.out, &opts)?;
+    for (p, e) in &s.skipped {
+        eprintln!("skipped {p}: {e}");
+    }
+    println!(
+        "wrote {} windows ({} x {} features) in {} shard(s) to {}",
+        s.windows,
+        s.config.window,
+        s.features,
+        s.shards.len(),
+        args.out.display()
+    );
+    for (c, n) in s.classes.iter().zip(&s.class_counts) {
+        println!("  {c:<12} {n}");
+    }
+    if let Some(sc) = &s.config.scales {
+        println!(
+            "  scales: position {:.4} m, velocity {:.4}, acceleration {:.4}, own velocity {:.4}, own acceleration {:.4}",
+            sc.position, sc.velocity, sc.acceleration, sc.own_velocity, sc.own_acceleration
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
