@@ -20,6 +20,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Info(commands::info::Args),
+    Analyze(commands::analyze::Args),
     Convert(commands::convert::Args),
 }
 
@@ -34,6 +35,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Info(a) => commands::info::run(a),
+        Command::Analyze(a) => commands::analyze::run(a),
         Command::Convert(a) => commands::convert::run(a),
     };
     match result {

@@ -18,6 +18,7 @@
 //! input file is refused by [`write_trial_checked`].
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod c3d;
 mod error;
 mod file;
@@ -26,7 +27,9 @@ pub mod params;
 pub mod tdf;
 pub mod trc;
 mod trial;
+mod walk;
 
 pub use error::{Error, Result};
 pub use file::{atomic_write, read_trial, same_file, write_trial, write_trial_checked, Format};
 pub use trial::{bare_label, is_generic_label, AnalogData, Event, FormatExtra, Trial};
+pub use walk::collect_trial_files;

@@ -1,5 +1,6 @@
 //! One module per sub-command.
 
+pub mod analyze;
 pub mod convert;
 pub mod info;
 
