@@ -4,6 +4,7 @@
 //! Exit codes: 0 success, 1 runtime error, 2 usage error.
 
 mod commands;
+mod sidecar;
 
 use std::process::ExitCode;
 
@@ -21,6 +22,7 @@ struct Cli {
 enum Command {
     Info(commands::info::Args),
     Analyze(commands::analyze::Args),
+    Report(commands::report::Args),
     Convert(commands::convert::Args),
 }
 
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info(a) => commands::info::run(a),
         Command::Analyze(a) => commands::analyze::run(a),
+        Command::Report(a) => commands::report::run(a),
         Command::Convert(a) => commands::convert::run(a),
     };
     match result {

@@ -3,6 +3,7 @@
 pub mod analyze;
 pub mod convert;
 pub mod info;
+pub mod report;
 
 /// Error type of a command: anything displayable.
 pub type CmdResult = Result<std::process::ExitCode, Box<dyn std::error::Error>>;
