@@ -176,10 +176,12 @@ th{{background:#f0f0f0}}td:first-child,th:first-child{{text-align:left}}\
     for (i, r) in rows.iter().enumerate() {
         let y = 20.0 + i as f64 * row_h;
         let name = r.label.clone().unwrap_or_else(|| {
-            format!(
-                "{}",
-                trial.labels.get(r.index).map(|l| l.as_str()).unwrap_or("?")
-            )
+            trial
+                .labels
+                .get(r.index)
+                .map(|l| l.as_str())
+                .unwrap_or("?")
+                .to_string()
         });
         let _ = writeln!(
             s,
