@@ -167,6 +167,7 @@ fn report_writes_a_self_contained_page() {
     assert_eq!(v["labels"], 40);
     let page = std::fs::read_to_string(&html).unwrap();
     assert!(page.contains("<svg") && page.contains("LASI"));
-    assert!(!page.contains("http://") || page.matches("http://").all(|_| true));
+    // No network: the only URL is the SVG namespace.
+    assert!(page.replace("http://www.w3.org/2000/svg", "").find("http").is_none());
     assert!(!page.contains("<script src") && !page.contains("<link"));
 }
