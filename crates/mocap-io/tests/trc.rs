@@ -1,0 +1,143 @@
+//! OpenSim TRC reading and round trips on the real files (when the real-data folder is
+//! present) and on a committed excerpt (always).
+
+use std::path::PathBuf;
+
+use mocap_io::{trc, Error, Trial};
+
+fn realdata() -> PathBuf {
+    std::env::var("MOCAP_REALDATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/realdata"
+            ))
+        })
+}
+
+fn real_file(rel: &str) -> Option<Vec<u8>> {
+    let p = realdata().join(rel);
+    match std::fs::read(&p) {
+        Ok(b) => Some(b),
+        Err(_) => {
+            eprintln!("SKIP: {} not found", p.display());
+            None
+        }
+    }
+}
+
+fn fixture(name: &str) -> Vec<u8> {
+    std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/").to_string() + name)
+        .expect("committed fixture")
+}
+
+fn valid_samples(t: &Trial) -> usize {
+    t.visibility().iter().filter(|v| **v).count()
+}
+
+fn assert_round_trip(t: &Trial, what: &str) {
+    let bytes = trc::to_bytes(t).unwrap();
+    let back = trc::read(&bytes).unwrap();
+    assert_eq!(back.labels, t.labels, "{what}");
+    assert_eq!(back.rate, t.rate, "{what}");
+    assert_eq!(back.units, t.units, "{what}");
+    assert_eq!(back.first_frame, t.first_frame, "{what}");
+    assert_eq!(back.points.shape(), t.points.shape(), "{what}");
+    for (a, b) in back.points.iter().zip(t.points.iter()) {
+        assert!(
+            a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+            "{what}: {a} vs {b}"
+        );
+    }
+    assert_eq!(back.residuals, t.residuals, "{what}");
+    // Writing again gives the same bytes.
+    assert_eq!(trc::to_bytes(&back).unwrap(), bytes, "{what}");
+}
+
+#[test]
+fn opensim_gait2354_files() {
+    // (file, markers, frames, rate, first label, last label)
+    for (rel, np, nf, rate, first, last) in [
+        (
+            "opensim/Gait2354/subject01_walk1.trc",
+            41,
+            151,
+            60.0,
+            "R.ASIS",
+            "Top.Head",
+        ),
+        (
+            "opensim/Gait2354/subject01_static.trc",
+            49,
+            300,
+            60.0,
+            "R.ASIS",
+            "Top.Head",
+        ),
+    ] {
+        let Some(bytes) = real_file(rel) else {
+            return;
+        };
+        let t = trc::read(&bytes).unwrap();
+        assert_eq!(t.n_points(), np, "{rel}");
+        assert_eq!(t.frames(), nf, "{rel}");
+        assert_eq!(t.rate, rate);
+        assert_eq!(t.units, "mm");
+        assert_eq!(t.first_frame, 1);
+        assert_eq!(t.labels[0], first);
+        assert_eq!(t.labels[np - 1], last, "{rel}");
+        assert!(t.labels.iter().all(|l| !l.is_empty()), "{rel}");
+        assert_round_trip(&t, rel);
+    }
+    if let Some(bytes) = real_file("opensim/Gait2354/subject01_walk1.trc") {
+        let t = trc::read(&bytes).unwrap();
+        // First data row: 1 0.000000 617.247620 1055.275020 170.781980 ...
+        assert_eq!(t.point(0, 0), Some([617.24762, 1055.27502, 170.78198]));
+    }
+}
+
+#[test]
+fn btk_gait_trc_keeps_unnamed_columns() {
+    let Some(bytes) = real_file("BTKData/TRC/Gait.trc") else {
+        return;
+    };
+    let t = trc::read(&bytes).unwrap();
+    assert_eq!(t.frames(), 487);
+    assert_eq!(t.rate, 100.0);
+    // The header says 66 markers and names 33; data rows hold up to 105 marker columns
+    // (unnamed trajectories): all are kept, the unnamed ones with empty labels.
+    assert_eq!(t.labels.iter().filter(|l| !l.is_empty()).count(), 33);
+    assert_eq!(t.labels[32], "PX");
+    assert_eq!(t.n_points(), 105);
+    // Frame 1: only two (unnamed) markers are present, in columns 67 and 68.
+    assert_eq!(t.visible_per_frame()[0], 2);
+    assert_eq!(t.point(0, 66), Some([4012.05127, 112.96879, 1347.57288]));
+    assert_round_trip(&t, "Gait.trc");
+}
+
+#[test]
+fn empty_and_truncated_fail_cleanly() {
+    for rel in ["BTKData/TRC/Empty.trc", "BTKData/TRC/Truncated.trc"] {
+        let Some(bytes) = real_file(rel) else {
+            continue;
+        };
+        let e = trc::read(&bytes).unwrap_err();
+        assert!(matches!(e, Error::Truncated(_)), "{rel}: {e}");
+    }
+}
+
+#[test]
+fn committed_excerpt_round_trip() {
+    let bytes = fixture("walk1-excerpt.trc");
+    let t = trc::read(&bytes).unwrap();
+    assert_eq!((t.frames(), t.n_points()), (20, 41));
+    assert_eq!(t.labels[2], "V.Sacral");
+    assert_eq!(t.point(0, 0), Some([617.24762, 1055.27502, 170.78198]));
+    assert!(valid_samples(&t) > 0);
+    assert_round_trip(&t, "excerpt");
+    // Every prefix of the file either reads or fails cleanly (no panic).
+    for len in (0..bytes.len()).step_by(97) {
+        let _ = trc::read(&bytes[..len]);
+    }
+}
