@@ -131,7 +131,7 @@ fn to_xml(rows: &[Row]) -> String {
 
 fn to_text(rows: &[Row]) -> String {
     let table: Vec<Vec<String>> = rows.iter().map(cells).collect();
-    let shown = [0usize, 1, 2, 3, 4, 5, 8, 7, 11, 12];
+    let shown = [0usize, 1, 2, 3, 4, 5, 8, 9, 7, 11, 12];
     let mut widths: Vec<usize> = shown.iter().map(|c| COLUMNS[*c].len()).collect();
     for row in &table {
         for (w, c) in widths.iter_mut().zip(shown) {
