@@ -137,10 +137,17 @@ impl Parameter {
         let (width, count) = match self.dims.len() {
             0 => (bytes.len(), 1),
             1 => (self.dims[0], 1),
-            _ => (self.dims[0], self.dims[1..].iter().product()),
+            _ => (
+                self.dims[0],
+                self.dims[1..]
+                    .iter()
+                    .fold(1usize, |a, d| a.saturating_mul(*d)),
+            ),
         };
         if width == 0 {
-            return Some(vec![String::new(); count]);
+            // No bytes back these strings: cap the count so that a lying dimension cannot
+            // make us allocate.
+            return Some(vec![String::new(); count.min(MAX_EMPTY_STRINGS)]);
         }
         Some(
             bytes
@@ -156,6 +163,9 @@ impl Parameter {
         )
     }
 }
+
+/// Most empty strings [`Parameter::as_strings`] returns for a zero-width character array.
+pub const MAX_EMPTY_STRINGS: usize = 1024;
 
 /// A parameter group.
 #[derive(Debug, Clone, PartialEq)]

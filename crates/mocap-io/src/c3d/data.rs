@@ -1,0 +1,258 @@
+//! The data section: point samples (coordinates and residual word) and analog samples.
+
+use ndarray::{Array2, Array3};
+
+use super::floats::Codec;
+use super::Storage;
+
+/// How the data section is laid out.
+#[derive(Debug, Clone, Copy)]
+pub struct Layout {
+    /// Byte offset of the first frame.
+    pub offset: usize,
+    /// Frames to decode (already clipped to the bytes present).
+    pub frames: usize,
+    /// Points per frame (header word 2).
+    pub points: usize,
+    /// Analog values per frame (header word 3).
+    pub analog_per_frame: usize,
+    /// Integer or float.
+    pub storage: Storage,
+}
+
+impl Layout {
+    /// Bytes per stored value.
+    pub fn value_size(storage: Storage) -> usize {
+        match storage {
+            Storage::Integer => 2,
+            Storage::Float => 4,
+        }
+    }
+
+    /// Bytes of one frame, or `None` on overflow.
+    pub fn frame_bytes(points: usize, analog_per_frame: usize, storage: Storage) -> Option<usize> {
+        points
+            .checked_mul(4)?
+            .checked_add(analog_per_frame)?
+            .checked_mul(Self::value_size(storage))
+    }
+}
+
+/// How to turn stored analog values into physical values:
+/// `(raw - offset[c]) * scale[c]` (scale includes GEN_SCALE).
+#[derive(Debug, Clone, Default)]
+pub struct AnalogScaling {
+    /// Channels decoded (the first `channels` of each sample).
+    pub channels: usize,
+    /// Samples per channel per point frame.
+    pub samples_per_frame: usize,
+    /// Per-channel offsets.
+    pub offsets: Vec<f64>,
+    /// Per-channel scales times GEN_SCALE.
+    pub scales: Vec<f64>,
+    /// Integer samples are unsigned.
+    pub unsigned: bool,
+}
+
+/// Decoded samples.
+pub struct Decoded {
+    /// frames x points x 3, NaN = missing.
+    pub points: Array3<f32>,
+    /// frames x points, -1 = missing.
+    pub residuals: Array2<f32>,
+    /// frames x points.
+    pub masks: Array2<u8>,
+    /// (frames x samples per frame) x channels.
+    pub analog: Array2<f32>,
+    /// Samples stored as (0,0,0) with residual word 0.
+    pub zeros: usize,
+}
+
+/// Decodes `layout.frames` frames. The caller guarantees that
+/// `layout.offset + layout.frames * frame_bytes <= bytes.len()`; should it not hold, the
+/// frames past the end are left missing (no panic).
+pub fn decode(
+    bytes: &[u8],
+    layout: &Layout,
+    codec: Codec,
+    point_scale: f32,
+    analog: &AnalogScaling,
+) -> Decoded {
+    let (nf, np) = (layout.frames, layout.points);
+    let mut points = Array3::from_elem((nf, np, 3), f32::NAN);
+    let mut residuals = Array2::from_elem((nf, np), -1.0f32);
+    let mut masks = Array2::zeros((nf, np));
+    let nc = analog.channels;
+    let spf = if nc == 0 { 0 } else { analog.samples_per_frame };
+    let mut an = Array2::zeros((nf * spf, nc));
+    let mut zeros = 0usize;
+    let vs = Layout::value_size(layout.storage);
+    let fb = Layout::frame_bytes(np, layout.analog_per_frame, layout.storage).unwrap_or(0);
+    let res_scale = point_scale.abs();
+    for f in 0..nf {
+        let Some(frame) = f
+            .checked_mul(fb)
+            .and_then(|o| o.checked_add(layout.offset))
+            .and_then(|o| bytes.get(o..o.checked_add(fb)?))
+        else {
+            break;
+        };
+        let (pbytes, abytes) = frame.split_at(np * 4 * vs);
+        match layout.storage {
+            Storage::Integer => {
+                for (p, c) in pbytes.chunks_exact(8).enumerate() {
+                    let x = codec.u16_from([c[0], c[1]]) as i16;
+                    let y = codec.u16_from([c[2], c[3]]) as i16;
+                    let z = codec.u16_from([c[4], c[5]]) as i16;
+                    let w = codec.u16_from([c[6], c[7]]) as i16;
+                    if w < 0 {
+                        continue;
+                    }
+                    if w == 0 && x == 0 && y == 0 && z == 0 {
+                        zeros += 1;
+                        continue;
+                    }
+                    points[[f, p, 0]] = x as f32 * point_scale;
+                    points[[f, p, 1]] = y as f32 * point_scale;
+                    points[[f, p, 2]] = z as f32 * point_scale;
+                    residuals[[f, p]] = (w & 0xff) as f32 * res_scale;
+                    masks[[f, p]] = (w >> 8) as u8;
+                }
+            }
+            Storage::Float => {
+                for (p, c) in pbytes.chunks_exact(16).enumerate() {
+                    let x = codec.f32_from([c[0], c[1], c[2], c[3]]);
+                    let y = codec.f32_from([c[4], c[5], c[6], c[7]]);
+                    let z = codec.f32_from([c[8], c[9], c[10], c[11]]);
+                    let w = codec.f32_from([c[12], c[13], c[14], c[15]]);
+                    if w.is_nan() || w < 0.0 || !(x.is_finite() && y.is_finite() && z.is_finite()) {
+                        continue;
+                    }
+                    if w == 0.0 && x == 0.0 && y == 0.0 && z == 0.0 {
+                        zeros += 1;
+                        continue;
+                    }
+                    let word = w as u32;
+                    points[[f, p, 0]] = x;
+                    points[[f, p, 1]] = y;
+                    points[[f, p, 2]] = z;
+                    residuals[[f, p]] = (word & 0xff) as f32 * res_scale;
+                    masks[[f, p]] = ((word >> 8) & 0xff) as u8;
+                }
+            }
+        }
+        if nc == 0 {
+            continue;
+        }
+        for s in 0..spf {
+            let row = f * spf + s;
+            for c in 0..nc {
+                let i = (s * nc + c) * vs;
+                let Some(b) = abytes.get(i..i + vs) else {
+                    break;
+                };
+                let raw = match layout.storage {
+                    Storage::Integer => {
+                        let u = codec.u16_from([b[0], b[1]]);
+                        if analog.unsigned {
+                            u as f64
+                        } else {
+                            u as i16 as f64
+                        }
+                    }
+                    Storage::Float => codec.f32_from([b[0], b[1], b[2], b[3]]) as f64,
+                };
+                let off = analog.offsets.get(c).copied().unwrap_or(0.0);
+                let sc = analog.scales.get(c).copied().unwrap_or(1.0);
+                an[[row, c]] = ((raw - off) * sc) as f32;
+            }
+        }
+    }
+    Decoded {
+        points,
+        residuals,
+        masks,
+        analog: an,
+        zeros,
+    }
+}
+
+/// What the encoder writes.
+pub struct EncodeSpec<'a> {
+    /// Storage.
+    pub storage: Storage,
+    /// |POINT:SCALE|: integer coordinates are value / scale, residual bytes residual / scale.
+    pub point_scale: f32,
+    /// Analog samples per point frame (0 when there are no channels).
+    pub samples_per_frame: usize,
+    /// Per-channel divisor of integer analog values (ignored for float storage).
+    pub analog_scales: &'a [f32],
+}
+
+/// Appends the data section of `trial` (unpadded).
+pub fn encode(out: &mut Vec<u8>, trial: &crate::Trial, spec: &EncodeSpec<'_>, codec: Codec) {
+    let (nf, np) = (trial.frames(), trial.n_points());
+    let nc = trial.analog.channels();
+    let s = spec.point_scale;
+    for f in 0..nf {
+        for p in 0..np {
+            let (x, y, z) = (
+                trial.points[[f, p, 0]],
+                trial.points[[f, p, 1]],
+                trial.points[[f, p, 2]],
+            );
+            let r = trial.residuals[[f, p]];
+            let valid = x.is_finite() && y.is_finite() && z.is_finite() && r >= 0.0;
+            let byte = if valid {
+                (r / s).round().clamp(0.0, 255.0) as u32
+            } else {
+                0
+            };
+            let mask = trial.camera_masks[[f, p]] as u32;
+            match spec.storage {
+                Storage::Float => {
+                    if valid {
+                        codec.put_f32(out, x);
+                        codec.put_f32(out, y);
+                        codec.put_f32(out, z);
+                        codec.put_f32(out, ((mask << 8) | byte) as f32);
+                    } else {
+                        for _ in 0..3 {
+                            codec.put_f32(out, 0.0);
+                        }
+                        codec.put_f32(out, -1.0);
+                    }
+                }
+                Storage::Integer => {
+                    if valid {
+                        for v in [x, y, z] {
+                            codec.put_i16(out, (v / s).round().clamp(-32768.0, 32767.0) as i16);
+                        }
+                        codec.put_i16(out, (((mask & 0x7f) << 8) | byte) as i16);
+                    } else {
+                        for _ in 0..3 {
+                            codec.put_i16(out, 0);
+                        }
+                        codec.put_i16(out, -1);
+                    }
+                }
+            }
+        }
+        if nc == 0 {
+            continue;
+        }
+        for si in 0..spec.samples_per_frame {
+            let row = trial.analog.data.row(f * spec.samples_per_frame + si);
+            for (c, v) in row.iter().enumerate() {
+                match spec.storage {
+                    Storage::Float => codec.put_f32(out, *v),
+                    Storage::Integer => {
+                        let d = spec.analog_scales.get(c).copied().unwrap_or(1.0);
+                        let q = if v.is_finite() { (v / d).round() } else { 0.0 };
+                        codec.put_i16(out, q.clamp(-32768.0, 32767.0) as i16);
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,275 @@
+//! The C3D writer.
+
+use super::data::{self, EncodeSpec, Layout};
+use super::floats::Codec;
+use super::header::Header;
+use super::{events, params, C3dInfo, Storage, WriteOptions};
+use crate::params::{Parameter, Parameters};
+use crate::trial::FormatExtra;
+use crate::{Error, Result, Trial};
+
+const F: &str = "C3D";
+
+/// Serialises a trial as C3D (see the [module docs](super) for what is updated and what
+/// is kept).
+///
+/// Fails with [`Error::Invalid`] when the trial breaks its shape invariants, its analog
+/// sample count is not a whole number of samples per frame, or a kept parameter cannot be
+/// encoded; with [`Error::Unsupported`] when a count exceeds what C3D can store (more
+/// than 65,535 points or analog values per frame, a parameter section of more than 255
+/// blocks).
+pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
+    trial.validate()?;
+    let info: Option<&C3dInfo> = match &trial.extra {
+        FormatExtra::C3d(i) => Some(i),
+        _ => None,
+    };
+    let codec = Codec::new(opts.processor);
+    let (nf, np) = (trial.frames(), trial.n_points());
+    let too_many = |what: &str, n: usize| Error::Unsupported {
+        format: F,
+        reason: format!("{n} {what} (at most 65,535)"),
+    };
+    if np > 65535 {
+        return Err(too_many("points", np));
+    }
+
+    // Point scale.
+    let src_scale = info
+        .map(|i| i.point_scale)
+        .filter(|s| s.is_finite() && *s > 0.0);
+    let max_abs = trial
+        .points
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0f32, |m, v| m.max(v.abs()));
+    let max_res = trial
+        .residuals
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0f32, |m, v| m.max(*v));
+    let scale = match opts.storage {
+        Storage::Float => src_scale.unwrap_or(if max_res > 0.0 { max_res / 255.0 } else { 0.1 }),
+        Storage::Integer => match src_scale {
+            Some(s) if max_abs / s <= 32767.0 => s,
+            _ if max_abs > 0.0 => max_abs / 32000.0,
+            _ => 0.1,
+        },
+    };
+
+    // Analog layout.
+    let nc = trial.analog.channels();
+    let ns = trial.analog.samples();
+    let spf = if nc == 0 {
+        info.map(|i| i.analog_samples_per_frame)
+            .filter(|s| *s > 0)
+            .or_else(|| {
+                (trial.rate > 0.0 && trial.analog.rate > 0.0)
+                    .then(|| (trial.analog.rate / trial.rate).round() as usize)
+            })
+            .unwrap_or(1)
+            .max(1)
+    } else if nf == 0 {
+        if ns > 0 {
+            return Err(Error::invalid(
+                F,
+                format!("{ns} analog samples in a trial of 0 frames"),
+            ));
+        }
+        info.map(|i| i.analog_samples_per_frame).unwrap_or(1).max(1)
+    } else {
+        if !ns.is_multiple_of(nf) {
+            return Err(Error::invalid(
+                F,
+                format!("{ns} analog samples is not a whole number per frame ({nf} frames)"),
+            ));
+        }
+        ns / nf
+    };
+    let apf = nc * spf;
+    if apf > 65535 {
+        return Err(too_many("analog values per frame", apf));
+    }
+    let analog_scales: Vec<f32> = match opts.storage {
+        Storage::Float => vec![1.0; nc],
+        Storage::Integer => (0..nc)
+            .map(|c| {
+                let m = trial
+                    .analog
+                    .data
+                    .column(c)
+                    .iter()
+                    .filter(|v| v.is_finite())
+                    .fold(0.0f32, |m, v| m.max(v.abs()));
+                if m > 0.0 {
+                    m / 32000.0
+                } else {
+                    1.0
+                }
+            })
+            .collect(),
+    };
+
+    // Parameters.
+    let mut ps = trial.parameters.clone();
+    let header_events = match info {
+        Some(i) if events::decode(&ps, &i.header_events) == trial.events => i.header_events.clone(),
+        None if trial.events.is_empty() && events::decode(&ps, &[]).is_empty() => Vec::new(),
+        _ => events::encode(&mut ps, &trial.events),
+    };
+    let signed_scale = match opts.storage {
+        Storage::Float => -scale,
+        Storage::Integer => scale,
+    };
+    ps.set("POINT", count_param("USED", np));
+    ps.set("POINT", Parameter::floats("SCALE", &[signed_scale], true));
+    ps.set(
+        "POINT",
+        Parameter::floats("RATE", &[trial.rate as f32], true),
+    );
+    ps.set(
+        "POINT",
+        if nf <= 65535 {
+            count_param("FRAMES", nf)
+        } else {
+            Parameter::floats("FRAMES", &[nf as f32], true)
+        },
+    );
+    ps.set(
+        "POINT",
+        strings_param("UNITS", std::slice::from_ref(&trial.units)),
+    );
+    set_numbered_strings(&mut ps, "POINT", "LABELS", &trial.labels);
+    set_numbered_strings(&mut ps, "POINT", "DESCRIPTIONS", &trial.descriptions);
+
+    let a = &trial.analog;
+    // With no channels the rate is written as it is (possibly 0), so that it reads back
+    // unchanged.
+    let analog_rate = if a.rate > 0.0 || nc == 0 {
+        a.rate
+    } else {
+        trial.rate * spf as f64
+    };
+    ps.set("ANALOG", count_param("USED", nc));
+    set_numbered_strings(&mut ps, "ANALOG", "LABELS", &a.labels);
+    set_numbered_strings(&mut ps, "ANALOG", "DESCRIPTIONS", &a.descriptions);
+    set_numbered_strings(&mut ps, "ANALOG", "UNITS", &a.units);
+    set_numbered(&mut ps, "ANALOG", "SCALE", &analog_scales, |n, v| {
+        Parameter::floats(n, v, false)
+    });
+    set_numbered(&mut ps, "ANALOG", "OFFSET", &vec![0i16; nc], |n, v| {
+        Parameter::ints(n, v, false)
+    });
+    ps.set("ANALOG", Parameter::floats("GEN_SCALE", &[1.0], true));
+    ps.set(
+        "ANALOG",
+        Parameter::floats("RATE", &[analog_rate as f32], true),
+    );
+    ps.set("ANALOG", strings_param("FORMAT", &["SIGNED".to_string()]));
+
+    let first = if nf == 0 {
+        trial.first_frame.max(1)
+    } else {
+        trial.first_frame
+    };
+    let last = (first as u64 + nf as u64).saturating_sub(1);
+    let has_actual = ps.get("TRIAL", "ACTUAL_START_FIELD").is_some()
+        || ps.get("TRIAL", "ACTUAL_END_FIELD").is_some();
+    if last > 65535 || first > 65535 || has_actual {
+        let words = |v: u64| {
+            let v = v.min(u32::MAX as u64) as u32;
+            [(v & 0xffff) as u16 as i16, (v >> 16) as u16 as i16]
+        };
+        ps.set(
+            "TRIAL",
+            Parameter::ints("ACTUAL_START_FIELD", &words(first as u64), false),
+        );
+        ps.set(
+            "TRIAL",
+            Parameter::ints("ACTUAL_END_FIELD", &words(last), false),
+        );
+    }
+
+    // Serialise twice: DATA_START depends on the section's size, not its value's.
+    ps.set("POINT", count_param("DATA_START", 0));
+    let blocks = params::serialise(&ps, codec)?.len() / 512;
+    let data_start = 2 + blocks;
+    if data_start > 65535 {
+        return Err(too_many("blocks before the data", data_start));
+    }
+    ps.set("POINT", count_param("DATA_START", data_start));
+    let psec = params::serialise(&ps, codec)?;
+
+    let header = Header {
+        param_block: 2,
+        points: np as u16,
+        analog_per_frame: apf as u16,
+        first_frame: first.min(65535) as u16,
+        last_frame: last.min(65535) as u16,
+        max_gap: info.map(|i| i.max_gap).unwrap_or(0),
+        scale: signed_scale,
+        data_start: data_start as u16,
+        analog_spf: spf as u16,
+        rate: trial.rate as f32,
+        events: header_events,
+    };
+    let fb = Layout::frame_bytes(np, apf, opts.storage).unwrap_or(0);
+    let mut out = Vec::with_capacity(512 + psec.len() + nf.saturating_mul(fb) + 512);
+    out.extend_from_slice(&header.to_bytes(codec));
+    out.extend_from_slice(&psec);
+    let spec = EncodeSpec {
+        storage: opts.storage,
+        point_scale: scale,
+        samples_per_frame: spf,
+        analog_scales: &analog_scales,
+    };
+    data::encode(&mut out, trial, &spec, codec);
+    out.resize(out.len().div_ceil(512) * 512, 0);
+    Ok(out)
+}
+
+/// A count stored as a 16-bit integer (values above 32,767 keep their unsigned bits).
+fn count_param(name: &str, n: usize) -> Parameter {
+    Parameter::ints(name, &[n.min(65535) as u16 as i16], true)
+}
+
+/// A string-list parameter whose strings are cut to 255 bytes (C3D's dimension limit).
+pub(crate) fn strings_param(name: &str, values: &[String]) -> Parameter {
+    let cut: Vec<String> = values
+        .iter()
+        .map(|s| s.chars().take(255).collect())
+        .collect();
+    Parameter::strings(name, &cut)
+}
+
+/// Writes `values` as `NAME` (first 255), `NAME2` (next 255), ... and removes stale
+/// continuations.
+fn set_numbered_strings(ps: &mut Parameters, group: &str, name: &str, values: &[String]) {
+    set_numbered(ps, group, name, values, strings_param);
+}
+
+fn set_numbered<T: Clone>(
+    ps: &mut Parameters,
+    group: &str,
+    name: &str,
+    values: &[T],
+    make: impl Fn(&str, &[T]) -> Parameter,
+) {
+    let chunks: Vec<&[T]> = if values.is_empty() {
+        vec![values]
+    } else {
+        values.chunks(255).collect()
+    };
+    for (k, c) in chunks.iter().enumerate() {
+        let n = if k == 0 {
+            name.to_string()
+        } else {
+            format!("{name}{}", k + 1)
+        };
+        ps.set(group, make(&n, c));
+    }
+    let mut k = chunks.len() + 1;
+    while ps.remove(group, &format!("{name}{k}")) {
+        k += 1;
+    }
+}
