@@ -168,3 +168,6 @@ pub struct WriteOptions {
     /// largest coordinate), analog channels to a per-channel ANALOG:SCALE.
     pub storage: Storage,
 }
+
+#[cfg(test)]
+mod tests;
