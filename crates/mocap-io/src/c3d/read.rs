@@ -183,6 +183,20 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
         let an = numbered_strings(ps, "ANALOG", "LABELS").len();
         channels = channels.min(an);
     }
+    // Per-point and per-channel metadata (labels, descriptions, units) must stay within
+    // a small multiple of the file, whatever the counts claim.
+    let meta = n_points
+        .saturating_mul(48)
+        .saturating_add(channels.saturating_mul(72));
+    if meta > bytes.len().saturating_mul(4) + 65536 {
+        return Err(Error::invalid(
+            F,
+            format!(
+                "{n_points} points and {channels} analog channels claimed, far more than a file of {} bytes can describe",
+                bytes.len()
+            ),
+        ));
+    }
     if labels.is_empty() && n_points > 0 {
         warnings.push("POINT:LABELS missing; labels left empty".into());
     }
