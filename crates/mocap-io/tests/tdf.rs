@@ -1,5 +1,7 @@
 //! BTS TDF reading and write-back, on BTKData's gait9.tdf (when the real-data folder is
 //! present) and on the committed small fixtures derived from it (always).
+// Expected values are written as the source files' decimal text.
+#![allow(clippy::excessive_precision)]
 
 use std::path::PathBuf;
 

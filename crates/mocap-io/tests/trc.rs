@@ -1,5 +1,7 @@
 //! OpenSim TRC reading and round trips on the real files (when the real-data folder is
 //! present) and on a committed excerpt (always).
+// Expected values are written as the source files' decimal text.
+#![allow(clippy::excessive_precision)]
 
 use std::path::PathBuf;
 

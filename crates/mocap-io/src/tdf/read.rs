@@ -126,7 +126,7 @@ pub(crate) fn parse_data3d(block: &[u8], format: u32) -> Result<Data3d> {
     let (frames, tracks) = (frames as usize, tracks as usize);
     c.take(DATA3D_HEADER_SIZE - 16)?;
     // Every track costs at least its label; the samples are bounded by the block size.
-    let samples = frames.checked_mul(tracks).unwrap_or(usize::MAX);
+    let samples = frames.saturating_mul(tracks);
     if tracks.saturating_mul(LABEL_SIZE) > c.remaining() || samples > block.len() + SAMPLE_SLACK {
         return Err(Error::invalid(
             "TDF",
