@@ -88,6 +88,13 @@ fn gait9_reads_with_btk_figures() {
     assert_eq!(i.data3d_format, 1);
     assert_eq!(i.links.len(), 39);
     assert_eq!(i.links[0], [0, 1]);
+    // EMG block: 6 channels, 1000 Hz, 8108 samples; the analog data cover the 3D span,
+    // 1686 frames x 4 = 6744 samples.
+    assert_eq!(t.analog.channels(), 6);
+    assert_eq!(t.analog.rate, 1000.0);
+    assert_eq!(t.analog.samples(), 6744);
+    assert_eq!(t.analog.labels[0], "EMG Signal 9");
+    assert_eq!(t.analog.data[[300, 0]], 3.033976099686697e-06);
     t.validate().unwrap();
 }
 
@@ -256,15 +263,64 @@ fn empty_and_false_files_fail_cleanly() {
 }
 
 #[test]
+fn broken_emg_block_does_not_fail_the_read() {
+    let mut bytes = fixture("gait9-small.tdf");
+    let t = tdf::read(&bytes).unwrap();
+    let emg = info(&t).blocks[4];
+    assert_eq!(emg.kind, tdf::EMG);
+    // Claim 2^30 samples in the EMG header.
+    let at = emg.offset as usize + 12;
+    bytes[at..at + 4].copy_from_slice(&(1i32 << 30).to_le_bytes());
+    let t = tdf::read(&bytes).unwrap();
+    assert_eq!(t.analog.channels(), 0);
+    assert!(info(&t).analog_error.as_deref().unwrap().contains("EMG"));
+    assert_eq!(t.n_points(), 30);
+    // Write-back keeps the (broken) EMG block as it was.
+    assert_eq!(tdf::to_bytes(&t).unwrap(), bytes);
+}
+
+#[test]
+fn deterministic_bit_flips_never_panic() {
+    let bytes = fixture("gait9-small.tdf");
+    // A small xorshift generator: fixed seed, so failures reproduce.
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    for _ in 0..3000 {
+        let mut b = bytes.clone();
+        for _ in 0..1 + next() % 4 {
+            let at = (next() as usize) % b.len();
+            b[at] ^= 1 << (next() % 8);
+        }
+        if let Ok(t) = tdf::read(&b) {
+            // Whatever reads must also write back.
+            let _ = tdf::to_bytes(&t);
+        }
+    }
+}
+
+#[test]
 fn truncations_and_lies_never_panic() {
     let bytes = fixture("gait9-small.tdf");
-    // Every truncation inside the Data3D block, and a sample of the others.
+    // Truncations up to the end of the Data3D block fail; inside the EMG block after
+    // it, the trial reads without analog data and says why.
+    let t = tdf::read(&bytes).unwrap();
+    let emg = info(&t).blocks[4];
     for len in (0..bytes.len()).step_by(7) {
         let r = tdf::read(&bytes[..len]);
-        assert!(r.is_err(), "truncated to {len} bytes read fine");
+        if len < emg.offset as usize {
+            assert!(r.is_err(), "truncated to {len} bytes read fine");
+        } else {
+            let t = r.unwrap();
+            assert!(info(&t).analog_error.is_some(), "{len}");
+            assert_eq!(t.n_points(), 30);
+        }
     }
     // Lying counts in the Data3D header and block table.
-    let t = tdf::read(&bytes).unwrap();
     let d3 = info(&t).blocks[info(&t).data3d.unwrap()];
     for (at, value) in [
         (d3.offset as usize, i32::MAX),         // frames

@@ -21,7 +21,16 @@
 //!     `f32`; a sample of (0, 0, 0) (or any non-finite coordinate) is missing.
 //!
 //! Every other block (force platforms, EMG, calibration, 2D data, ...) is kept as raw
-//! bytes in [`TdfInfo`] and never interpreted.
+//! bytes in [`TdfInfo`] and written back unchanged.
+//!
+//! # EMG
+//! The EMG block (type 11), when present, is also decoded into the trial's analog
+//! channels (units `V`), whatever its rate (the force-platform data are not decoded).
+//! The analog data start at the first 3D frame and stop at the end of the 3D data (EMG
+//! samples outside that span stay in the file's EMG block only). An EMG block that
+//! cannot be decoded does not fail the read: the analog channels stay empty and
+//! [`TdfInfo::analog_error`] says why. The writer never changes the EMG block: edits of
+//! `Trial::analog` are not written to TDF.
 //!
 //! # Units and times
 //! BTS stores metres, and the reader keeps them: a trial read here has `units == "m"`.
@@ -42,9 +51,11 @@
 //! data than the block holds give an [`crate::Error`]; allocation is bounded by the size
 //! of the Data3D block (at most `block size + 65,536` samples are allocated).
 
+mod emg;
 mod read;
 mod write;
 
+pub use emg::EMG;
 pub use read::read;
 pub use write::to_bytes;
 
@@ -120,6 +131,9 @@ pub struct TdfInfo {
     pub links: Vec<Link>,
     /// Labels of the Data3D tracks as read (the links refer to them).
     pub track_labels: Vec<String>,
+    /// Why the EMG block could not be decoded into the trial's analog channels, if it
+    /// could not (the trial is still read; the block is still kept byte for byte).
+    pub analog_error: Option<String>,
 }
 
 impl std::fmt::Debug for TdfInfo {
@@ -132,6 +146,7 @@ impl std::fmt::Debug for TdfInfo {
             .field("start_time", &self.start_time)
             .field("links", &self.links.len())
             .field("track_labels", &self.track_labels)
+            .field("analog_error", &self.analog_error)
             .finish()
     }
 }

@@ -249,6 +249,7 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
         start_time: 0.0,
         links: Vec::new(),
         track_labels: Vec::new(),
+        analog_error: None,
     };
     let mut trial = match d3 {
         None => Trial::new(0, 0, 0.0),
@@ -263,6 +264,18 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
         }
     };
     trial.units = "m".into();
+    if let Some(i) = info
+        .blocks
+        .iter()
+        .position(|b| b.kind == super::EMG && b.is_used())
+    {
+        let b = info.blocks[i];
+        let span = d3.map(|_| (info.start_time, trial.frames(), trial.rate));
+        match block_slice(bytes, &b, i).and_then(|blk| super::emg::parse_emg(blk, b.format, span)) {
+            Ok(a) => trial.analog = a,
+            Err(e) => info.analog_error = Some(e.to_string()),
+        }
+    }
     info.source = bytes.to_vec();
     trial.extra = FormatExtra::Tdf(info);
     Ok(trial)

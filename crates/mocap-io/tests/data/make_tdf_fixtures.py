@@ -7,6 +7,8 @@ blocks byte for byte, and writes
 - gait9-small.tdf: those blocks plus a Data3D block (format 1, by track, with links)
   holding the first 120 frames of all 30 tracks;
 - gait9-small-byframe.tdf: the same data as a Data3D block of format 3 (by frame);
+  plus, after it, an EMG block (format 2) with the first 600 samples of the 6 EMG
+  channels (so that write-back must shift the offset of a following block);
 - gait9-small.json: the expected figures (frames, tracks, rate, labels, valid
   samples, and some sample values) for the tests.
 """
@@ -16,6 +18,7 @@ import struct
 import sys
 
 KEEP_FRAMES = 120
+KEEP_EMG = 600
 src = open(sys.argv[1], "rb").read()
 out = sys.argv[2]
 
@@ -46,6 +49,15 @@ for t in range(nt):
     tracks.append((label, data[:KEEP_FRAMES]))
 
 struct.pack_into("<i", header, 0, KEEP_FRAMES)
+
+emg = [e for e in entries if e[0] == 11 and e[1] == 2][0]
+eo = emg[2]
+nc, erate, estart, ens = struct.unpack_from("<iifi", src, eo)
+emg_head = bytearray(src[eo:eo + 16 + 2 * nc + 256 * nc])
+struct.pack_into("<i", emg_head, 12, KEEP_EMG)
+emg_data_at = eo + 16 + 2 * nc + 256 * nc
+emg_block = bytes(emg_head) + src[emg_data_at:emg_data_at + 4 * nc * KEEP_EMG]
+emg_values = [struct.unpack_from("<%df" % nc, src, emg_data_at + 4 * nc * k) for k in range(KEEP_EMG)]
 
 
 def by_track():
@@ -91,7 +103,10 @@ def tdf(d3block, fmt):
         pos += e[3]
     table.append((5, fmt, pos, len(d3block), 64 + 288 * entries.index(d3)))
     blocks += d3block
-    end = pos + len(d3block)
+    pos += len(d3block)
+    table.append((11, 2, pos, len(emg_block), 64 + 288 * entries.index(emg)))
+    blocks += emg_block
+    end = pos + len(emg_block)
     b = bytearray(src[:64])
     struct.pack_into("<i", b, 20, 6)
     for t, f, o, s, at in table:
@@ -119,6 +134,15 @@ json.dump(
         "labels": labels,
         "valid_samples": valid,
         "samples": samples,
+        "emg_channels": nc,
+        "emg_rate": erate,
+        "emg_labels": [
+            emg_head[16 + 2 * nc + 256 * c:16 + 2 * nc + 256 * (c + 1)].split(b"\0")[0].decode()
+            for c in range(nc)
+        ],
+        # The analog data cover the 120 3D frames: 120 * 1000 / 250 = 480 samples.
+        "analog_samples": KEEP_FRAMES * erate // rate,
+        "emg_sample_300": list(emg_values[300]),
     },
     open(out + "/gait9-small.json", "w"),
     indent=1,
