@@ -26,7 +26,8 @@ pub struct TrialStats {
     pub last_data_frame: Option<u64>,
     /// The built-in marker set whose labels the trial matches best, if any label matches.
     pub markerset: Option<String>,
-    /// How many of that set's markers the trial's labels name.
+    /// How many of that set's markers the trial's labels provide (directly, by an alias
+    /// or through a substitute such as SACR).
     pub markerset_matched: usize,
     /// Size of that set.
     pub markerset_size: usize,
@@ -46,23 +47,19 @@ pub fn analyze(trial: &Trial) -> TrialStats {
     let range = trial.data_range();
     let ff = trial.first_frame as u64;
     let generic_labels = trial.labels.iter().filter(|l| is_generic_label(l)).count();
-    let mut best: Option<(String, usize, usize)> = None;
+    // The set with the best Jaccard score of named labels; ties go to the earlier set.
+    let mut best: Option<(String, usize, usize, f64)> = None;
     for name in BUILTIN_SETS {
         let Ok(set) = MarkerSet::builtin(name) else {
             continue;
         };
-        let matched = matched_markers(&set, &trial.labels);
-        // Prefer more matches; on a tie the smaller (tighter) set.
-        let better = match &best {
-            None => matched > 0,
-            Some((_, m, size)) => {
-                matched > *m || (matched == *m && matched > 0 && set.len() < *size)
-            }
-        };
-        if better {
-            best = Some((set.name.clone(), matched, set.len()));
+        let m = set.match_labels(&trial.labels);
+        let score = m.score();
+        if m.covered() > 0 && best.as_ref().is_none_or(|b| score > b.3) {
+            best = Some((set.name.clone(), m.covered(), set.len(), score));
         }
     }
+    let best = best.map(|(n, m, s, _)| (n, m, s));
     let (markerset, markerset_matched, markerset_size) = match best {
         Some((n, m, s)) => (Some(n), m, s),
         None => (None, 0, 0),
@@ -82,17 +79,6 @@ pub fn analyze(trial: &Trial) -> TrialStats {
     }
 }
 
-/// Number of distinct markers of `set` that some label in `labels` names.
-pub fn matched_markers(set: &MarkerSet, labels: &[String]) -> usize {
-    let mut seen = vec![false; set.len()];
-    for l in labels {
-        if let Some(i) = set.index_of(l) {
-            seen[i] = true;
-        }
-    }
-    seen.iter().filter(|s| **s).count()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,7 +90,7 @@ mod tests {
         let mut a = ndarray::Array2::from_elem((4, 3), f32::NAN);
         a.row_mut(1).fill(1.0);
         a.row_mut(2).fill(1.0);
-        t.push_point("Sub:LASI", a.view()).unwrap();
+        t.push_point("Sub:LKNE", a.view()).unwrap();
         let mut b = ndarray::Array2::from_elem((4, 3), f32::NAN);
         b.row_mut(2).fill(2.0);
         t.push_point("*3", b.view()).unwrap();

@@ -76,3 +76,15 @@ pub(super) const PLUG_IN_GAIT: &[(&str, &str)] = &[
     ("RHEE", "right heel (calcaneus)"),
     ("RTOE", "right toe (second metatarsal head)"),
 ];
+
+/// Alternative spellings of built-in labels found in real files (e.g. the c3d.org NexGen
+/// Plug-in Gait sample writes LFRA/RFRA for the forearm markers; IOR exports drop the
+/// final S of the iliac spines).
+pub(super) const ALIASES: &[(&str, &str)] = &[
+    ("LFRM", "LFRA"),
+    ("RFRM", "RFRA"),
+    ("LASIS", "LASI"),
+    ("RASIS", "RASI"),
+    ("LPSIS", "LPSI"),
+    ("RPSIS", "RPSI"),
+];

@@ -239,6 +239,12 @@ impl MarkerSet {
             canonical,
             defs.iter().map(|(l, d)| MarkerDef::new(l, d)).collect(),
         );
+        // Spellings seen in real exports for the same landmark.
+        for (label, alias) in builtin::ALIASES {
+            if let Some(m) = set.markers.iter_mut().find(|m| m.label == *label) {
+                m.aliases.push((*alias).to_string());
+            }
+        }
         if canonical == "plug-in-gait" {
             set.substitutes.push(Substitute {
                 label: "SACR".into(),
