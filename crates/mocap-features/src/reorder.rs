@@ -19,6 +19,10 @@ pub struct Reordered {
     /// (`None` for an absent set marker). A set marker with several source points lists
     /// the first.
     pub source: Vec<Option<usize>>,
+    /// Points of `trial` (all `>= n_set`) whose label is one of the set's substitutes
+    /// (e.g. SACR for LPSI/RPSI): real markers that are no class of the set. Export keeps
+    /// them as neighbours but cuts no windows for them, not even "unlabelled" ones.
+    pub substitutes: Vec<usize>,
 }
 
 impl Reordered {
@@ -87,10 +91,14 @@ pub fn reorder(trial: &Trial, set: &MarkerSet) -> Reordered {
             .slice_mut(s![.., q])
             .assign(&trial.camera_masks.slice(s![.., sp]));
     }
+    let substitutes = (n_set..total)
+        .filter(|&q| set.substitute_of(&out.labels[q]).is_some())
+        .collect();
     Reordered {
         trial: out,
         n_set,
         source,
+        substitutes,
     }
 }
 
@@ -109,13 +117,17 @@ mod tests {
 
     #[test]
     fn reorders_and_keeps_extraneous() {
-        let set = MarkerSet {
-            name: "t".into(),
-            markers: ["A", "B", "C"]
+        let mut set = MarkerSet::new(
+            "t",
+            ["A", "B", "C"]
                 .iter()
                 .map(|l| MarkerDef::new(l, ""))
                 .collect(),
-        };
+        );
+        set.substitutes.push(mocap_io::markerset::Substitute {
+            label: "Ghost".into(),
+            replaces: vec!["B".into()],
+        });
         let mut t = Trial::new(4, 5, 100.0);
         t.labels = vec![
             "S:c".into(),
@@ -150,5 +162,7 @@ mod tests {
         r.trial.validate().unwrap();
         assert_eq!(r.class_of(2), Some(2));
         assert_eq!(r.class_of(3), None);
+        assert_eq!(r.substitutes, vec![4]);
+        assert_eq!(r.substitutes, vec![4]);
     }
 }

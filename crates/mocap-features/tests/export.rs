@@ -10,13 +10,13 @@ use mocap_io::Trial;
 use safetensors::{Dtype, SafeTensors};
 
 fn set() -> MarkerSet {
-    MarkerSet {
-        name: "tiny".into(),
-        markers: ["A", "B", "C", "D"]
+    MarkerSet::new(
+        "tiny",
+        ["A", "B", "C", "D"]
             .iter()
             .map(|l| MarkerDef::new(l, ""))
             .collect(),
-    }
+    )
 }
 
 /// Trial `i`: markers C, A, ghost, B (D absent), 60 frames, B with a long gap.
@@ -252,10 +252,10 @@ fn large_export() {
     }
     let mut names: Vec<String> = (0..30).map(|i| format!("M{i:02}")).collect();
     big.labels = names.clone();
-    let set = MarkerSet {
-        name: "big".into(),
-        markers: names.drain(..).map(|l| MarkerDef::new(&l, "")).collect(),
-    };
+    let set = MarkerSet::new(
+        "big",
+        names.drain(..).map(|l| MarkerDef::new(&l, "")).collect(),
+    );
     let mut src = MemorySource {
         trials: vec![("big".into(), big)],
     };

@@ -15,8 +15,8 @@ use super::CmdResult;
     after_help = "Examples:\n  mocap-label windows --markerset ior-full --out train/ data/*.c3d\n  mocap-label windows --markerset set.json --out val/ --config train/manifest.json val/*.c3d\n  mocap-label windows --markerset plug-in-gait --out w/ --variant body --neighbours 12 --unlabelled-class t.c3d"
 )]
 pub struct Args {
-    /// Marker set: a built-in name (ior-full, ior-lower, plug-in-gait) or a marker-set
-    /// JSON file.
+    /// Marker set: a built-in name (ior-full, ior-lower, plug-in-gait) or a file
+    /// (project XML, OpenSim MarkerSet XML, .osim, JSON).
     #[arg(long)]
     markerset: String,
     /// Output folder (created when missing).
@@ -62,30 +62,9 @@ pub struct Args {
     /// Skip unreadable trials (listed in the manifest) instead of failing.
     #[arg(long)]
     skip_unreadable: bool,
-    /// Labelled trials (.c3d, .tdf, .trc).
+    /// Labelled trials (.c3d, .tdf, .trc) or folders (searched recursively).
     #[arg(required = true)]
     trials: Vec<PathBuf>,
-}
-
-/// Resolves `--markerset`: an existing .json file, else a built-in name.
-pub fn load_markerset(spec: &str) -> Result<MarkerSet, Box<dyn std::error::Error>> {
-    let p = Path::new(spec);
-    if p.is_file() {
-        let bytes = std::fs::read(p)?;
-        let is_json = p
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-        if is_json {
-            return Ok(serde_json::from_slice(&bytes)
-                .map_err(|e| format!("{}: not a marker-set JSON: {e}", p.display()))?);
-        }
-        return Err(format!(
-            "{}: only marker-set JSON files and built-in names are supported here",
-            p.display()
-        )
-        .into());
-    }
-    Ok(MarkerSet::builtin(spec)?)
 }
 
 fn load_config(path: &Path) -> Result<FeatureConfig, Box<dyn std::error::Error>> {
@@ -101,7 +80,7 @@ fn load_config(path: &Path) -> Result<FeatureConfig, Box<dyn std::error::Error>>
 
 /// Runs `windows`.
 pub fn run(args: Args) -> CmdResult {
-    let set = load_markerset(&args.markerset)?;
+    let set = MarkerSet::load(&args.markerset)?;
     let mut cfg = match &args.config {
         Some(p) => load_config(p)?,
         None => FeatureConfig::default(),
@@ -147,7 +126,7 @@ pub fn run(args: Args) -> CmdResult {
         ..ExportOptions::default()
     };
     let mut src = FileSource {
-        paths: args.trials.clone(),
+        paths: mocap_io::collect_trial_files(&args.trials),
     };
     let s = export::export(&mut src, &set, &cfg, &args.out, &opts)?;
     for (p, e) in &s.skipped {
