@@ -127,6 +127,11 @@ pub struct FeatureConfig {
     /// Minimum horizontal speed of the marker cloud, in metres per second, for its
     /// direction of motion to define the heading of [`Variant::Body`].
     pub heading_min_speed: f64,
+    /// Whether model outputs stored as points (angles, forces, Plug-in Gait segment
+    /// frames, ...; see [`crate::reorder::model_output_points`]) are removed before
+    /// anything else, so that they are neither classes, "unlabelled" windows nor
+    /// neighbours.
+    pub exclude_model_outputs: bool,
 }
 
 impl Default for FeatureConfig {
@@ -144,6 +149,7 @@ impl Default for FeatureConfig {
             rate_scaled: true,
             vertical: Vertical::Auto,
             heading_min_speed: 0.2,
+            exclude_model_outputs: true,
         }
     }
 }

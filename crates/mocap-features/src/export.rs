@@ -13,6 +13,9 @@
 //! Memory is bounded by one prepared trial plus one shard buffer (20,000 windows x 10 x
 //! 62 f32 = 50 MB by default), whatever the number of windows.
 //!
+//! Model outputs stored as points (angles, forces, Plug-in Gait segment frames) are
+//! removed first when `cfg.exclude_model_outputs` (default).
+//!
 //! Windows: every set marker's windows (class = set index) and, when
 //! `cfg.unlabelled_class`, every extraneous trajectory's windows (class = set length,
 //! "unlabelled"); extraneous trajectories are always neighbours. Trajectories labelled
@@ -31,7 +34,7 @@ use serde::Serialize;
 use crate::config::{FeatureConfig, Scales};
 use crate::features::{FeatureExtractor, ScaleAccumulator};
 use crate::preprocess::{prepare, Prepared};
-use crate::reorder::reorder;
+use crate::reorder::{model_output_points, reorder, without_points};
 use crate::windows::{windows_of_point, Window};
 use crate::Error;
 
@@ -187,7 +190,13 @@ fn load_one(
     set: &MarkerSet,
     cfg: &FeatureConfig,
 ) -> Result<Loaded, mocap_io::Error> {
-    let trial = src.load(i)?;
+    let mut trial = src.load(i)?;
+    if cfg.exclude_model_outputs {
+        let drop = model_output_points(&trial);
+        if !drop.is_empty() {
+            trial = without_points(&trial, &drop).0;
+        }
+    }
     let r = reorder(&trial, set);
     let prepared = prepare(&r.trial, cfg);
     let mut windows = Vec::new();

@@ -166,3 +166,123 @@ mod tests {
         assert_eq!(r.substitutes, vec![4]);
     }
 }
+
+/// Indices of the points of `trial` that are not markers but model outputs stored as
+/// points, which neither training nor labelling should see:
+/// - labels listed in the C3D parameters POINT:ANGLES, FORCES, MOMENTS, POWERS,
+///   SCALARS, REACTIONS (and any other group POINT:TYPE_GROUPS names);
+/// - Vicon Plug-in Gait virtual points: `CentreOfMass*`, and the segment frames, i.e.
+///   four labels `XXXO`, `XXXA`, `XXXL`, `XXXP` sharing a three-letter prefix (HEDO,
+///   HEDA, HEDL, HEDP; PELO, ...), all four present.
+pub fn model_output_points(trial: &Trial) -> Vec<usize> {
+    let mut groups: Vec<String> = [
+        "ANGLES",
+        "FORCES",
+        "MOMENTS",
+        "POWERS",
+        "SCALARS",
+        "REACTIONS",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for g in trial.parameters.strings("POINT", "TYPE_GROUPS") {
+        let g = g.trim().to_ascii_uppercase();
+        if !g.is_empty() && !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    let mut listed: Vec<String> = Vec::new();
+    for g in &groups {
+        for l in trial.parameters.strings("POINT", g) {
+            let l = mocap_io::bare_label(&l).to_ascii_uppercase();
+            if !l.is_empty() {
+                listed.push(l);
+            }
+        }
+    }
+    let bare: Vec<String> = trial
+        .labels
+        .iter()
+        .map(|l| mocap_io::bare_label(l).to_ascii_uppercase())
+        .collect();
+    let has = |s: &str| bare.iter().any(|b| b == s);
+    (0..trial.n_points())
+        .filter(|&p| {
+            let l = &bare[p];
+            if listed.contains(l) || l.starts_with("CENTREOFMASS") || l.starts_with("CENTEROFMASS")
+            {
+                return true;
+            }
+            if l.len() == 4 && l.is_ascii() && "OALP".contains(&l[3..]) {
+                let pre = &l[..3];
+                return ["O", "A", "L", "P"]
+                    .iter()
+                    .all(|s| has(&format!("{pre}{s}")));
+            }
+            false
+        })
+        .collect()
+}
+
+/// A copy of `trial` without the points `drop` lists (indices into `trial`), and for
+/// every kept point its index in `trial`.
+pub fn without_points(trial: &Trial, drop: &[usize]) -> (Trial, Vec<usize>) {
+    let keep: Vec<usize> = (0..trial.n_points())
+        .filter(|p| !drop.contains(p))
+        .collect();
+    let nf = trial.frames();
+    let mut out = Trial::new(nf, keep.len(), trial.rate);
+    out.units = trial.units.clone();
+    out.first_frame = trial.first_frame;
+    out.analog = trial.analog.clone();
+    out.events = trial.events.clone();
+    out.parameters = trial.parameters.clone();
+    for (i, &p) in keep.iter().enumerate() {
+        out.labels[i] = trial.labels[p].clone();
+        out.descriptions[i] = trial.descriptions.get(p).cloned().unwrap_or_default();
+        out.points
+            .slice_mut(s![.., i, ..])
+            .assign(&trial.points.slice(s![.., p, ..]));
+        out.residuals
+            .slice_mut(s![.., i])
+            .assign(&trial.residuals.slice(s![.., p]));
+        out.camera_masks
+            .slice_mut(s![.., i])
+            .assign(&trial.camera_masks.slice(s![.., p]));
+    }
+    (out, keep)
+}
+
+#[cfg(test)]
+mod model_output_tests {
+    use super::*;
+    use mocap_io::params::Parameter;
+
+    #[test]
+    fn finds_model_outputs() {
+        let mut t = Trial::new(2, 8, 100.0);
+        t.labels = [
+            "LASI",
+            "S:LKneeAngles",
+            "HEDO",
+            "HEDA",
+            "HEDL",
+            "HEDP",
+            "CentreOfMass",
+            "LTOP",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        t.parameters.set(
+            "POINT",
+            Parameter::strings("ANGLES", &["LKneeAngles".to_string()]),
+        );
+        assert_eq!(model_output_points(&t), vec![1, 2, 3, 4, 5, 6]);
+        let (u, keep) = without_points(&t, &[1, 2, 3, 4, 5, 6]);
+        assert_eq!(keep, vec![0, 7]);
+        assert_eq!(u.labels, vec!["LASI", "LTOP"]);
+        u.validate().unwrap();
+    }
+}
