@@ -67,15 +67,24 @@ pub fn split_pieces_with_gap(trial: &Trial, max_gap: usize) -> (Trial, Vec<Piece
     out.analog = trial.analog.clone();
     out.events = trial.events.clone();
     out.parameters = trial.parameters.clone();
+    let mut per_source = vec![0usize; trial.n_points()];
+    for pc in &pieces {
+        per_source[pc.source] += 1;
+    }
+    let mut k = 0usize;
     for (i, pc) in pieces.iter().enumerate() {
-        let count = pieces.iter().filter(|q| q.source == pc.source).count();
-        let k = pieces[..i].iter().filter(|q| q.source == pc.source).count();
+        // Pieces are grouped by source: k counts within the current source.
+        if i > 0 && pieces[i - 1].source != pc.source {
+            k = 0;
+        }
+        let count = per_source[pc.source];
         let label = trial.labels.get(pc.source).cloned().unwrap_or_default();
         out.labels[i] = if count > 1 {
             format!("{label}#{}", k + 1)
         } else {
             label
         };
+        k += 1;
         out.descriptions[i] = trial
             .descriptions
             .get(pc.source)

@@ -1,0 +1,103 @@
+//! `mocap-label windows` end to end on the committed Plug-in Gait sample.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn sample() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/samples/nexgen-walk.c3d")
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mocap-label"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn manifest(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn windows_exports_the_sample() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("train");
+    let s = sample();
+    let o = run(&[
+        "windows",
+        "--markerset",
+        "plug-in-gait",
+        "--out",
+        out.to_str().unwrap(),
+        "--shard-size",
+        "1000",
+        s.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = manifest(&out);
+    assert_eq!(m["format"], "mocap-label-windows/1");
+    assert_eq!(m["features"], 62);
+    assert_eq!(m["window"], 10);
+    assert_eq!(m["classes"].as_array().unwrap().len(), 39);
+    let n = m["windows"].as_u64().unwrap();
+    assert!(n > 1000, "{n} windows");
+    let mut total = 0;
+    for sh in m["shards"].as_array().unwrap() {
+        let w = sh["windows"].as_u64().unwrap();
+        total += w;
+        let bytes = std::fs::read(out.join(sh["file"].as_str().unwrap())).unwrap();
+        let h = u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize;
+        assert_eq!(bytes.len(), 8 + h + (w * 10 * 62 * 4 + 5 * w * 8) as usize);
+        let header: serde_json::Value = serde_json::from_slice(&bytes[8..8 + h]).unwrap();
+        assert_eq!(header["x"]["shape"], serde_json::json!([w, 10, 62]));
+        assert_eq!(header["y"]["dtype"], "I64");
+    }
+    assert_eq!(total, n);
+    let scales = m["config"]["scales"].clone();
+    assert!(scales["position"].as_f64().unwrap() > 0.01);
+    // Reusing the manifest's config keeps its scales; options override the rest.
+    let out2 = d.path().join("val");
+    let o = run(&[
+        "windows",
+        "--markerset",
+        "plug-in-gait",
+        "--out",
+        out2.to_str().unwrap(),
+        "--config",
+        out.join("manifest.json").to_str().unwrap(),
+        "--neighbours",
+        "4",
+        s.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m2 = manifest(&out2);
+    assert_eq!(m2["config"]["scales"], scales);
+    assert_eq!(m2["features"], 2 + 6 * 4);
+}
+
+#[test]
+fn windows_errors_exit_1() {
+    let d = tempfile::tempdir().unwrap();
+    let s = sample();
+    let o = run(&[
+        "windows",
+        "--markerset",
+        "no-such-set",
+        "--out",
+        d.path().to_str().unwrap(),
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let o = run(&[
+        "windows",
+        "--markerset",
+        "plug-in-gait",
+        "--out",
+        d.path().to_str().unwrap(),
+        "--window",
+        "0",
+        s.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("window"));
+}
