@@ -1,0 +1,173 @@
+//! Built-in landmark definitions: where the markers of the built-in sets (`ior-full`,
+//! `ior-lower`, `plug-in-gait`) sit on the body model.
+//!
+//! Positions are skin-marker centres (marker radius and an average soft-tissue layer
+//! included) in the frames of the generic 1.70 m model of [`crate::body`]. Where the
+//! gait2354 scale marker set (OpenSim, CC-BY 3.0, Delp et al.) has the same landmark, its
+//! location is used (ASIS, sacrum, knee epicondyles, malleoli, heel, toes, acromion,
+//! sternum); the rest are placed after the anatomical descriptions of the thesis's IOR
+//! table (chapter 5) and of the Vicon Plug-in Gait guide (head band markers, C7, T10,
+//! CLAV, STRN, RBAK, UPA/FRM, wrist bar, FIN, THI/TIB).
+
+use crate::body::{seg, V3Ext};
+use crate::math::V3;
+
+/// Where on the body a landmark is, for occlusion and skin-motion modelling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Region {
+    /// Foot and ankle (often occluded).
+    Foot,
+    /// Shank.
+    Shank,
+    /// Thigh (large skin motion).
+    Thigh,
+    /// Pelvis.
+    Pelvis,
+    /// Trunk.
+    Trunk,
+    /// Head.
+    Head,
+    /// Arm and hand.
+    Arm,
+}
+
+/// One landmark of the right side or the midline (left-side twins are mirrored).
+#[derive(Debug, Clone, Copy)]
+pub struct Landmark {
+    /// Right-side (or midline) segment index.
+    pub segment: usize,
+    /// Nominal marker centre in the segment frame, metres.
+    pub pos: V3,
+    /// Outward skin normal (not necessarily unit; normalised on use).
+    pub normal: V3,
+    /// Nominal soft-tissue thickness under the marker, metres (varied per subject).
+    pub tissue: f64,
+    /// Body region.
+    pub region: Region,
+    /// A medial marker (between the legs or arms; more occluded).
+    pub medial: bool,
+}
+
+const fn lm(segment: usize, pos: V3, normal: V3, tissue: f64, region: Region, medial: bool) -> Landmark {
+    Landmark {
+        segment,
+        pos,
+        normal,
+        tissue,
+        region,
+        medial,
+    }
+}
+
+use Region::*;
+
+/// Bilateral landmarks by name without the side prefix (IOR and Plug-in Gait names).
+const BILATERAL: &[(&str, Landmark)] = &[
+    // IOR (thesis table): foot
+    ("CA", lm(seg::CALCN_R, [-0.02, 0.025, 0.0], [-1.0, 0.1, 0.0], 0.006, Foot, false)),
+    ("IMH", lm(seg::CALCN_R, [0.17, 0.01, -0.04], [0.0, 0.3, -1.0], 0.003, Foot, true)),
+    ("IIT", lm(seg::TOES_R, [0.055, 0.02, -0.01], [0.6, 1.0, 0.0], 0.003, Foot, false)),
+    ("VMH", lm(seg::CALCN_R, [0.15, 0.005, 0.05], [0.0, 0.3, 1.0], 0.003, Foot, false)),
+    ("MM", lm(seg::TIBIA_R, [0.006, -0.3888, -0.038], [0.0, 0.0, -1.0], 0.003, Foot, true)),
+    ("LM", lm(seg::TIBIA_R, [-0.005, -0.41, 0.053], [0.0, 0.0, 1.0], 0.003, Foot, false)),
+    // shank
+    ("TT", lm(seg::TIBIA_R, [0.05, -0.075, 0.0], [1.0, 0.0, 0.0], 0.004, Shank, false)),
+    ("HF", lm(seg::TIBIA_R, [-0.005, -0.07, 0.052], [0.0, 0.0, 1.0], 0.005, Shank, false)),
+    // thigh
+    ("ME", lm(seg::FEMUR_R, [0.0, -0.404, -0.05], [0.0, 0.0, -1.0], 0.005, Thigh, true)),
+    ("LE", lm(seg::FEMUR_R, [0.0, -0.404, 0.05], [0.0, 0.0, 1.0], 0.005, Thigh, false)),
+    ("GT", lm(seg::FEMUR_R, [-0.005, -0.06, 0.095], [0.0, 0.0, 1.0], 0.015, Thigh, false)),
+    // pelvis
+    ("ASIS", lm(seg::PELVIS, [0.02, 0.03, 0.128], [0.6, 0.1, 0.8], 0.012, Pelvis, false)),
+    ("PSIS", lm(seg::PELVIS, [-0.158, 0.045, 0.047], [-1.0, 0.2, 0.3], 0.008, Pelvis, false)),
+    // upper body
+    ("A", lm(seg::TORSO, [-0.01, 0.43, 0.165], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
+    // Plug-in Gait
+    ("FHD", lm(seg::HEAD, [0.085, 0.13, 0.05], [0.8, 0.3, 0.5], 0.004, Head, false)),
+    ("BHD", lm(seg::HEAD, [-0.085, 0.12, 0.05], [-0.8, 0.3, 0.5], 0.004, Head, false)),
+    ("SHO", lm(seg::TORSO, [-0.01, 0.43, 0.165], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
+    ("UPA", lm(seg::HUMERUS_R, [0.0, -0.15, 0.045], [0.0, 0.0, 1.0], 0.01, Arm, false)),
+    ("ELB", lm(seg::HUMERUS_R, [0.005, -0.28, 0.035], [0.0, 0.0, 1.0], 0.004, Arm, false)),
+    ("FRM", lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false)),
+    ("FRA", lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false)),
+    ("WRA", lm(seg::RADIUS_R, [0.0, -0.225, 0.045], [0.0, 0.0, 1.0], 0.003, Arm, false)),
+    ("WRB", lm(seg::RADIUS_R, [-0.015, -0.225, -0.03], [-0.3, 0.0, -1.0], 0.003, Arm, true)),
+    ("FIN", lm(seg::HAND_R, [-0.015, -0.08, 0.025], [-1.0, 0.0, 0.2], 0.003, Arm, false)),
+    ("ASI", lm(seg::PELVIS, [0.02, 0.03, 0.128], [0.6, 0.1, 0.8], 0.012, Pelvis, false)),
+    ("PSI", lm(seg::PELVIS, [-0.158, 0.045, 0.047], [-1.0, 0.2, 0.3], 0.008, Pelvis, false)),
+    ("THI", lm(seg::FEMUR_R, [0.01, -0.25, 0.085], [0.0, 0.0, 1.0], 0.015, Thigh, false)),
+    ("KNE", lm(seg::FEMUR_R, [0.0, -0.404, 0.05], [0.0, 0.0, 1.0], 0.005, Thigh, false)),
+    ("TIB", lm(seg::TIBIA_R, [0.005, -0.26, 0.06], [0.2, 0.0, 1.0], 0.008, Shank, false)),
+    ("ANK", lm(seg::TIBIA_R, [-0.005, -0.41, 0.053], [0.0, 0.0, 1.0], 0.003, Foot, false)),
+    ("HEE", lm(seg::CALCN_R, [-0.02, 0.025, 0.0], [-1.0, 0.1, 0.0], 0.006, Foot, false)),
+    ("TOE", lm(seg::CALCN_R, [0.175, 0.03, 0.005], [0.0, 1.0, 0.0], 0.003, Foot, false)),
+    ("MT5", lm(seg::CALCN_R, [0.15, 0.005, 0.05], [0.0, 0.3, 1.0], 0.003, Foot, false)),
+];
+
+/// Midline landmarks.
+const MIDLINE: &[(&str, Landmark)] = &[
+    ("L5", lm(seg::PELVIS, [-0.165, 0.085, 0.0], [-1.0, 0.0, 0.0], 0.01, Pelvis, false)),
+    ("C7", lm(seg::TORSO, [-0.075, 0.47, 0.0], [-1.0, 0.4, 0.0], 0.005, Trunk, false)),
+    ("T10", lm(seg::TORSO, [-0.115, 0.2, 0.0], [-1.0, 0.0, 0.0], 0.006, Trunk, false)),
+    ("CLAV", lm(seg::TORSO, [0.05, 0.41, 0.0], [1.0, 0.3, 0.0], 0.004, Trunk, false)),
+    ("STRN", lm(seg::TORSO, [0.1, 0.25, 0.0], [1.0, 0.0, 0.0], 0.008, Trunk, false)),
+    ("SACR", lm(seg::PELVIS, [-0.16, 0.04, 0.0], [-1.0, 0.0, 0.0], 0.008, Pelvis, false)),
+];
+
+/// Plug-in Gait's asymmetric right-back (scapula) marker.
+const RBAK: Landmark = lm(seg::TORSO, [-0.1, 0.36, 0.08], [-1.0, 0.0, 0.3], 0.01, Trunk, false);
+
+/// The built-in landmark of a marker label (`LASI`, `RCA`, `C7`, `RBAK`, ... ;
+/// case-insensitive), mirrored for the left side, or `None` when unknown.
+pub fn landmark(label: &str) -> Option<Landmark> {
+    let l = label.trim().to_ascii_uppercase();
+    if l == "RBAK" {
+        return Some(RBAK);
+    }
+    if let Some((_, m)) = MIDLINE.iter().find(|(n, _)| *n == l) {
+        return Some(*m);
+    }
+    let (side, rest) = l.split_at(1.min(l.len()));
+    let right = match side {
+        "R" => true,
+        "L" => false,
+        _ => return None,
+    };
+    let (_, m) = BILATERAL.iter().find(|(n, _)| *n == rest)?;
+    Some(if right { *m } else { m.mirrored() })
+}
+
+impl Landmark {
+    /// The left-side twin of a right-side landmark.
+    pub fn mirrored(&self) -> Landmark {
+        Landmark {
+            segment: crate::body::left_of(self.segment),
+            pos: self.pos.mirror(),
+            normal: self.normal.mirror(),
+            ..*self
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mocap_io::markerset::MarkerSet;
+
+    #[test]
+    fn every_builtin_marker_has_a_landmark() {
+        for set in mocap_io::markerset::BUILTIN_SETS {
+            let ms = MarkerSet::builtin(set).unwrap();
+            for m in &ms.markers {
+                assert!(landmark(&m.label).is_some(), "{set}: {}", m.label);
+            }
+        }
+        let l = landmark("LASI").unwrap();
+        let r = landmark("RASI").unwrap();
+        assert_eq!(l.segment, r.segment);
+        assert!(l.pos[2] < 0.0 && r.pos[2] > 0.0);
+        assert_eq!(landmark("LKNE").unwrap().segment, seg::FEMUR_L);
+        assert!(landmark("XYZ").is_none());
+    }
+}

@@ -1,0 +1,162 @@
+//! Placing a marker set on a subject: built-in landmarks or `MarkerDef` segment + offset,
+//! soft tissue, placement error and skin-motion parameters.
+
+use rand::Rng;
+use rand_distr::{Distribution, Normal, UnitSphere};
+
+use crate::body::{self, q, seg};
+use crate::landmarks::{self, Region};
+use crate::math::{self, V3};
+use crate::subject::Subject;
+use crate::{Error, Result};
+use mocap_io::markerset::MarkerSet;
+
+/// One marker placed on the subject.
+#[derive(Debug, Clone)]
+pub struct Placed {
+    /// Label.
+    pub label: String,
+    /// Description.
+    pub description: String,
+    /// Segment index.
+    pub segment: usize,
+    /// Marker centre in the segment frame, metres (subject-scaled, with tissue and error).
+    pub local: V3,
+    /// Body region.
+    pub region: Region,
+    /// Medial marker.
+    pub medial: bool,
+    /// Side: -1 left, 0 midline, +1 right.
+    pub side: i8,
+    /// Coordinate driving the skin-motion artefact.
+    pub sta_coord: usize,
+    /// Linear skin-motion coefficients (metres per radian) in the segment frame.
+    pub sta_lin: V3,
+    /// Quadratic skin-motion coefficients (metres per radian squared).
+    pub sta_quad: V3,
+    /// Breathing displacement (metres at full breath) in the segment frame.
+    pub breath: V3,
+}
+
+/// Places every marker of `set` on `subject`. Markers are found by their built-in
+/// landmark (by label) first, else by `MarkerDef::segment` + `offset` (an OpenSim marker
+/// location, scaled with the segment). A marker with neither is an error naming it.
+pub fn place<R: Rng>(set: &MarkerSet, subject: &Subject, diameter_mm: f64, rng: &mut R) -> Result<Vec<Placed>> {
+    let mut out = Vec::with_capacity(set.len());
+    let err_sd = subject.placement_sd_mm / 1000.0;
+    let radius_extra = (diameter_mm - 14.0) / 2000.0;
+    for m in &set.markers {
+        let from_def = match (&m.segment, m.offset) {
+            (Some(s), Some(o)) => Some((s, o)),
+            _ => None,
+        };
+        let (segment, pos, normal, tissue, region, medial) =
+            if let Some(lm) = landmarks::landmark(&m.label).filter(|_| from_def.is_none()) {
+                (lm.segment, lm.pos, lm.normal, lm.tissue, lm.region, lm.medial)
+            } else if let Some((s, o)) = from_def {
+                let si = body::segment_index(s).ok_or_else(|| Error::Unplaceable {
+                    label: m.label.clone(),
+                    reason: format!("unknown segment {s:?}"),
+                })?;
+                if !o.iter().all(|v| v.is_finite() && v.abs() < 2.0) {
+                    return Err(Error::Unplaceable {
+                        label: m.label.clone(),
+                        reason: format!("offset {o:?} not finite or beyond 2 m"),
+                    });
+                }
+                let (region, normal) = region_of(si, o);
+                (si, o, normal, 0.005, region, false)
+            } else {
+                return Err(Error::Unplaceable {
+                    label: m.label.clone(),
+                    reason: "no built-in landmark of this name and no segment + offset".into(),
+                });
+            };
+        let sc = subject.scales[segment];
+        let n = math::normalize(normal);
+        let mut local = [pos[0] * sc[0], pos[1] * sc[1], pos[2] * sc[2]];
+        local = math::add(local, math::scale(n, tissue * (subject.tissue - 1.0) + radius_extra));
+        // Placement error: mostly tangential to the skin (palpation), clamped to 20 mm.
+        let e: [f64; 3] = UnitSphere.sample(rng);
+        let mag = Normal::new(0.0, err_sd)
+            .map(|d| d.sample(rng))
+            .unwrap_or(0.0)
+            .abs()
+            .min(0.02);
+        let e = math::sub(e, math::scale(n, math::dot(e, n)));
+        local = math::add(local, math::scale(math::normalize(e), mag));
+        let side = body::side_of(segment);
+        let (sta_coord, amp) = sta_source(segment, region, &m.label);
+        let amp = amp * subject.skin_motion * (0.5 + subject.tissue * 0.5);
+        let mut lin = [0.0; 3];
+        let mut quad = [0.0; 3];
+        for c in 0..3 {
+            lin[c] = amp * rng.random_range(-1.0..=1.0);
+            quad[c] = 0.5 * amp * rng.random_range(-1.0..=1.0);
+        }
+        let breath = if segment == seg::TORSO {
+            math::scale(n, 0.004 * subject.tissue * rng.random_range(0.5..=1.5))
+        } else {
+            [0.0; 3]
+        };
+        out.push(Placed {
+            label: m.label.clone(),
+            description: m.description.clone(),
+            segment,
+            local,
+            region,
+            medial,
+            side,
+            sta_coord,
+            sta_lin: lin,
+            sta_quad: quad,
+            breath,
+        });
+    }
+    Ok(out)
+}
+
+/// Region and outward direction of a marker given only by segment and offset.
+fn region_of(s: usize, o: V3) -> (Region, V3) {
+    let region = match s {
+        seg::PELVIS => Region::Pelvis,
+        seg::FEMUR_R | seg::FEMUR_L => Region::Thigh,
+        seg::TIBIA_R | seg::TIBIA_L => Region::Shank,
+        seg::TALUS_R | seg::TALUS_L | seg::CALCN_R | seg::CALCN_L | seg::TOES_R | seg::TOES_L => {
+            Region::Foot
+        }
+        seg::TORSO => Region::Trunk,
+        seg::HEAD => Region::Head,
+        _ => Region::Arm,
+    };
+    // Outward = away from the segment's long axis.
+    let n = [o[0], 0.0, o[2]];
+    (region, if math::norm(n) > 1e-6 { n } else { [0.0, 1.0, 0.0] })
+}
+
+/// The coordinate whose angle drives a marker's skin motion, and the amplitude (metres
+/// per radian) after Cappozzo et al. (1996) and Leardini et al. (2005): thigh markers up
+/// to 2-3 cm over the knee's range, shank about 1 cm, foot and head a few mm.
+fn sta_source(s: usize, region: Region, label: &str) -> (usize, f64) {
+    let right = body::side_of(s) >= 0;
+    let leg = |r: usize| if right { r } else { r + q::LEG_L };
+    let arm = |r: usize| if right { r } else { r + q::ARM_L };
+    match region {
+        Region::Thigh => (leg(q::KNEE_R), 0.012),
+        Region::Shank => (leg(q::KNEE_R), 0.006),
+        Region::Foot => (leg(q::ANKLE_R), 0.003),
+        Region::Pelvis => (leg(q::HIP_FLEX_R), 0.005),
+        Region::Head => (q::NECK_FLEX, 0.001),
+        Region::Trunk => {
+            let l = label.to_ascii_uppercase();
+            if l.starts_with('L') && (l.contains("SHO") || l == "LA") {
+                (q::ARM_FLEX_L, 0.008)
+            } else if l.contains("SHO") || l == "RA" || l == "RBAK" {
+                (q::ARM_FLEX_R, 0.008)
+            } else {
+                (q::LUMBAR_EXT, 0.004)
+            }
+        }
+        Region::Arm => (arm(q::ELBOW_R), 0.005),
+    }
+}
