@@ -144,7 +144,6 @@ pub fn generate_with_motion(cfg: &SynthConfig, seed: u64, mot: Option<&MotData>)
     } else {
         0.0
     };
-    let vert = if z_up { 2 } else { 1 };
     {
         let pts = trial.points.as_slice_mut().unwrap_or(&mut []);
         let res = trial.residuals.as_slice_mut().unwrap_or(&mut []);
@@ -334,10 +333,6 @@ pub fn generate_with_motion(cfg: &SynthConfig, seed: u64, mot: Option<&MotData>)
         tracks,
         config: cfg.clone(),
     };
-    let _ = vert;
-    if cfg.layout == Layout::Tracker {
-        // The tracker trial is the main one; keep the labelled one too.
-    }
     Ok(Synthetic {
         trial,
         tracker,
@@ -386,6 +381,7 @@ fn kinematics(
     let mut pos = start; // pelvis x, z (OpenSim ground)
     let mut prev: Option<[V3; 6]> = None;
     let mut vel = [0.0f64; 2];
+    let mut prev_dy: Option<f64> = None;
     let feet = [
         (seg::CALCN_R, HEEL),
         (seg::CALCN_R, BALL),
@@ -421,7 +417,21 @@ fn kinematics(
         let anchored = p[q::ANCHOR] > 0.5 && p[q::LIFT] <= 1e-4;
         if let Some(pr) = prev {
             if anchored {
-                let a = best.1;
+                // The supporting point: low, and still on the ground (small displacement
+                // when the body moves on at the current velocity), so that a swinging
+                // foot brushing the floor does not become the anchor.
+                let mut a = best.1;
+                let mut score = f64::INFINITY;
+                for (i, c) in cp.iter().enumerate() {
+                    let floor = if i < 3 { p[q::FLOOR_R] } else { p[q::FLOOR_L] };
+                    let gx = c[0] + vel[0] * dt - pr[i][0];
+                    let gz = c[2] + vel[1] * dt - pr[i][2];
+                    let sc = (c[1] - floor - best.0) + 0.5 * (gx * gx + gz * gz).sqrt();
+                    if sc < score {
+                        score = sc;
+                        a = i;
+                    }
+                }
                 dxz = [pr[a][0] - cp[a][0], pr[a][2] - cp[a][2]];
                 let inst = [dxz[0] / dt, dxz[1] / dt];
                 // Velocity estimate for later flight phases (moving average, 0.1 s).
@@ -435,6 +445,21 @@ fn kinematics(
                 };
                 dxz = [v[0] * dt, v[1] * dt];
             }
+        }
+        // Rate limits (contact changes between key postures must not teleport the
+        // body): 3 m/s vertically while supported, 7 m/s horizontally.
+        let dy = match prev_dy {
+            Some(py) if anchored => {
+                let lim = 3.0 * dt;
+                py + (dy - py).clamp(-lim, lim)
+            }
+            _ => dy,
+        };
+        prev_dy = Some(dy);
+        let hl = (dxz[0] * dxz[0] + dxz[1] * dxz[1]).sqrt();
+        if hl > 7.0 * dt {
+            let f = 7.0 * dt / hl;
+            dxz = [dxz[0] * f, dxz[1] * f];
         }
         pos = [pos[0] + dxz[0], pos[1] + dxz[1]];
         let shift = [dxz[0], dy, dxz[1]];
@@ -606,9 +631,6 @@ fn make_ghosts(cfg: &SynthConfig, trial: &Trial, placed: &[Placed], rng: &mut Ch
                     events: Vec::new(),
                     end: 0,
                 });
-                if pools.len() == 1 && first == 0 {
-                    // A pool whose first event starts at frame 0.
-                }
                 pools.len() - 1
             }
         };

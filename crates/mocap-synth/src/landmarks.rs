@@ -65,7 +65,7 @@ use Region::*;
 /// Bilateral landmarks by name without the side prefix (IOR and Plug-in Gait names).
 const BILATERAL: &[(&str, Landmark)] = &[
     // IOR (thesis table): foot
-    ("CA", lm(seg::CALCN_R, [-0.02, 0.025, 0.0], [-1.0, 0.1, 0.0], 0.006, Foot, false)),
+    ("CA", lm(seg::CALCN_R, [-0.005, 0.03, 0.0], [-1.0, 0.1, 0.0], 0.006, Foot, false)),
     ("IMH", lm(seg::CALCN_R, [0.17, 0.01, -0.04], [0.0, 0.3, -1.0], 0.003, Foot, true)),
     ("IIT", lm(seg::TOES_R, [0.055, 0.02, -0.01], [0.6, 1.0, 0.0], 0.003, Foot, false)),
     ("VMH", lm(seg::CALCN_R, [0.15, 0.005, 0.05], [0.0, 0.3, 1.0], 0.003, Foot, false)),
@@ -80,38 +80,38 @@ const BILATERAL: &[(&str, Landmark)] = &[
     ("GT", lm(seg::FEMUR_R, [-0.005, -0.06, 0.095], [0.0, 0.0, 1.0], 0.015, Thigh, false)),
     // pelvis
     ("ASIS", lm(seg::PELVIS, [0.02, 0.03, 0.128], [0.6, 0.1, 0.8], 0.012, Pelvis, false)),
-    ("PSIS", lm(seg::PELVIS, [-0.158, 0.045, 0.047], [-1.0, 0.2, 0.3], 0.008, Pelvis, false)),
+    ("PSIS", lm(seg::PELVIS, [-0.145, 0.045, 0.047], [-1.0, 0.2, 0.3], 0.008, Pelvis, false)),
     // upper body
-    ("A", lm(seg::TORSO, [-0.01, 0.43, 0.165], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
+    ("A", lm(seg::TORSO, [-0.02, 0.415, 0.15], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
     // Plug-in Gait
-    ("FHD", lm(seg::HEAD, [0.085, 0.13, 0.05], [0.8, 0.3, 0.5], 0.004, Head, false)),
-    ("BHD", lm(seg::HEAD, [-0.085, 0.12, 0.05], [-0.8, 0.3, 0.5], 0.004, Head, false)),
-    ("SHO", lm(seg::TORSO, [-0.01, 0.43, 0.165], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
+    ("FHD", lm(seg::HEAD, [0.1, 0.17, 0.055], [0.8, 0.3, 0.5], 0.004, Head, false)),
+    ("BHD", lm(seg::HEAD, [-0.07, 0.15, 0.055], [-0.8, 0.3, 0.5], 0.004, Head, false)),
+    ("SHO", lm(seg::TORSO, [-0.02, 0.415, 0.15], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
     ("UPA", lm(seg::HUMERUS_R, [0.0, -0.15, 0.045], [0.0, 0.0, 1.0], 0.01, Arm, false)),
-    ("ELB", lm(seg::HUMERUS_R, [0.005, -0.28, 0.035], [0.0, 0.0, 1.0], 0.004, Arm, false)),
+    ("ELB", lm(seg::HUMERUS_R, [0.005, -0.265, 0.035], [0.0, 0.0, 1.0], 0.004, Arm, false)),
     ("FRM", lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false)),
     ("FRA", lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false)),
-    ("WRA", lm(seg::RADIUS_R, [0.0, -0.225, 0.045], [0.0, 0.0, 1.0], 0.003, Arm, false)),
-    ("WRB", lm(seg::RADIUS_R, [-0.015, -0.225, -0.03], [-0.3, 0.0, -1.0], 0.003, Arm, true)),
-    ("FIN", lm(seg::HAND_R, [-0.015, -0.08, 0.025], [-1.0, 0.0, 0.2], 0.003, Arm, false)),
+    ("WRA", lm(seg::RADIUS_R, [0.0, -0.24, 0.045], [0.0, 0.0, 1.0], 0.003, Arm, false)),
+    ("WRB", lm(seg::RADIUS_R, [-0.015, -0.24, -0.03], [-0.3, 0.0, -1.0], 0.003, Arm, true)),
+    ("FIN", lm(seg::HAND_R, [-0.015, -0.065, 0.025], [-1.0, 0.0, 0.2], 0.003, Arm, false)),
     ("ASI", lm(seg::PELVIS, [0.02, 0.03, 0.128], [0.6, 0.1, 0.8], 0.012, Pelvis, false)),
-    ("PSI", lm(seg::PELVIS, [-0.158, 0.045, 0.047], [-1.0, 0.2, 0.3], 0.008, Pelvis, false)),
+    ("PSI", lm(seg::PELVIS, [-0.145, 0.045, 0.047], [-1.0, 0.2, 0.3], 0.008, Pelvis, false)),
     ("THI", lm(seg::FEMUR_R, [0.01, -0.25, 0.085], [0.0, 0.0, 1.0], 0.015, Thigh, false)),
     ("KNE", lm(seg::FEMUR_R, [0.0, -0.404, 0.05], [0.0, 0.0, 1.0], 0.005, Thigh, false)),
     ("TIB", lm(seg::TIBIA_R, [0.005, -0.26, 0.06], [0.2, 0.0, 1.0], 0.008, Shank, false)),
     ("ANK", lm(seg::TIBIA_R, [-0.005, -0.41, 0.053], [0.0, 0.0, 1.0], 0.003, Foot, false)),
-    ("HEE", lm(seg::CALCN_R, [-0.02, 0.025, 0.0], [-1.0, 0.1, 0.0], 0.006, Foot, false)),
-    ("TOE", lm(seg::CALCN_R, [0.175, 0.03, 0.005], [0.0, 1.0, 0.0], 0.003, Foot, false)),
+    ("HEE", lm(seg::CALCN_R, [-0.005, 0.03, 0.0], [-1.0, 0.1, 0.0], 0.006, Foot, false)),
+    ("TOE", lm(seg::CALCN_R, [0.175, 0.02, 0.005], [0.0, 1.0, 0.0], 0.003, Foot, false)),
     ("MT5", lm(seg::CALCN_R, [0.15, 0.005, 0.05], [0.0, 0.3, 1.0], 0.003, Foot, false)),
 ];
 
 /// Midline landmarks.
 const MIDLINE: &[(&str, Landmark)] = &[
     ("L5", lm(seg::PELVIS, [-0.165, 0.085, 0.0], [-1.0, 0.0, 0.0], 0.01, Pelvis, false)),
-    ("C7", lm(seg::TORSO, [-0.075, 0.47, 0.0], [-1.0, 0.4, 0.0], 0.005, Trunk, false)),
+    ("C7", lm(seg::TORSO, [-0.08, 0.45, 0.0], [-1.0, 0.4, 0.0], 0.005, Trunk, false)),
     ("T10", lm(seg::TORSO, [-0.115, 0.2, 0.0], [-1.0, 0.0, 0.0], 0.006, Trunk, false)),
     ("CLAV", lm(seg::TORSO, [0.05, 0.41, 0.0], [1.0, 0.3, 0.0], 0.004, Trunk, false)),
-    ("STRN", lm(seg::TORSO, [0.1, 0.25, 0.0], [1.0, 0.0, 0.0], 0.008, Trunk, false)),
+    ("STRN", lm(seg::TORSO, [0.1, 0.22, 0.0], [1.0, 0.0, 0.0], 0.008, Trunk, false)),
     ("SACR", lm(seg::PELVIS, [-0.16, 0.04, 0.0], [-1.0, 0.0, 0.0], 0.008, Pelvis, false)),
 ];
 

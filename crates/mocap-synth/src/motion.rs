@@ -240,7 +240,7 @@ impl Motion {
         pose.0[q::LUMBAR_EXT] += d(1.0) * (pose.0[q::BREATH] - 0.5);
     }
 
-    /// Walking or running back and forth: straight stretches of 3-6 s (1.8-3 s running)
+    /// Walking or running back and forth: straight stretches of 2.5-4.5 s (1.2-2 s running)
     /// joined by 180-degree turns.
     fn locomotion(&self, t: f64, pose: &mut Pose, run: bool) {
         let v = &self.v;
@@ -249,15 +249,15 @@ impl Motion {
         } else {
             (0.85 + 0.15 * v[0]) * self.speed
         };
-        let walk = if run { 1.8 + 1.2 * v[1] } else { 3.0 + 3.0 * v[1] };
-        let turn = if run { 1.4 + 0.6 * v[2] } else { 1.2 + 0.8 * v[2] };
+        let walk = if run { 1.2 + 0.8 * v[1] } else { 2.5 + 2.0 * v[1] };
+        let turn = if run { 2.0 + 1.0 * v[2] } else { 2.0 + 1.0 * v[2] };
         let cycle = walk + turn;
         let n = (t / cycle).floor();
         let u = t - n * cycle;
         let dir = if v[3] < 0.5 { 1.0 } else { -1.0 };
         let turning = ramp(u, walk, walk + turn);
         let in_turn = (turning * (1.0 - turning) * 4.0).min(1.0);
-        let a = self.amp * (1.0 - 0.45 * in_turn);
+        let a = self.amp * (1.0 - 0.55 * in_turn);
         let phase = TAU * freq * t;
         let hr = harmonics(phase);
         let p = &mut pose.0;
@@ -473,10 +473,10 @@ impl Motion {
         let n = (t / self.period).floor();
         let u = t - n * self.period;
         let t_off = 0.4 + 0.3 * v[1];
-        let fall = (2.0 * box_h / G).sqrt();
+        let first = n == 0.0;
+        let fall = if first { (2.0 * box_h / G).sqrt() } else { 0.3 };
         let land = t_off + fall;
         let p = &mut pose.0;
-        let first = n == 0.0;
         let h0 = if first { box_h } else { 0.0 };
         // Lean forward before stepping off.
         let lean = smooth((u - t_off + 0.3) / 0.3) * (1.0 - smooth((u - land) / 0.2));
@@ -507,7 +507,7 @@ impl Motion {
                 Self::crouch(p, s, r, l, 0.2);
             } else {
                 let tf = 0.3 + 0.2 * v[4];
-                let (s, ankle, lift, arms) = Self::cmj(ul + 0.2, absorb, tf);
+                let (s, ankle, lift, arms) = Self::cmj(ul, absorb, tf);
                 Self::crouch(p, s, r, l, 0.0);
                 p[q::ANKLE_R] += ankle;
                 p[q::ANKLE_L] += ankle;
@@ -666,7 +666,9 @@ impl Motion {
         p[q::HIP_ROT_R + fb] += d(35.0) * w;
         p[q::HIP_ADD_R + fb] -= d(20.0) * w;
         Self::arms_in(p, w);
-        let open = ramp(u, 0.2, t_in - 0.3) * (1.0 - w);
+        let open = ramp(u, 0.2, t_in - 0.3)
+            * (1.0 - w)
+            * (1.0 - ramp(u, t_in + spin_len + 0.5, self.period - 0.1));
         p[q::ARM_ADD_R] -= d(60.0) * open;
         p[q::ARM_ADD_L] -= d(60.0) * open;
         self.breath(t, pose);
