@@ -333,10 +333,8 @@ pub struct SynthConfig {
 impl Default for SynthConfig {
     fn default() -> Self {
         SynthConfig {
-            markerset: MarkerSet::builtin("plug-in-gait").unwrap_or(MarkerSet {
-                name: "plug-in-gait".into(),
-                markers: Vec::new(),
-            }),
+            markerset: MarkerSet::builtin("plug-in-gait")
+                .unwrap_or_else(|_| MarkerSet::new("plug-in-gait", Vec::new())),
             tasks: Vec::new(),
             side: None,
             frames: 1000,

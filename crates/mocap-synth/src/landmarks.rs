@@ -47,6 +47,11 @@ pub struct Landmark {
     pub region: Region,
     /// A medial marker (between the legs or arms; more occluded).
     pub medial: bool,
+    /// Largest extra outward offset, metres (wands, wrist bars; drawn per subject).
+    pub wand: f64,
+    /// Largest shift along the segment's long axis, metres (markers placed "on the lower
+    /// third" rather than on a bony landmark; drawn per subject).
+    pub slide: f64,
 }
 
 const fn lm(segment: usize, pos: V3, normal: V3, tissue: f64, region: Region, medial: bool) -> Landmark {
@@ -57,7 +62,14 @@ const fn lm(segment: usize, pos: V3, normal: V3, tissue: f64, region: Region, me
         tissue,
         region,
         medial,
+        wand: 0.0,
+        slide: 0.0,
     }
+}
+
+/// A landmark on a wand or bar (`wand`) or freely placed along the segment (`slide`).
+const fn free(l: Landmark, wand: f64, slide: f64) -> Landmark {
+    Landmark { wand, slide, ..l }
 }
 
 use Region::*;
@@ -85,20 +97,20 @@ const BILATERAL: &[(&str, Landmark)] = &[
     ("A", lm(seg::TORSO, [-0.02, 0.415, 0.15], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
     // Plug-in Gait
     ("FHD", lm(seg::HEAD, [0.1, 0.17, 0.055], [0.8, 0.3, 0.5], 0.004, Head, false)),
-    ("BHD", lm(seg::HEAD, [-0.07, 0.15, 0.055], [-0.8, 0.3, 0.5], 0.004, Head, false)),
+    ("BHD", lm(seg::HEAD, [-0.055, 0.15, 0.055], [-0.8, 0.3, 0.5], 0.004, Head, false)),
     ("SHO", lm(seg::TORSO, [-0.02, 0.415, 0.15], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
-    ("UPA", lm(seg::HUMERUS_R, [0.0, -0.15, 0.045], [0.0, 0.0, 1.0], 0.01, Arm, false)),
+    ("UPA", free(lm(seg::HUMERUS_R, [0.0, -0.15, 0.045], [0.0, 0.0, 1.0], 0.01, Arm, false), 0.03, 0.04)),
     ("ELB", lm(seg::HUMERUS_R, [0.005, -0.265, 0.035], [0.0, 0.0, 1.0], 0.004, Arm, false)),
-    ("FRM", lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false)),
-    ("FRA", lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false)),
-    ("WRA", lm(seg::RADIUS_R, [0.0, -0.24, 0.045], [0.0, 0.0, 1.0], 0.003, Arm, false)),
-    ("WRB", lm(seg::RADIUS_R, [-0.015, -0.24, -0.03], [-0.3, 0.0, -1.0], 0.003, Arm, true)),
-    ("FIN", lm(seg::HAND_R, [-0.015, -0.065, 0.025], [-1.0, 0.0, 0.2], 0.003, Arm, false)),
+    ("FRM", free(lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false), 0.03, 0.04)),
+    ("FRA", free(lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false), 0.03, 0.04)),
+    ("WRA", free(lm(seg::RADIUS_R, [0.0, -0.24, 0.045], [0.0, 0.0, 1.0], 0.003, Arm, false), 0.035, 0.0)),
+    ("WRB", free(lm(seg::RADIUS_R, [-0.015, -0.24, -0.03], [-0.3, 0.0, -1.0], 0.003, Arm, true), 0.035, 0.0)),
+    ("FIN", lm(seg::HAND_R, [-0.015, -0.085, 0.025], [-1.0, 0.0, 0.2], 0.003, Arm, false)),
     ("ASI", lm(seg::PELVIS, [0.02, 0.03, 0.128], [0.6, 0.1, 0.8], 0.012, Pelvis, false)),
     ("PSI", lm(seg::PELVIS, [-0.145, 0.045, 0.047], [-1.0, 0.2, 0.3], 0.008, Pelvis, false)),
-    ("THI", lm(seg::FEMUR_R, [0.01, -0.25, 0.085], [0.0, 0.0, 1.0], 0.015, Thigh, false)),
+    ("THI", free(lm(seg::FEMUR_R, [0.01, -0.23, 0.085], [0.0, 0.0, 1.0], 0.015, Thigh, false), 0.05, 0.07)),
     ("KNE", lm(seg::FEMUR_R, [0.0, -0.404, 0.05], [0.0, 0.0, 1.0], 0.005, Thigh, false)),
-    ("TIB", lm(seg::TIBIA_R, [0.005, -0.26, 0.06], [0.2, 0.0, 1.0], 0.008, Shank, false)),
+    ("TIB", free(lm(seg::TIBIA_R, [0.005, -0.2, 0.06], [0.2, 0.0, 1.0], 0.008, Shank, false), 0.05, 0.05)),
     ("ANK", lm(seg::TIBIA_R, [-0.005, -0.41, 0.053], [0.0, 0.0, 1.0], 0.003, Foot, false)),
     ("HEE", lm(seg::CALCN_R, [-0.005, 0.03, 0.0], [-1.0, 0.1, 0.0], 0.006, Foot, false)),
     ("TOE", lm(seg::CALCN_R, [0.175, 0.02, 0.005], [0.0, 1.0, 0.0], 0.003, Foot, false)),
@@ -109,7 +121,7 @@ const BILATERAL: &[(&str, Landmark)] = &[
 const MIDLINE: &[(&str, Landmark)] = &[
     ("L5", lm(seg::PELVIS, [-0.165, 0.085, 0.0], [-1.0, 0.0, 0.0], 0.01, Pelvis, false)),
     ("C7", lm(seg::TORSO, [-0.08, 0.45, 0.0], [-1.0, 0.4, 0.0], 0.005, Trunk, false)),
-    ("T10", lm(seg::TORSO, [-0.115, 0.2, 0.0], [-1.0, 0.0, 0.0], 0.006, Trunk, false)),
+    ("T10", lm(seg::TORSO, [-0.115, 0.17, 0.0], [-1.0, 0.0, 0.0], 0.006, Trunk, false)),
     ("CLAV", lm(seg::TORSO, [0.05, 0.41, 0.0], [1.0, 0.3, 0.0], 0.004, Trunk, false)),
     ("STRN", lm(seg::TORSO, [0.1, 0.22, 0.0], [1.0, 0.0, 0.0], 0.008, Trunk, false)),
     ("SACR", lm(seg::PELVIS, [-0.16, 0.04, 0.0], [-1.0, 0.0, 0.0], 0.008, Pelvis, false)),

@@ -50,8 +50,12 @@ pub fn place<R: Rng>(set: &MarkerSet, subject: &Subject, diameter_mm: f64, rng: 
             (Some(s), Some(o)) => Some((s, o)),
             _ => None,
         };
+        let mut wand = 0.0;
+        let mut slide = 0.0;
         let (segment, pos, normal, tissue, region, medial) =
             if let Some(lm) = landmarks::landmark(&m.label).filter(|_| from_def.is_none()) {
+                wand = lm.wand;
+                slide = lm.slide;
                 (lm.segment, lm.pos, lm.normal, lm.tissue, lm.region, lm.medial)
             } else if let Some((s, o)) = from_def {
                 let si = body::segment_index(s).ok_or_else(|| Error::Unplaceable {
@@ -76,6 +80,12 @@ pub fn place<R: Rng>(set: &MarkerSet, subject: &Subject, diameter_mm: f64, rng: 
         let n = math::normalize(normal);
         let mut local = [pos[0] * sc[0], pos[1] * sc[1], pos[2] * sc[2]];
         local = math::add(local, math::scale(n, tissue * (subject.tissue - 1.0) + radius_extra));
+        if wand > 0.0 {
+            local = math::add(local, math::scale(n, rng.random_range(0.0..=wand)));
+        }
+        if slide > 0.0 {
+            local[1] += rng.random_range(-slide..=slide) * sc[1];
+        }
         // Placement error: mostly tangential to the skin (palpation), clamped to 20 mm.
         let e: [f64; 3] = UnitSphere.sample(rng);
         let mag = Normal::new(0.0, err_sd)

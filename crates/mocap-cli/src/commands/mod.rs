@@ -4,6 +4,7 @@ pub mod analyze;
 pub mod convert;
 pub mod info;
 pub mod report;
+pub mod synth;
 
 /// Error type of a command: anything displayable.
 pub type CmdResult = Result<std::process::ExitCode, Box<dyn std::error::Error>>;

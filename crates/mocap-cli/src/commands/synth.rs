@@ -1,0 +1,278 @@
+//! `mocap-label synth`: synthetic labelled trials with ground truth.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use mocap_io::markerset::MarkerSet;
+use mocap_synth::{mot, Layout, Side, SynthConfig, Task, TaskWeight, Vertical};
+
+use super::CmdResult;
+
+/// Generate synthetic labelled trials (C3D) with a ground-truth JSON sidecar.
+///
+/// Each trial is written as OUT.c3d (labelled: set markers, then GHOST_n / EXTRA_n points),
+/// OUT.truth.json (the ground truth) and, with --layout tracker|both, OUT.tracker.c3d
+/// (unlabelled tracks `*n`, truth in POINT:DESCRIPTIONS).
+#[derive(clap::Args)]
+#[command(after_help = "Examples:\n  \
+    mocap-label synth --markerset plug-in-gait --task gait --frames 2000 --rate 100 --seed 1 -o walk.c3d\n  \
+    mocap-label synth --markerset ior-full --tasks gait:3,squat,jump --count 100 --out-dir data/synth\n  \
+    mocap-label synth --markerset model.osim --task replay --mot normal.mot -o replay.c3d\n\
+    Tasks: static, gait, hip-rotation, squat, drop, step, jump, axel, pirouette, run, replay (needs --mot).")]
+pub struct Args {
+    /// Marker set: a built-in name (ior-full, ior-lower, plug-in-gait) or a file (.xml, .osim, .json).
+    #[arg(long, default_value = "plug-in-gait")]
+    markerset: String,
+    /// One task.
+    #[arg(long, conflicts_with = "tasks")]
+    task: Option<String>,
+    /// A task mix, comma-separated, each optionally weighted: `gait:3,squat,jump:0.5`.
+    #[arg(long)]
+    tasks: Option<String>,
+    /// Side for one-sided tasks (default: drawn per trial).
+    #[arg(long, value_parser = ["left", "right", "both"])]
+    side: Option<String>,
+    /// Frames per trial.
+    #[arg(long)]
+    frames: Option<usize>,
+    /// Draw the frame count per trial uniformly in FRAMES..=FRAMES_MAX.
+    #[arg(long)]
+    frames_max: Option<usize>,
+    /// Point rate in Hz.
+    #[arg(long)]
+    rate: Option<f64>,
+    /// Draw the rate per trial from this comma-separated list (e.g. 60,100,120,200).
+    #[arg(long, value_delimiter = ',')]
+    rates: Vec<f64>,
+    /// Seed (trial i of a data set uses SEED + i).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Lab vertical axis.
+    #[arg(long, value_parser = ["z", "y", "random"])]
+    vertical: Option<String>,
+    /// Output file (one trial).
+    #[arg(short = 'o', long, conflicts_with = "out_dir")]
+    output: Option<PathBuf>,
+    /// Number of trials (with --out-dir).
+    #[arg(long, default_value_t = 1)]
+    count: usize,
+    /// Output folder for a data set: synth-00000.c3d, synth-00001.c3d, ...
+    #[arg(long)]
+    out_dir: Option<PathBuf>,
+    /// Base configuration (SynthConfig JSON); the other options override it.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// OpenSim .mot motion for the `replay` task (joint angles, gait2392 names).
+    #[arg(long)]
+    mot: Option<PathBuf>,
+    /// Layouts to write.
+    #[arg(long, value_parser = ["labelled", "tracker", "both"])]
+    layout: Option<String>,
+    /// Switch every corruption off (noise, occlusion, ghosts, extraneous, fragmentation).
+    #[arg(long)]
+    clean: bool,
+    /// No measurement noise.
+    #[arg(long)]
+    no_noise: bool,
+    /// No occlusions.
+    #[arg(long)]
+    no_occlusion: bool,
+    /// No ghost markers.
+    #[arg(long)]
+    no_ghosts: bool,
+    /// No extraneous markers.
+    #[arg(long)]
+    no_extraneous: bool,
+    /// No fragmentation or swaps in the tracker view.
+    #[arg(long)]
+    no_fragmentation: bool,
+    /// Print the effective configuration as JSON and exit.
+    #[arg(long)]
+    print_config: bool,
+}
+
+fn parse_tasks(s: &str) -> Result<Vec<TaskWeight>, String> {
+    s.split(',')
+        .filter(|x| !x.trim().is_empty())
+        .map(|item| {
+            let (name, w) = match item.split_once(':') {
+                Some((n, w)) => (
+                    n,
+                    w.trim()
+                        .parse::<f64>()
+                        .map_err(|_| format!("bad weight in {item:?}"))?,
+                ),
+                None => (item, 1.0),
+            };
+            let task = Task::from_name(name).ok_or_else(|| format!("unknown task {name:?}"))?;
+            Ok(TaskWeight { task, weight: w })
+        })
+        .collect()
+}
+
+fn config(args: &Args) -> Result<SynthConfig, Box<dyn std::error::Error>> {
+    let mut cfg = match &args.config {
+        Some(p) => serde_json::from_str::<SynthConfig>(&std::fs::read_to_string(p)?)
+            .map_err(|e| format!("{}: {e}", p.display()))?,
+        None => SynthConfig::default(),
+    };
+    if args.config.is_none() || args.markerset != "plug-in-gait" {
+        cfg.markerset = MarkerSet::load(&args.markerset)?;
+    }
+    if let Some(t) = &args.task {
+        cfg.tasks = parse_tasks(t)?;
+        if cfg.tasks.len() != 1 {
+            return Err("--task takes one task (use --tasks for a mix)".into());
+        }
+    }
+    if let Some(t) = &args.tasks {
+        cfg.tasks = parse_tasks(t)?;
+    }
+    if let Some(s) = &args.side {
+        cfg.side = Some(match s.as_str() {
+            "left" => Side::Left,
+            "right" => Side::Right,
+            _ => Side::Both,
+        });
+    }
+    if let Some(f) = args.frames {
+        cfg.frames = f;
+    }
+    if args.frames_max.is_some() {
+        cfg.frames_max = args.frames_max;
+    }
+    if let Some(r) = args.rate {
+        cfg.rate = r;
+    }
+    if !args.rates.is_empty() {
+        cfg.rate_choices = args.rates.clone();
+    }
+    if let Some(v) = &args.vertical {
+        cfg.vertical = match v.as_str() {
+            "z" => Vertical::Z,
+            "y" => Vertical::Y,
+            _ => Vertical::Random,
+        };
+    }
+    if let Some(l) = &args.layout {
+        cfg.layout = match l.as_str() {
+            "tracker" => Layout::Tracker,
+            "both" => Layout::Both,
+            _ => Layout::Labelled,
+        };
+    }
+    if args.clean {
+        cfg = cfg.clean();
+    }
+    cfg.noise.enabled &= !args.no_noise;
+    cfg.occlusion.enabled &= !args.no_occlusion;
+    cfg.ghosts.enabled &= !args.no_ghosts;
+    cfg.extraneous.enabled &= !args.no_extraneous;
+    cfg.fragmentation.enabled &= !args.no_fragmentation;
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+/// `walk.c3d` -> `walk.truth.json`, `walk.tracker.c3d`.
+fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "synth".into());
+    path.with_file_name(format!("{stem}{suffix}"))
+}
+
+/// Runs `synth`.
+pub fn run(args: Args) -> CmdResult {
+    let cfg = config(&args)?;
+    if args.print_config {
+        println!("{}", serde_json::to_string_pretty(&cfg)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    let motion = match &args.mot {
+        Some(p) => Some(mot::read_mot(p)?),
+        None => None,
+    };
+    let outputs: Vec<(PathBuf, u64)> = match (&args.output, &args.out_dir) {
+        (Some(o), None) => {
+            if args.count != 1 {
+                return Err("--count needs --out-dir".into());
+            }
+            vec![(o.clone(), args.seed)]
+        }
+        (None, Some(d)) => {
+            std::fs::create_dir_all(d)?;
+            (0..args.count)
+                .map(|i| {
+                    (
+                        d.join(format!("synth-{i:05}.c3d")),
+                        args.seed.wrapping_add(i as u64),
+                    )
+                })
+                .collect()
+        }
+        _ => return Err("give -o FILE or --out-dir DIR".into()),
+    };
+    let started = std::time::Instant::now();
+    let mut total_frames = 0usize;
+    for (path, seed) in &outputs {
+        let s = mocap_synth::generate_with_motion(&cfg, *seed, motion.as_ref())?;
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "c3d".into());
+        mocap_io::write_trial(&s.trial, path)?;
+        if let Some(t) = &s.tracker {
+            mocap_io::write_trial(t, with_suffix(path, &format!(".tracker.{ext}")))?;
+        }
+        let truth = serde_json::to_string_pretty(&s.truth)?;
+        mocap_io::atomic_write(&with_suffix(path, ".truth.json"), truth.as_bytes())?;
+        total_frames += s.trial.frames();
+        let ghosts = s.trial.labels.iter().filter(|l| l.starts_with("GHOST_")).count();
+        let extras = s.trial.labels.iter().filter(|l| l.starts_with("EXTRA_")).count();
+        eprintln!(
+            "wrote {} ({} {}, {} frames at {} Hz, {} markers, {} ghost tracks, {} extraneous, {} tracker tracks, seed {})",
+            path.display(),
+            s.truth.task.name(),
+            match s.truth.side {
+                Side::Left => "left",
+                Side::Right => "right",
+                Side::Both => "both",
+            },
+            s.trial.frames(),
+            s.trial.rate,
+            cfg.markerset.len(),
+            ghosts,
+            extras,
+            s.truth.tracks.len(),
+            seed
+        );
+    }
+    eprintln!(
+        "{} trial(s), {} frames in {:.2} s",
+        outputs.len(),
+        total_frames,
+        started.elapsed().as_secs_f64()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn task_mix() {
+        let t = parse_tasks("gait:3,squat, jump:0.5").unwrap();
+        assert_eq!(t.len(), 3);
+        assert_eq!(t[0].task, Task::Gait);
+        assert_eq!(t[0].weight, 3.0);
+        assert_eq!(t[2].weight, 0.5);
+        assert!(parse_tasks("walk").is_err());
+        assert!(parse_tasks("gait:x").is_err());
+        assert_eq!(
+            with_suffix(Path::new("a/b.c3d"), ".truth.json"),
+            PathBuf::from("a/b.truth.json")
+        );
+    }
+}
