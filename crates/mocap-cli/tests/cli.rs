@@ -168,6 +168,9 @@ fn report_writes_a_self_contained_page() {
     let page = std::fs::read_to_string(&html).unwrap();
     assert!(page.contains("<svg") && page.contains("LASI"));
     // No network: the only URL is the SVG namespace.
-    assert!(page.replace("http://www.w3.org/2000/svg", "").find("http").is_none());
+    assert!(page
+        .replace("http://www.w3.org/2000/svg", "")
+        .find("http")
+        .is_none());
     assert!(!page.contains("<script src") && !page.contains("<link"));
 }

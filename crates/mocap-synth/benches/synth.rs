@@ -5,7 +5,8 @@ use mocap_synth::{generate, SynthConfig, Task, TaskWeight};
 fn config(task: Task, frames: usize) -> SynthConfig {
     let mut set = mocap_io::markerset::MarkerSet::builtin("plug-in-gait").unwrap();
     // 40 markers: Plug-in Gait (39) plus SACR.
-    set.markers.push(mocap_io::markerset::MarkerDef::new("SACR", "sacrum"));
+    set.markers
+        .push(mocap_io::markerset::MarkerDef::new("SACR", "sacrum"));
     SynthConfig {
         markerset: set,
         tasks: vec![TaskWeight { task, weight: 1.0 }],
@@ -22,9 +23,10 @@ fn bench(c: &mut Criterion) {
     for task in [Task::Gait, Task::Static, Task::Jump] {
         let cfg = config(task, frames);
         assert_eq!(cfg.markerset.len(), 40);
-        g.bench_function(format!("{}_40markers_100hz_{frames}frames", task.name()), |b| {
-            b.iter(|| generate(&cfg, 7).unwrap())
-        });
+        g.bench_function(
+            format!("{}_40markers_100hz_{frames}frames", task.name()),
+            |b| b.iter(|| generate(&cfg, 7).unwrap()),
+        );
     }
     let mut clean = config(Task::Gait, frames).clean();
     clean.subject.skin_motion = 0.0;

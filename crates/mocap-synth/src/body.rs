@@ -19,9 +19,27 @@ pub const N_SEG: usize = 21;
 
 /// Segment names in model order (a parent always precedes its children).
 pub const SEGMENTS: [&str; N_SEG] = [
-    "pelvis", "femur_r", "tibia_r", "talus_r", "calcn_r", "toes_r", "femur_l", "tibia_l",
-    "talus_l", "calcn_l", "toes_l", "torso", "head", "humerus_r", "ulna_r", "radius_r",
-    "hand_r", "humerus_l", "ulna_l", "radius_l", "hand_l",
+    "pelvis",
+    "femur_r",
+    "tibia_r",
+    "talus_r",
+    "calcn_r",
+    "toes_r",
+    "femur_l",
+    "tibia_l",
+    "talus_l",
+    "calcn_l",
+    "toes_l",
+    "torso",
+    "head",
+    "humerus_r",
+    "ulna_r",
+    "radius_r",
+    "hand_r",
+    "humerus_l",
+    "ulna_l",
+    "radius_l",
+    "hand_l",
 ];
 
 /// Segment indices.
@@ -81,17 +99,56 @@ pub const N_COORD: usize = 48;
 
 /// Coordinate names (gait2392 / Rajagopal names; angles in radians inside the crate).
 pub const COORDS: [&str; N_COORD] = [
-    "pelvis_tilt", "pelvis_list", "pelvis_rotation", "pelvis_tx", "pelvis_ty", "pelvis_tz",
-    "hip_flexion_r", "hip_adduction_r", "hip_rotation_r", "knee_angle_r", "ankle_angle_r",
-    "subtalar_angle_r", "mtp_angle_r", "hip_flexion_l", "hip_adduction_l", "hip_rotation_l",
-    "knee_angle_l", "ankle_angle_l", "subtalar_angle_l", "mtp_angle_l", "lumbar_extension",
-    "lumbar_bending", "lumbar_rotation", "neck_flexion", "neck_bending", "neck_rotation",
-    "arm_flex_r", "arm_add_r", "arm_rot_r", "elbow_flex_r", "pro_sup_r", "wrist_flex_r",
-    "wrist_dev_r", "arm_flex_l", "arm_add_l", "arm_rot_l", "elbow_flex_l", "pro_sup_l",
-    "wrist_flex_l", "wrist_dev_l",
+    "pelvis_tilt",
+    "pelvis_list",
+    "pelvis_rotation",
+    "pelvis_tx",
+    "pelvis_ty",
+    "pelvis_tz",
+    "hip_flexion_r",
+    "hip_adduction_r",
+    "hip_rotation_r",
+    "knee_angle_r",
+    "ankle_angle_r",
+    "subtalar_angle_r",
+    "mtp_angle_r",
+    "hip_flexion_l",
+    "hip_adduction_l",
+    "hip_rotation_l",
+    "knee_angle_l",
+    "ankle_angle_l",
+    "subtalar_angle_l",
+    "mtp_angle_l",
+    "lumbar_extension",
+    "lumbar_bending",
+    "lumbar_rotation",
+    "neck_flexion",
+    "neck_bending",
+    "neck_rotation",
+    "arm_flex_r",
+    "arm_add_r",
+    "arm_rot_r",
+    "elbow_flex_r",
+    "pro_sup_r",
+    "wrist_flex_r",
+    "wrist_dev_r",
+    "arm_flex_l",
+    "arm_add_l",
+    "arm_rot_l",
+    "elbow_flex_l",
+    "pro_sup_l",
+    "wrist_flex_l",
+    "wrist_dev_l",
     // Not in OpenSim: the generator's global heading (rad, about the vertical) and the
     // ground-contact controls, kept with the pose so that tasks set everything in one place.
-    "heading", "lift", "floor_r", "floor_l", "anchor", "breath", "vel_x", "vel_z",
+    "heading",
+    "lift",
+    "floor_r",
+    "floor_l",
+    "anchor",
+    "breath",
+    "vel_x",
+    "vel_z",
 ];
 
 /// Coordinate indices (see [`COORDS`]).
@@ -338,9 +395,21 @@ impl Body {
         };
         for (side, base) in [(1.0f64, 0usize), (-1.0, q::LEG_L)] {
             let (femur, tibia, talus, calcn, toes) = if side > 0.0 {
-                (seg::FEMUR_R, seg::TIBIA_R, seg::TALUS_R, seg::CALCN_R, seg::TOES_R)
+                (
+                    seg::FEMUR_R,
+                    seg::TIBIA_R,
+                    seg::TALUS_R,
+                    seg::CALCN_R,
+                    seg::TOES_R,
+                )
             } else {
-                (seg::FEMUR_L, seg::TIBIA_L, seg::TALUS_L, seg::CALCN_L, seg::TOES_L)
+                (
+                    seg::FEMUR_L,
+                    seg::TIBIA_L,
+                    seg::TALUS_L,
+                    seg::CALCN_L,
+                    seg::TOES_L,
+                )
             };
             let hip = math::zxy(
                 p[q::HIP_FLEX_R + base],

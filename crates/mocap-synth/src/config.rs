@@ -390,7 +390,11 @@ impl SynthConfig {
         if !(h[0] >= 0.5 && h[1] <= 3.0 && h[0] <= h[1]) {
             return bad(format!("subject.height {h:?}"));
         }
-        if self.tasks.iter().any(|t| !(t.weight.is_finite() && t.weight > 0.0)) {
+        if self
+            .tasks
+            .iter()
+            .any(|t| !(t.weight.is_finite() && t.weight > 0.0))
+        {
             return bad("task weights must be positive".into());
         }
         if self.markerset.is_empty() {
@@ -400,7 +404,10 @@ impl SynthConfig {
             ("noise.sigma_mm", self.noise.sigma_mm),
             ("ghosts.distance_mm", self.ghosts.distance_mm),
             ("subject.tissue", self.subject.tissue),
-            ("subject.placement_error_mm", self.subject.placement_error_mm),
+            (
+                "subject.placement_error_mm",
+                self.subject.placement_error_mm,
+            ),
         ];
         for (n, [a, b]) in pairs {
             if !(a.is_finite() && b.is_finite() && a >= 0.0 && a <= b) {
@@ -414,15 +421,17 @@ impl SynthConfig {
             ("occlusion.max_s", o.max_s),
             ("ghosts.per_min", self.ghosts.per_min),
             ("ghosts.max_s", self.ghosts.max_s),
-            ("fragmentation.breaks_per_min", self.fragmentation.breaks_per_min),
+            (
+                "fragmentation.breaks_per_min",
+                self.fragmentation.breaks_per_min,
+            ),
             ("subject.skin_motion", self.subject.skin_motion),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(format!("{n} = {v}"));
             }
         }
-        if self.extraneous.second_person_markers[0] > self.extraneous.second_person_markers[1]
-        {
+        if self.extraneous.second_person_markers[0] > self.extraneous.second_person_markers[1] {
             return bad("extraneous.second_person_markers range reversed".into());
         }
         Ok(())

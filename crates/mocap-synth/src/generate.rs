@@ -45,7 +45,11 @@ const TIP: V3 = [0.055, -0.005, 0.0];
 
 /// Like [`generate`], with an OpenSim motion to replay (used when the task drawn is
 /// [`Task::Replay`]; a configuration whose task mix is empty replays it always).
-pub fn generate_with_motion(cfg: &SynthConfig, seed: u64, mot: Option<&MotData>) -> Result<Synthetic> {
+pub fn generate_with_motion(
+    cfg: &SynthConfig,
+    seed: u64,
+    mot: Option<&MotData>,
+) -> Result<Synthetic> {
     cfg.validate()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // --- trial-level draws
@@ -74,7 +78,12 @@ pub fn generate_with_motion(cfg: &SynthConfig, seed: u64, mot: Option<&MotData>)
     };
     let subject = Subject::random(&cfg.subject, &mut rng);
     let body = subject.body();
-    let placed = markers::place(&cfg.markerset, &subject, cfg.subject.marker_diameter_mm, &mut rng)?;
+    let placed = markers::place(
+        &cfg.markerset,
+        &subject,
+        cfg.subject.marker_diameter_mm,
+        &mut rng,
+    )?;
     let motion = Motion::new(task, side, mot.cloned(), &mut rng);
     let start = [
         uniform(&mut rng, [-cfg.volume[0], cfg.volume[0]]) * 0.5,
@@ -93,7 +102,9 @@ pub fn generate_with_motion(cfg: &SynthConfig, seed: u64, mot: Option<&MotData>)
     let t_first = if exact { 0.0 } else { -1.0 / kr };
     let mut keys = vec![0f32; nkeys * m * 3];
     let mut low = vec![false; nkeys * m];
-    kinematics(&body, &motion, &placed, start, z_up, t_first, kr, &mut keys, &mut low);
+    kinematics(
+        &body, &motion, &placed, start, z_up, t_first, kr, &mut keys, &mut low,
+    );
     // --- interpolation to the trial rate
     let mut trial = Trial::new(frames, m, rate);
     {
@@ -161,7 +172,9 @@ pub fn generate_with_motion(cfg: &SynthConfig, seed: u64, mot: Option<&MotData>)
             }
         }
         if cfg.occlusion.enabled {
-            occlude(cfg, &placed, frames, rate, &low, m, &key_of, &mut rng, &mut fast, pts, res);
+            occlude(
+                cfg, &placed, frames, rate, &low, m, &key_of, &mut rng, &mut fast, pts, res,
+            );
         }
     }
     // Noise and occlusion of extraneous points (low occlusion: they are in the open).
@@ -204,7 +217,8 @@ pub fn generate_with_motion(cfg: &SynthConfig, seed: u64, mot: Option<&MotData>)
     let n_total = m + ghosts.len() + extras.len();
     if n_total > m {
         let mut pts = Array3::from_elem((frames, n_total, 3), f32::NAN);
-        pts.slice_mut(ndarray::s![.., ..m, ..]).assign(&trial.points);
+        pts.slice_mut(ndarray::s![.., ..m, ..])
+            .assign(&trial.points);
         let mut res = Array2::from_elem((frames, n_total), -1.0f32);
         res.slice_mut(ndarray::s![.., ..m]).assign(&trial.residuals);
         let resid = (noise_sd as f32).max(0.1);
@@ -401,7 +415,11 @@ fn kinematics(
         let p = &pose.0;
         let mut cp = [[0.0; 3]; 6];
         for (c, (s, loc)) in cp.iter_mut().zip(feet.iter()) {
-            *c = fr[*s].apply([loc[0] * body.scale[*s][0], loc[1] * body.scale[*s][1], loc[2]]);
+            *c = fr[*s].apply([
+                loc[0] * body.scale[*s][0],
+                loc[1] * body.scale[*s][1],
+                loc[2],
+            ]);
         }
         // Lowest point of each foot relative to its floor.
         let mut best = (f64::INFINITY, 0usize);
@@ -436,7 +454,10 @@ fn kinematics(
                 let inst = [dxz[0] / dt, dxz[1] / dt];
                 // Velocity estimate for later flight phases (moving average, 0.1 s).
                 let w = (dt / 0.1).min(1.0);
-                vel = [vel[0] + w * (inst[0] - vel[0]), vel[1] + w * (inst[1] - vel[1])];
+                vel = [
+                    vel[0] + w * (inst[0] - vel[0]),
+                    vel[1] + w * (inst[1] - vel[1]),
+                ];
             } else {
                 let v = if p[q::VEL_X] != 0.0 || p[q::VEL_Z] != 0.0 {
                     [p[q::VEL_X], p[q::VEL_Z]]
@@ -546,7 +567,10 @@ fn occlude(
     let ln_med = o.median_s.max(1e-4).ln();
     let max_len = ((o.max_s * rate).round() as usize).max(1);
     let f_side = [rng.random_range(0.08..0.3), rng.random_range(0.08..0.3)];
-    let ph = [rng.random_range(0.0..std::f64::consts::TAU), rng.random_range(0.0..std::f64::consts::TAU)];
+    let ph = [
+        rng.random_range(0.0..std::f64::consts::TAU),
+        rng.random_range(0.0..std::f64::consts::TAU),
+    ];
     let factors: Vec<f64> = placed
         .iter()
         .map(|p| if p.medial { o.medial_factor } else { 1.0 })
@@ -555,8 +579,16 @@ fn occlude(
     for f in 0..frames {
         let t = f as f64 / rate;
         let shadow = [
-            1.0 + 3.0 * o.side_correlation * (std::f64::consts::TAU * f_side[0] * t + ph[0]).sin().max(0.0),
-            1.0 + 3.0 * o.side_correlation * (std::f64::consts::TAU * f_side[1] * t + ph[1]).sin().max(0.0),
+            1.0 + 3.0
+                * o.side_correlation
+                * (std::f64::consts::TAU * f_side[0] * t + ph[0])
+                    .sin()
+                    .max(0.0),
+            1.0 + 3.0
+                * o.side_correlation
+                * (std::f64::consts::TAU * f_side[1] * t + ph[1])
+                    .sin()
+                    .max(0.0),
         ];
         let k = key_of(f);
         for j in 0..m {
@@ -594,13 +626,22 @@ struct GhostPool {
     end: usize,
 }
 
-fn make_ghosts(cfg: &SynthConfig, trial: &Trial, placed: &[Placed], rng: &mut ChaCha8Rng, fast: &mut Fast) -> Vec<GhostPool> {
+fn make_ghosts(
+    cfg: &SynthConfig,
+    trial: &Trial,
+    placed: &[Placed],
+    rng: &mut ChaCha8Rng,
+    fast: &mut Fast,
+) -> Vec<GhostPool> {
     let frames = trial.frames();
     let rate = trial.rate;
     let g = &cfg.ghosts;
     let lambda = g.per_min * frames as f64 / rate / 60.0;
     let n = if lambda > 0.0 {
-        Poisson::new(lambda).map(|p| p.sample(rng) as usize).unwrap_or(0).min(100_000)
+        Poisson::new(lambda)
+            .map(|p| p.sample(rng) as usize)
+            .unwrap_or(0)
+            .min(100_000)
     } else {
         0
     };
@@ -610,14 +651,20 @@ fn make_ghosts(cfg: &SynthConfig, trial: &Trial, placed: &[Placed], rng: &mut Ch
             let src = rng.random_range(0..placed.len());
             let first = rng.random_range(0..frames);
             let mean = (max_len as f64 / 3.0).max(1.0);
-            let len = ((-mean * (1.0 - rng.random_range(0.0..1.0f64)).ln()).ceil() as usize).clamp(1, max_len);
+            let len = ((-mean * (1.0 - rng.random_range(0.0..1.0f64)).ln()).ceil() as usize)
+                .clamp(1, max_len);
             let dir: [f64; 3] = rand_distr::UnitSphere.sample(rng);
             let dist = uniform(rng, g.distance_mm);
-            (src, first, (first + len - 1).min(frames - 1), [
-                (dir[0] * dist) as f32,
-                (dir[1] * dist) as f32,
-                (dir[2] * dist) as f32,
-            ])
+            (
+                src,
+                first,
+                (first + len - 1).min(frames - 1),
+                [
+                    (dir[0] * dist) as f32,
+                    (dir[1] * dist) as f32,
+                    (dir[2] * dist) as f32,
+                ],
+            )
         })
         .collect();
     events.sort_by_key(|e| e.1);
@@ -730,7 +777,10 @@ fn static_and_reflections(
         };
         let mut d = vec![f32::NAN; frames * 3];
         let (p_on, p_off) = if reflection {
-            (1.0 / (rng.random_range(0.5..3.0) * rate), 1.0 / (rng.random_range(0.05..0.5) * rate))
+            (
+                1.0 / (rng.random_range(0.5..3.0) * rate),
+                1.0 / (rng.random_range(0.05..0.5) * rate),
+            )
         } else {
             (1.0, 1.0 / (rng.random_range(0.1..1.0) * rate))
         };
@@ -780,19 +830,35 @@ fn fragment(
                     .map(|p| p.sample(rng) as usize)
                     .unwrap_or(0)
                     .min(1000);
-                let mut cuts: Vec<usize> = (0..n).map(|_| rng.random_range(s.first..=s.last)).collect();
+                let mut cuts: Vec<usize> =
+                    (0..n).map(|_| rng.random_range(s.first..=s.last)).collect();
                 cuts.sort_unstable();
                 cuts.dedup();
                 for c in cuts {
                     if c > a {
                         let t = pieces.len();
-                        pieces.push((j, Span { first: a, last: c - 1, ..s.clone() }, t));
+                        pieces.push((
+                            j,
+                            Span {
+                                first: a,
+                                last: c - 1,
+                                ..s.clone()
+                            },
+                            t,
+                        ));
                         a = c;
                     }
                 }
             }
             let t = pieces.len();
-            pieces.push((j, Span { first: a, ..s.clone() }, t));
+            pieces.push((
+                j,
+                Span {
+                    first: a,
+                    ..s.clone()
+                },
+                t,
+            ));
         }
     }
     if fr.enabled && fr.swap_prob > 0.0 && m > 1 {
@@ -803,13 +869,16 @@ fn fragment(
         let mut f = 1;
         while f < trial.frames() {
             for a in 0..m {
-                let Some(pa) = trial.point(f, a) else { continue };
+                let Some(pa) = trial.point(f, a) else {
+                    continue;
+                };
                 for b in a + 1..m {
                     let Some(pb) = trial.point(f, b) else {
                         close[a * m + b] = false;
                         continue;
                     };
-                    let dd = (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2);
+                    let dd =
+                        (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2);
                     let now = dd < d2;
                     if now && !close[a * m + b] && rng.random_bool(fr.swap_prob.clamp(0.0, 1.0)) {
                         swap(&mut pieces, a, b, f);
@@ -895,8 +964,14 @@ fn set_parameters(trial: &mut Trial, z_up: bool, seed: u64, task: Task, side: Si
         "POINT",
         Parameter::strings("Y_SCREEN", &[if z_up { "+Z" } else { "+Y" }.into()]),
     );
-    p.set("MANUFACTURER", Parameter::strings("COMPANY", &["mocap-label".into()]));
-    p.set("MANUFACTURER", Parameter::strings("SOFTWARE", &["mocap-label synth".into()]));
+    p.set(
+        "MANUFACTURER",
+        Parameter::strings("COMPANY", &["mocap-label".into()]),
+    );
+    p.set(
+        "MANUFACTURER",
+        Parameter::strings("SOFTWARE", &["mocap-label synth".into()]),
+    );
     p.set("SYNTH", Parameter::strings("SEED", &[seed.to_string()]));
     p.set("SYNTH", Parameter::strings("TASK", &[task.name().into()]));
     p.set(

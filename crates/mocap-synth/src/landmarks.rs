@@ -54,7 +54,14 @@ pub struct Landmark {
     pub slide: f64,
 }
 
-const fn lm(segment: usize, pos: V3, normal: V3, tissue: f64, region: Region, medial: bool) -> Landmark {
+const fn lm(
+    segment: usize,
+    pos: V3,
+    normal: V3,
+    tissue: f64,
+    region: Region,
+    medial: bool,
+) -> Landmark {
     Landmark {
         segment,
         pos,
@@ -77,58 +84,483 @@ use Region::*;
 /// Bilateral landmarks by name without the side prefix (IOR and Plug-in Gait names).
 const BILATERAL: &[(&str, Landmark)] = &[
     // IOR (thesis table): foot
-    ("CA", lm(seg::CALCN_R, [-0.005, 0.03, 0.0], [-1.0, 0.1, 0.0], 0.006, Foot, false)),
-    ("IMH", lm(seg::CALCN_R, [0.17, 0.01, -0.04], [0.0, 0.3, -1.0], 0.003, Foot, true)),
-    ("IIT", lm(seg::TOES_R, [0.055, 0.02, -0.01], [0.6, 1.0, 0.0], 0.003, Foot, false)),
-    ("VMH", lm(seg::CALCN_R, [0.15, 0.005, 0.05], [0.0, 0.3, 1.0], 0.003, Foot, false)),
-    ("MM", lm(seg::TIBIA_R, [0.006, -0.3888, -0.038], [0.0, 0.0, -1.0], 0.003, Foot, true)),
-    ("LM", lm(seg::TIBIA_R, [-0.005, -0.41, 0.053], [0.0, 0.0, 1.0], 0.003, Foot, false)),
+    (
+        "CA",
+        lm(
+            seg::CALCN_R,
+            [-0.005, 0.03, 0.0],
+            [-1.0, 0.1, 0.0],
+            0.006,
+            Foot,
+            false,
+        ),
+    ),
+    (
+        "IMH",
+        lm(
+            seg::CALCN_R,
+            [0.17, 0.01, -0.04],
+            [0.0, 0.3, -1.0],
+            0.003,
+            Foot,
+            true,
+        ),
+    ),
+    (
+        "IIT",
+        lm(
+            seg::TOES_R,
+            [0.055, 0.02, -0.01],
+            [0.6, 1.0, 0.0],
+            0.003,
+            Foot,
+            false,
+        ),
+    ),
+    (
+        "VMH",
+        lm(
+            seg::CALCN_R,
+            [0.15, 0.005, 0.05],
+            [0.0, 0.3, 1.0],
+            0.003,
+            Foot,
+            false,
+        ),
+    ),
+    (
+        "MM",
+        lm(
+            seg::TIBIA_R,
+            [0.006, -0.3888, -0.038],
+            [0.0, 0.0, -1.0],
+            0.003,
+            Foot,
+            true,
+        ),
+    ),
+    (
+        "LM",
+        lm(
+            seg::TIBIA_R,
+            [-0.005, -0.41, 0.053],
+            [0.0, 0.0, 1.0],
+            0.003,
+            Foot,
+            false,
+        ),
+    ),
     // shank
-    ("TT", lm(seg::TIBIA_R, [0.05, -0.075, 0.0], [1.0, 0.0, 0.0], 0.004, Shank, false)),
-    ("HF", lm(seg::TIBIA_R, [-0.005, -0.07, 0.052], [0.0, 0.0, 1.0], 0.005, Shank, false)),
+    (
+        "TT",
+        lm(
+            seg::TIBIA_R,
+            [0.05, -0.075, 0.0],
+            [1.0, 0.0, 0.0],
+            0.004,
+            Shank,
+            false,
+        ),
+    ),
+    (
+        "HF",
+        lm(
+            seg::TIBIA_R,
+            [-0.005, -0.07, 0.052],
+            [0.0, 0.0, 1.0],
+            0.005,
+            Shank,
+            false,
+        ),
+    ),
     // thigh
-    ("ME", lm(seg::FEMUR_R, [0.0, -0.404, -0.05], [0.0, 0.0, -1.0], 0.005, Thigh, true)),
-    ("LE", lm(seg::FEMUR_R, [0.0, -0.404, 0.05], [0.0, 0.0, 1.0], 0.005, Thigh, false)),
-    ("GT", lm(seg::FEMUR_R, [-0.005, -0.06, 0.095], [0.0, 0.0, 1.0], 0.015, Thigh, false)),
+    (
+        "ME",
+        lm(
+            seg::FEMUR_R,
+            [0.0, -0.404, -0.05],
+            [0.0, 0.0, -1.0],
+            0.005,
+            Thigh,
+            true,
+        ),
+    ),
+    (
+        "LE",
+        lm(
+            seg::FEMUR_R,
+            [0.0, -0.404, 0.05],
+            [0.0, 0.0, 1.0],
+            0.005,
+            Thigh,
+            false,
+        ),
+    ),
+    (
+        "GT",
+        lm(
+            seg::FEMUR_R,
+            [-0.005, -0.06, 0.095],
+            [0.0, 0.0, 1.0],
+            0.015,
+            Thigh,
+            false,
+        ),
+    ),
     // pelvis
-    ("ASIS", lm(seg::PELVIS, [0.02, 0.03, 0.128], [0.6, 0.1, 0.8], 0.012, Pelvis, false)),
-    ("PSIS", lm(seg::PELVIS, [-0.145, 0.045, 0.047], [-1.0, 0.2, 0.3], 0.008, Pelvis, false)),
+    (
+        "ASIS",
+        lm(
+            seg::PELVIS,
+            [0.02, 0.03, 0.128],
+            [0.6, 0.1, 0.8],
+            0.012,
+            Pelvis,
+            false,
+        ),
+    ),
+    (
+        "PSIS",
+        lm(
+            seg::PELVIS,
+            [-0.145, 0.045, 0.047],
+            [-1.0, 0.2, 0.3],
+            0.008,
+            Pelvis,
+            false,
+        ),
+    ),
     // upper body
-    ("A", lm(seg::TORSO, [-0.02, 0.415, 0.15], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
+    (
+        "A",
+        lm(
+            seg::TORSO,
+            [-0.02, 0.415, 0.15],
+            [0.0, 1.0, 0.4],
+            0.004,
+            Trunk,
+            false,
+        ),
+    ),
     // Plug-in Gait
-    ("FHD", lm(seg::HEAD, [0.1, 0.17, 0.055], [0.8, 0.3, 0.5], 0.004, Head, false)),
-    ("BHD", lm(seg::HEAD, [-0.055, 0.15, 0.055], [-0.8, 0.3, 0.5], 0.004, Head, false)),
-    ("SHO", lm(seg::TORSO, [-0.02, 0.415, 0.15], [0.0, 1.0, 0.4], 0.004, Trunk, false)),
-    ("UPA", free(lm(seg::HUMERUS_R, [0.0, -0.15, 0.045], [0.0, 0.0, 1.0], 0.01, Arm, false), 0.03, 0.04)),
-    ("ELB", lm(seg::HUMERUS_R, [0.005, -0.265, 0.035], [0.0, 0.0, 1.0], 0.004, Arm, false)),
-    ("FRM", free(lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false), 0.03, 0.04)),
-    ("FRA", free(lm(seg::RADIUS_R, [0.0, -0.12, 0.045], [0.0, 0.0, 1.0], 0.008, Arm, false), 0.03, 0.04)),
-    ("WRA", free(lm(seg::RADIUS_R, [0.0, -0.24, 0.045], [0.0, 0.0, 1.0], 0.003, Arm, false), 0.035, 0.0)),
-    ("WRB", free(lm(seg::RADIUS_R, [-0.015, -0.24, -0.03], [-0.3, 0.0, -1.0], 0.003, Arm, true), 0.035, 0.0)),
-    ("FIN", lm(seg::HAND_R, [-0.015, -0.085, 0.025], [-1.0, 0.0, 0.2], 0.003, Arm, false)),
-    ("ASI", lm(seg::PELVIS, [0.02, 0.03, 0.128], [0.6, 0.1, 0.8], 0.012, Pelvis, false)),
-    ("PSI", lm(seg::PELVIS, [-0.145, 0.045, 0.047], [-1.0, 0.2, 0.3], 0.008, Pelvis, false)),
-    ("THI", free(lm(seg::FEMUR_R, [0.01, -0.23, 0.085], [0.0, 0.0, 1.0], 0.015, Thigh, false), 0.05, 0.07)),
-    ("KNE", lm(seg::FEMUR_R, [0.0, -0.404, 0.05], [0.0, 0.0, 1.0], 0.005, Thigh, false)),
-    ("TIB", free(lm(seg::TIBIA_R, [0.005, -0.2, 0.06], [0.2, 0.0, 1.0], 0.008, Shank, false), 0.05, 0.05)),
-    ("ANK", lm(seg::TIBIA_R, [-0.005, -0.41, 0.053], [0.0, 0.0, 1.0], 0.003, Foot, false)),
-    ("HEE", lm(seg::CALCN_R, [-0.005, 0.03, 0.0], [-1.0, 0.1, 0.0], 0.006, Foot, false)),
-    ("TOE", lm(seg::CALCN_R, [0.175, 0.02, 0.005], [0.0, 1.0, 0.0], 0.003, Foot, false)),
-    ("MT5", lm(seg::CALCN_R, [0.15, 0.005, 0.05], [0.0, 0.3, 1.0], 0.003, Foot, false)),
+    (
+        "FHD",
+        lm(
+            seg::HEAD,
+            [0.1, 0.17, 0.055],
+            [0.8, 0.3, 0.5],
+            0.004,
+            Head,
+            false,
+        ),
+    ),
+    (
+        "BHD",
+        lm(
+            seg::HEAD,
+            [-0.055, 0.15, 0.055],
+            [-0.8, 0.3, 0.5],
+            0.004,
+            Head,
+            false,
+        ),
+    ),
+    (
+        "SHO",
+        lm(
+            seg::TORSO,
+            [-0.02, 0.415, 0.15],
+            [0.0, 1.0, 0.4],
+            0.004,
+            Trunk,
+            false,
+        ),
+    ),
+    (
+        "UPA",
+        free(
+            lm(
+                seg::HUMERUS_R,
+                [0.0, -0.15, 0.045],
+                [0.0, 0.0, 1.0],
+                0.01,
+                Arm,
+                false,
+            ),
+            0.03,
+            0.04,
+        ),
+    ),
+    (
+        "ELB",
+        lm(
+            seg::HUMERUS_R,
+            [0.005, -0.265, 0.035],
+            [0.0, 0.0, 1.0],
+            0.004,
+            Arm,
+            false,
+        ),
+    ),
+    (
+        "FRM",
+        free(
+            lm(
+                seg::RADIUS_R,
+                [0.0, -0.12, 0.045],
+                [0.0, 0.0, 1.0],
+                0.008,
+                Arm,
+                false,
+            ),
+            0.03,
+            0.04,
+        ),
+    ),
+    (
+        "FRA",
+        free(
+            lm(
+                seg::RADIUS_R,
+                [0.0, -0.12, 0.045],
+                [0.0, 0.0, 1.0],
+                0.008,
+                Arm,
+                false,
+            ),
+            0.03,
+            0.04,
+        ),
+    ),
+    (
+        "WRA",
+        free(
+            lm(
+                seg::RADIUS_R,
+                [0.0, -0.24, 0.045],
+                [0.0, 0.0, 1.0],
+                0.003,
+                Arm,
+                false,
+            ),
+            0.05,
+            0.0,
+        ),
+    ),
+    (
+        "WRB",
+        free(
+            lm(
+                seg::RADIUS_R,
+                [-0.015, -0.24, -0.03],
+                [-0.3, 0.0, -1.0],
+                0.003,
+                Arm,
+                true,
+            ),
+            0.05,
+            0.0,
+        ),
+    ),
+    (
+        "FIN",
+        lm(
+            seg::HAND_R,
+            [-0.015, -0.085, 0.025],
+            [-1.0, 0.0, 0.2],
+            0.003,
+            Arm,
+            false,
+        ),
+    ),
+    (
+        "ASI",
+        lm(
+            seg::PELVIS,
+            [0.02, 0.03, 0.128],
+            [0.6, 0.1, 0.8],
+            0.012,
+            Pelvis,
+            false,
+        ),
+    ),
+    (
+        "PSI",
+        lm(
+            seg::PELVIS,
+            [-0.145, 0.045, 0.047],
+            [-1.0, 0.2, 0.3],
+            0.008,
+            Pelvis,
+            false,
+        ),
+    ),
+    (
+        "THI",
+        free(
+            lm(
+                seg::FEMUR_R,
+                [0.01, -0.23, 0.085],
+                [0.0, 0.0, 1.0],
+                0.015,
+                Thigh,
+                false,
+            ),
+            0.05,
+            0.07,
+        ),
+    ),
+    (
+        "KNE",
+        lm(
+            seg::FEMUR_R,
+            [0.0, -0.404, 0.05],
+            [0.0, 0.0, 1.0],
+            0.005,
+            Thigh,
+            false,
+        ),
+    ),
+    (
+        "TIB",
+        free(
+            lm(
+                seg::TIBIA_R,
+                [0.005, -0.2, 0.06],
+                [0.2, 0.0, 1.0],
+                0.008,
+                Shank,
+                false,
+            ),
+            0.05,
+            0.05,
+        ),
+    ),
+    (
+        "ANK",
+        lm(
+            seg::TIBIA_R,
+            [-0.005, -0.41, 0.053],
+            [0.0, 0.0, 1.0],
+            0.003,
+            Foot,
+            false,
+        ),
+    ),
+    (
+        "HEE",
+        lm(
+            seg::CALCN_R,
+            [-0.005, 0.03, 0.0],
+            [-1.0, 0.1, 0.0],
+            0.006,
+            Foot,
+            false,
+        ),
+    ),
+    (
+        "TOE",
+        lm(
+            seg::CALCN_R,
+            [0.175, 0.02, 0.005],
+            [0.0, 1.0, 0.0],
+            0.003,
+            Foot,
+            false,
+        ),
+    ),
+    (
+        "MT5",
+        lm(
+            seg::CALCN_R,
+            [0.15, 0.005, 0.05],
+            [0.0, 0.3, 1.0],
+            0.003,
+            Foot,
+            false,
+        ),
+    ),
 ];
 
 /// Midline landmarks.
 const MIDLINE: &[(&str, Landmark)] = &[
-    ("L5", lm(seg::PELVIS, [-0.165, 0.085, 0.0], [-1.0, 0.0, 0.0], 0.01, Pelvis, false)),
-    ("C7", lm(seg::TORSO, [-0.08, 0.45, 0.0], [-1.0, 0.4, 0.0], 0.005, Trunk, false)),
-    ("T10", lm(seg::TORSO, [-0.115, 0.17, 0.0], [-1.0, 0.0, 0.0], 0.006, Trunk, false)),
-    ("CLAV", lm(seg::TORSO, [0.05, 0.41, 0.0], [1.0, 0.3, 0.0], 0.004, Trunk, false)),
-    ("STRN", lm(seg::TORSO, [0.1, 0.22, 0.0], [1.0, 0.0, 0.0], 0.008, Trunk, false)),
-    ("SACR", lm(seg::PELVIS, [-0.16, 0.04, 0.0], [-1.0, 0.0, 0.0], 0.008, Pelvis, false)),
+    (
+        "L5",
+        lm(
+            seg::PELVIS,
+            [-0.165, 0.085, 0.0],
+            [-1.0, 0.0, 0.0],
+            0.01,
+            Pelvis,
+            false,
+        ),
+    ),
+    (
+        "C7",
+        lm(
+            seg::TORSO,
+            [-0.08, 0.45, 0.0],
+            [-1.0, 0.4, 0.0],
+            0.005,
+            Trunk,
+            false,
+        ),
+    ),
+    (
+        "T10",
+        lm(
+            seg::TORSO,
+            [-0.115, 0.17, 0.0],
+            [-1.0, 0.0, 0.0],
+            0.006,
+            Trunk,
+            false,
+        ),
+    ),
+    (
+        "CLAV",
+        lm(
+            seg::TORSO,
+            [0.05, 0.41, 0.0],
+            [1.0, 0.3, 0.0],
+            0.004,
+            Trunk,
+            false,
+        ),
+    ),
+    (
+        "STRN",
+        lm(
+            seg::TORSO,
+            [0.1, 0.22, 0.0],
+            [1.0, 0.0, 0.0],
+            0.008,
+            Trunk,
+            false,
+        ),
+    ),
+    (
+        "SACR",
+        lm(
+            seg::PELVIS,
+            [-0.16, 0.04, 0.0],
+            [-1.0, 0.0, 0.0],
+            0.008,
+            Pelvis,
+            false,
+        ),
+    ),
 ];
 
 /// Plug-in Gait's asymmetric right-back (scapula) marker.
-const RBAK: Landmark = lm(seg::TORSO, [-0.1, 0.36, 0.08], [-1.0, 0.0, 0.3], 0.01, Trunk, false);
+const RBAK: Landmark = lm(
+    seg::TORSO,
+    [-0.1, 0.36, 0.08],
+    [-1.0, 0.0, 0.3],
+    0.01,
+    Trunk,
+    false,
+);
 
 /// The built-in landmark of a marker label (`LASI`, `RCA`, `C7`, `RBAK`, ... ;
 /// case-insensitive), mirrored for the left side, or `None` when unknown.

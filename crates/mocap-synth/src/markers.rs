@@ -41,7 +41,12 @@ pub struct Placed {
 /// Places every marker of `set` on `subject`. Markers are found by their built-in
 /// landmark (by label) first, else by `MarkerDef::segment` + `offset` (an OpenSim marker
 /// location, scaled with the segment). A marker with neither is an error naming it.
-pub fn place<R: Rng>(set: &MarkerSet, subject: &Subject, diameter_mm: f64, rng: &mut R) -> Result<Vec<Placed>> {
+pub fn place<R: Rng>(
+    set: &MarkerSet,
+    subject: &Subject,
+    diameter_mm: f64,
+    rng: &mut R,
+) -> Result<Vec<Placed>> {
     let mut out = Vec::with_capacity(set.len());
     let err_sd = subject.placement_sd_mm / 1000.0;
     let radius_extra = (diameter_mm - 14.0) / 2000.0;
@@ -56,7 +61,9 @@ pub fn place<R: Rng>(set: &MarkerSet, subject: &Subject, diameter_mm: f64, rng: 
             if let Some(lm) = landmarks::landmark(&m.label).filter(|_| from_def.is_none()) {
                 wand = lm.wand;
                 slide = lm.slide;
-                (lm.segment, lm.pos, lm.normal, lm.tissue, lm.region, lm.medial)
+                (
+                    lm.segment, lm.pos, lm.normal, lm.tissue, lm.region, lm.medial,
+                )
             } else if let Some((s, o)) = from_def {
                 let si = body::segment_index(s).ok_or_else(|| Error::Unplaceable {
                     label: m.label.clone(),
@@ -79,9 +86,15 @@ pub fn place<R: Rng>(set: &MarkerSet, subject: &Subject, diameter_mm: f64, rng: 
         let sc = subject.scales[segment];
         let n = math::normalize(normal);
         let mut local = [pos[0] * sc[0], pos[1] * sc[1], pos[2] * sc[2]];
-        local = math::add(local, math::scale(n, tissue * (subject.tissue - 1.0) + radius_extra));
+        local = math::add(
+            local,
+            math::scale(n, tissue * (subject.tissue - 1.0) + radius_extra),
+        );
         if wand > 0.0 {
-            local = math::add(local, math::scale(n, rng.random_range(0.0..=wand)));
+            // Half the markers sit on the skin, the others on wands or bars of any length.
+            let u: f64 = rng.random_range(0.0..=1.0);
+            let on_wand = rng.random_bool(0.5);
+            local = math::add(local, math::scale(n, if on_wand { wand * u } else { 0.0 }));
         }
         if slide > 0.0 {
             local[1] += rng.random_range(-slide..=slide) * sc[1];
@@ -141,7 +154,14 @@ fn region_of(s: usize, o: V3) -> (Region, V3) {
     };
     // Outward = away from the segment's long axis.
     let n = [o[0], 0.0, o[2]];
-    (region, if math::norm(n) > 1e-6 { n } else { [0.0, 1.0, 0.0] })
+    (
+        region,
+        if math::norm(n) > 1e-6 {
+            n
+        } else {
+            [0.0, 1.0, 0.0]
+        },
+    )
 }
 
 /// The coordinate whose angle drives a marker's skin motion, and the amplitude (metres

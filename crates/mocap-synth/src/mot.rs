@@ -39,7 +39,10 @@ pub fn parse_mot(text: &str) -> Result<MotData> {
         .ok_or_else(|| Error::Mot("no column-name line after endheader".into()))?;
     let names: Vec<&str> = names.split_whitespace().collect();
     if names.first().map(|n| n.eq_ignore_ascii_case("time")) != Some(true) {
-        return Err(Error::Mot(format!("line {}: first column is not 'time'", hl + 1)));
+        return Err(Error::Mot(format!(
+            "line {}: first column is not 'time'",
+            hl + 1
+        )));
     }
     let mut map: Vec<Option<usize>> = Vec::with_capacity(names.len());
     let mut ignored = Vec::new();
@@ -67,14 +70,22 @@ pub fn parse_mot(text: &str) -> Result<MotData> {
         let t = parse(it.next())?;
         if let Some(&last) = times.last() {
             if t <= last {
-                return Err(Error::Mot(format!("line {}: time {t} not increasing", i + 1)));
+                return Err(Error::Mot(format!(
+                    "line {}: time {t} not increasing",
+                    i + 1
+                )));
             }
         }
         times.push(t);
         for (c, col) in cols.iter_mut().enumerate() {
             let v = parse(it.next())?;
-            let is_angle = map[c].is_some_and(|k| !(body::q::PELVIS_TX..=body::q::PELVIS_TZ).contains(&k));
-            col.push(if in_degrees && is_angle { v.to_radians() } else { v });
+            let is_angle =
+                map[c].is_some_and(|k| !(body::q::PELVIS_TX..=body::q::PELVIS_TZ).contains(&k));
+            col.push(if in_degrees && is_angle {
+                v.to_radians()
+            } else {
+                v
+            });
         }
     }
     if times.len() < 2 {
@@ -97,7 +108,8 @@ pub fn parse_mot(text: &str) -> Result<MotData> {
 
 /// Reads a `.mot` file.
 pub fn read_mot(path: &std::path::Path) -> Result<MotData> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Mot(format!("{}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Error::Mot(format!("{}: {e}", path.display())))?;
     parse_mot(&text).map_err(|e| Error::Mot(format!("{}: {e}", path.display())))
 }
 
@@ -161,7 +173,12 @@ mod tests {
         assert_eq!(m.ignored, vec!["foo"]);
         let knee = &m.columns.iter().find(|c| c.0 == body::q::KNEE_R).unwrap().1;
         assert!((knee[1] + 20f64.to_radians()).abs() < 1e-12);
-        let ty = &m.columns.iter().find(|c| c.0 == body::q::PELVIS_TY).unwrap().1;
+        let ty = &m
+            .columns
+            .iter()
+            .find(|c| c.0 == body::q::PELVIS_TY)
+            .unwrap()
+            .1;
         assert_eq!(ty[0], 0.9);
         let mut p = Pose::default();
         m.apply(0.25, &mut p);

@@ -20,14 +20,30 @@ const G: f64 = 9.81;
 
 /// Fourier coefficients (degrees; mean, then cos/sin of harmonics 1..5 over one stride
 /// starting at right heel strike) fitted to gait2392 `normal.mot`.
-const GAIT_HIP_FLEX: [f64; 11] = [7.687, 20.705, -3.797, -3.693, -0.952, 0.075, 1.564, -0.114, -0.141, -0.184, 0.198];
-const GAIT_HIP_ADD: [f64; 11] = [1.704, 0.524, 4.064, 0.155, -0.687, -1.215, 0.379, 0.080, 0.017, -0.148, -0.187];
-const GAIT_HIP_ROT: [f64; 11] = [0.003, -0.437, 2.330, 0.196, 2.145, 0.146, 0.622, 0.129, -0.224, -0.648, -0.122];
-const GAIT_KNEE: [f64; 11] = [-20.305, 1.814, 19.382, 13.836, -8.289, -0.007, -4.508, 0.703, -0.501, 0.340, -0.815];
-const GAIT_ANKLE: [f64; 11] = [1.117, -2.311, 5.018, 0.895, -5.808, -3.592, 0.521, 1.841, -0.054, -0.389, -1.083];
-const GAIT_PELVIS_LIST: [f64; 11] = [0.224, -1.646, -2.625, 0.020, -0.096, 1.069, -0.263, 0.003, -0.052, 0.033, 0.074];
-const GAIT_PELVIS_ROT: [f64; 11] = [-0.680, 1.609, 2.670, -0.012, 0.226, 0.616, -0.120, 0.024, 0.173, 0.256, 0.143];
-const GAIT_PELVIS_TILT: [f64; 11] = [-1.995, 0.123, -0.004, -0.003, 0.459, 0.005, -0.015, -0.049, 0.024, 0.008, 0.014];
+const GAIT_HIP_FLEX: [f64; 11] = [
+    7.687, 20.705, -3.797, -3.693, -0.952, 0.075, 1.564, -0.114, -0.141, -0.184, 0.198,
+];
+const GAIT_HIP_ADD: [f64; 11] = [
+    1.704, 0.524, 4.064, 0.155, -0.687, -1.215, 0.379, 0.080, 0.017, -0.148, -0.187,
+];
+const GAIT_HIP_ROT: [f64; 11] = [
+    0.003, -0.437, 2.330, 0.196, 2.145, 0.146, 0.622, 0.129, -0.224, -0.648, -0.122,
+];
+const GAIT_KNEE: [f64; 11] = [
+    -20.305, 1.814, 19.382, 13.836, -8.289, -0.007, -4.508, 0.703, -0.501, 0.340, -0.815,
+];
+const GAIT_ANKLE: [f64; 11] = [
+    1.117, -2.311, 5.018, 0.895, -5.808, -3.592, 0.521, 1.841, -0.054, -0.389, -1.083,
+];
+const GAIT_PELVIS_LIST: [f64; 11] = [
+    0.224, -1.646, -2.625, 0.020, -0.096, 1.069, -0.263, 0.003, -0.052, 0.033, 0.074,
+];
+const GAIT_PELVIS_ROT: [f64; 11] = [
+    -0.680, 1.609, 2.670, -0.012, 0.226, 0.616, -0.120, 0.024, 0.173, 0.256, 0.143,
+];
+const GAIT_PELVIS_TILT: [f64; 11] = [
+    -1.995, 0.123, -0.004, -0.003, 0.459, 0.005, -0.015, -0.049, 0.024, 0.008, 0.014,
+];
 
 /// Harmonics cos(k t), sin(k t), k = 1..5, by recurrence (one sin_cos).
 #[inline]
@@ -215,8 +231,9 @@ impl Motion {
     fn stand(&self, t: f64, pose: &mut Pose) {
         let v = &self.v;
         let p = &mut pose.0;
-        let ap = d(0.6 + 1.2 * v[0]) * ((TAU * (0.1 + 0.2 * v[1]) * t).sin() * 0.7
-            + (TAU * (0.35 + 0.3 * v[2]) * t + 1.0).sin() * 0.3);
+        let ap = d(0.6 + 1.2 * v[0])
+            * ((TAU * (0.1 + 0.2 * v[1]) * t).sin() * 0.7
+                + (TAU * (0.35 + 0.3 * v[2]) * t + 1.0).sin() * 0.3);
         let ml = d(0.4 + 0.8 * v[3]) * ((TAU * (0.12 + 0.2 * v[4]) * t).sin());
         p[q::ANKLE_R] += ap;
         p[q::ANKLE_L] += ap;
@@ -249,8 +266,16 @@ impl Motion {
         } else {
             (0.85 + 0.15 * v[0]) * self.speed
         };
-        let walk = if run { 1.2 + 0.8 * v[1] } else { 2.5 + 2.0 * v[1] };
-        let turn = if run { 2.0 + 1.0 * v[2] } else { 2.0 + 1.0 * v[2] };
+        let walk = if run {
+            1.2 + 0.8 * v[1]
+        } else {
+            2.5 + 2.0 * v[1]
+        };
+        let turn = if run {
+            2.0 + 1.0 * v[2]
+        } else {
+            2.0 + 1.0 * v[2]
+        };
         let cycle = walk + turn;
         let n = (t / cycle).floor();
         let u = t - n * cycle;
@@ -276,13 +301,23 @@ impl Motion {
             p[q::HIP_ROT_R + base] += series(&GAIT_HIP_ROT, &hr, shift) * a;
             let k = series(&GAIT_KNEE, &hr, shift);
             let km = d(GAIT_KNEE[0]);
-            p[q::KNEE_R + base] += km + (k - km) * a * knee_a + knee_o;
-            p[q::ANKLE_R + base] += series(&GAIT_ANKLE, &hr, shift) * a * ank_a;
+            let knee = km + (k - km) * a * knee_a + knee_o;
+            p[q::KNEE_R + base] += knee;
+            let an = series(&GAIT_ANKLE, &hr, shift);
+            // Keep the foot's pitch that of the template (sum of the sagittal angles), so
+            // that scaling the amplitudes does not tilt a foot that should be flat.
+            let hip = m + (hf - m) * a * hip_a;
+            let ankle = (hf + k + an) - (hip + knee);
+            p[q::ANKLE_R + base] += ankle;
             // Arm swing opposite to the same-side hip.
             let arm = -(hf - m) * (0.45 + 0.3 * v[5]) * a * if run { 1.6 } else { 1.0 };
             let ab = if base == 0 { 0 } else { q::ARM_L };
             p[q::ARM_FLEX_R + ab] += arm;
-            p[q::ELBOW_R + ab] += if run { d(75.0 + 20.0 * v[6]) } else { d(10.0 * v[6]) } + arm.max(0.0) * 0.6;
+            p[q::ELBOW_R + ab] += if run {
+                d(75.0 + 20.0 * v[6])
+            } else {
+                d(10.0 * v[6])
+            } + arm.max(0.0) * 0.6;
             p[q::PRO_SUP_R + ab] += d(60.0);
         }
         p[q::PELVIS_LIST] += series(&GAIT_PELVIS_LIST, &hr, false) * a;
@@ -356,7 +391,8 @@ impl Motion {
                 let a = self.amp * on;
                 p[q::HIP_FLEX_R + base] += a * d(20.0 + 25.0 * (w * t).sin());
                 p[q::HIP_ADD_R + base] += a * d(-5.0 + (15.0 + 10.0 * v[0]) * (w * t).cos());
-                p[q::HIP_ROT_R + base] += a * d((20.0 + 15.0 * v[1]) * (2.0 * w * t + v[2] * TAU).sin());
+                p[q::HIP_ROT_R + base] +=
+                    a * d((20.0 + 15.0 * v[1]) * (2.0 * w * t + v[2] * TAU).sin());
                 p[q::KNEE_R + base] += a * d(-10.0 - 15.0 * v[3]);
             }
         }
@@ -385,7 +421,11 @@ impl Motion {
         } else {
             1.0 - smooth((u - 0.5 - hold / 2.0) / (0.5 - hold / 2.0))
         };
-        let depth = if single { 0.3 + 0.35 * v[1] } else { 0.5 + 0.5 * v[1] } * self.amp;
+        let depth = if single {
+            0.3 + 0.35 * v[1]
+        } else {
+            0.5 + 0.5 * v[1]
+        } * self.amp;
         let p = &mut pose.0;
         Self::crouch(p, s * depth.min(1.05), r, l, 0.5 + 0.5 * v[2]);
         if single {
@@ -448,7 +488,11 @@ impl Motion {
         let single = !(r && l);
         let n = (t / self.period).floor();
         let u = t - n * self.period - 0.4;
-        let tf = if single { 0.25 + 0.15 * v[0] } else { 0.35 + 0.2 * v[0] } * self.amp.min(1.0);
+        let tf = if single {
+            0.25 + 0.15 * v[0]
+        } else {
+            0.35 + 0.2 * v[0]
+        } * self.amp.min(1.0);
         let (s, ankle, lift, arms) = Self::cmj(u, 0.35 + 0.25 * v[1], tf);
         let p = &mut pose.0;
         Self::crouch(p, s, r, l, 0.0);
@@ -491,7 +535,12 @@ impl Motion {
         } else if u < land {
             // Falling: lowest point follows the ballistic path from the box height.
             let tau = u - t_off;
-            p[q::LIFT] = (h0 - 0.5 * G * tau * tau).max(0.0) + if first { 0.0 } else { Self::flight(u, t_off, 0.3) };
+            p[q::LIFT] = (h0 - 0.5 * G * tau * tau).max(0.0)
+                + if first {
+                    0.0
+                } else {
+                    Self::flight(u, t_off, 0.3)
+                };
             p[q::ANCHOR] = 0.0;
             let (s, c) = self.heading.sin_cos();
             let vf = 0.5 + 0.5 * v[2];
@@ -546,14 +595,26 @@ impl Motion {
             (0.82, [45.0, -65.0, -5.0, 0.0, 0.0, 0.0]),
             (1.00, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
         ];
-        let i = K.iter().rposition(|k| k.0 <= u).unwrap_or(0).min(K.len() - 2);
+        let i = K
+            .iter()
+            .rposition(|k| k.0 <= u)
+            .unwrap_or(0)
+            .min(K.len() - 2);
         let w = smooth((u - K[i].0) / (K[i + 1].0 - K[i].0));
         let mut a = [0.0; 6];
         for (j, x) in a.iter_mut().enumerate() {
             *x = d(K[i].1[j] * (1.0 - w) + K[i + 1].1[j] * w) * self.amp.min(1.0);
         }
-        let (lb, tb) = if lead_right { (0, q::LEG_L) } else { (q::LEG_L, 0) };
-        let (lf, tf) = if lead_right { (q::FLOOR_R, q::FLOOR_L) } else { (q::FLOOR_L, q::FLOOR_R) };
+        let (lb, tb) = if lead_right {
+            (0, q::LEG_L)
+        } else {
+            (q::LEG_L, 0)
+        };
+        let (lf, tf) = if lead_right {
+            (q::FLOOR_R, q::FLOOR_L)
+        } else {
+            (q::FLOOR_L, q::FLOOR_R)
+        };
         let p = &mut pose.0;
         p[q::HIP_FLEX_R + lb] += a[0];
         p[q::KNEE_R + lb] += a[1];
@@ -561,8 +622,16 @@ impl Motion {
         p[q::HIP_FLEX_R + tb] += a[3];
         p[q::KNEE_R + tb] += a[4];
         p[q::ANKLE_R + tb] += a[5];
-        p[lf] = if (0.2..0.78).contains(&u) { step_h } else { 0.0 };
-        p[tf] = if (0.45..0.6).contains(&u) { step_h } else { 0.0 };
+        p[lf] = if (0.2..0.78).contains(&u) {
+            step_h
+        } else {
+            0.0
+        };
+        p[tf] = if (0.45..0.6).contains(&u) {
+            step_h
+        } else {
+            0.0
+        };
         let lean = (a[0].max(0.0) + a[3].max(0.0)) * 0.25;
         p[q::LUMBAR_EXT] -= lean;
         p[q::ARM_FLEX_R] += d(10.0) * (u * TAU).sin();
@@ -616,7 +685,10 @@ impl Motion {
         let back = smooth((u - land) / 0.2) * (1.0 - smooth((u - land - 1.2) / 0.6));
         p[q::HIP_FLEX_R + lb] += -d(25.0) * back;
         p[q::HIP_ADD_R + lb] += -d(20.0) * back;
-        Self::arms_in(p, smooth((u - t_off + 0.1) / 0.15) * (1.0 - smooth((u - land) / 0.3)));
+        Self::arms_in(
+            p,
+            smooth((u - t_off + 0.1) / 0.15) * (1.0 - smooth((u - land) / 0.3)),
+        );
         let open = 1.0 - smooth((u - t_prep) / 0.3) + smooth((u - land) / 0.3);
         p[q::ARM_ADD_R] -= d(50.0) * open.min(1.0);
         p[q::ARM_ADD_L] -= d(50.0) * open.min(1.0);
@@ -648,7 +720,11 @@ impl Motion {
             let up = 0.4;
             let decay = spin_len / 3.0;
             // Integral of a trapezoid profile (revolutions).
-            let a = if x < up { 0.5 * x * x / up } else { 0.5 * up + (x - up) };
+            let a = if x < up {
+                0.5 * x * x / up
+            } else {
+                0.5 * up + (x - up)
+            };
             let start_decay = spin_len - decay;
             if x > start_decay {
                 let y = x - start_decay;
@@ -660,7 +736,8 @@ impl Motion {
         let full = spin_t(spin_len);
         let turns = rev * (n * full + spin_t(u - t_in));
         let p = &mut pose.0;
-        p[q::HEADING] = self.heading + dir * TAU * turns - dir * d(30.0) * ramp(u, 0.3, t_in) * (1.0 - ramp(u, t_in, t_in + 0.3));
+        p[q::HEADING] = self.heading + dir * TAU * turns
+            - dir * d(30.0) * ramp(u, 0.3, t_in) * (1.0 - ramp(u, t_in, t_in + 0.3));
         let w = ramp(u, t_in - 0.3, t_in) * (1.0 - ramp(u, t_in + spin_len, t_in + spin_len + 0.5));
         Self::free_leg(p, fb, 45.0 + 30.0 * v[1], 90.0, w);
         p[q::HIP_ROT_R + fb] += d(35.0) * w;
@@ -703,7 +780,11 @@ mod tests {
                 for i in 0..400 {
                     m.pose(i as f64 * 0.05, &mut p);
                     assert!(p.0.iter().all(|x| x.is_finite()), "{task:?}");
-                    assert!(p.0[q::LIFT] >= 0.0 && p.0[q::LIFT] < 0.8, "{task:?} lift {}", p.0[q::LIFT]);
+                    assert!(
+                        p.0[q::LIFT] >= 0.0 && p.0[q::LIFT] < 0.8,
+                        "{task:?} lift {}",
+                        p.0[q::LIFT]
+                    );
                 }
             }
         }

@@ -228,8 +228,18 @@ pub fn run(args: Args) -> CmdResult {
         let truth = serde_json::to_string_pretty(&s.truth)?;
         mocap_io::atomic_write(&with_suffix(path, ".truth.json"), truth.as_bytes())?;
         total_frames += s.trial.frames();
-        let ghosts = s.trial.labels.iter().filter(|l| l.starts_with("GHOST_")).count();
-        let extras = s.trial.labels.iter().filter(|l| l.starts_with("EXTRA_")).count();
+        let ghosts = s
+            .trial
+            .labels
+            .iter()
+            .filter(|l| l.starts_with("GHOST_"))
+            .count();
+        let extras = s
+            .trial
+            .labels
+            .iter()
+            .filter(|l| l.starts_with("EXTRA_"))
+            .count();
         eprintln!(
             "wrote {} ({} {}, {} frames at {} Hz, {} markers, {} ghost tracks, {} extraneous, {} tracker tracks, seed {})",
             path.display(),

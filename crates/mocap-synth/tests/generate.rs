@@ -1,0 +1,348 @@
+//! Behaviour of the generator on generated data with known answers.
+
+use mocap_io::markerset::{MarkerDef, MarkerSet};
+use mocap_io::Trial;
+use mocap_synth::truth::Kind;
+use mocap_synth::{
+    generate, generate_with_motion, mot, Layout, Side, SynthConfig, Task, TaskWeight, Vertical,
+    TASKS,
+};
+
+fn cfg(task: Task, frames: usize) -> SynthConfig {
+    SynthConfig {
+        tasks: vec![TaskWeight { task, weight: 1.0 }],
+        frames,
+        rate: 100.0,
+        ..SynthConfig::default()
+    }
+}
+
+fn same(a: &Trial, b: &Trial) -> bool {
+    a.labels == b.labels
+        && a.points.shape() == b.points.shape()
+        && a.points
+            .iter()
+            .zip(b.points.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+fn idx(t: &Trial, l: &str) -> usize {
+    t.labels.iter().position(|x| x == l).unwrap()
+}
+
+#[test]
+fn deterministic_for_a_seed() {
+    let c = cfg(Task::Gait, 500);
+    let a = generate(&c, 42).unwrap();
+    let b = generate(&c, 42).unwrap();
+    let d = generate(&c, 43).unwrap();
+    assert!(same(&a.trial, &b.trial));
+    assert_eq!(
+        serde_json::to_string(&a.truth).unwrap(),
+        serde_json::to_string(&b.truth).unwrap()
+    );
+    assert!(!same(&a.trial, &d.trial));
+}
+
+#[test]
+fn clean_trials_are_complete_and_stand_on_the_floor() {
+    for (vertical, up) in [(Vertical::Z, 2), (Vertical::Y, 1)] {
+        for task in TASKS {
+            let mut c = cfg(task, 600).clean();
+            c.vertical = vertical;
+            let s = generate(&c, 5).unwrap();
+            let t = &s.trial;
+            assert_eq!(t.n_points(), 39, "{task:?}");
+            assert_eq!(t.labels, c.markerset.labels());
+            assert!(t.points.iter().all(|v| v.is_finite()), "{task:?}");
+            t.validate().unwrap();
+            let h = s.truth.subject.height * 1000.0;
+            let (lh, rh) = (idx(t, "LHEE"), idx(t, "RHEE"));
+            let head = idx(t, "LFHD");
+            let min_heel = (0..t.frames())
+                .map(|f| t.points[[f, lh, up]].min(t.points[[f, rh, up]]))
+                .fold(f32::INFINITY, f32::min);
+            let max_head = (0..t.frames())
+                .map(|f| t.points[[f, head, up]])
+                .fold(f32::MIN, f32::max);
+            assert!((10.0..90.0).contains(&min_heel), "{task:?} heel {min_heel}");
+            assert!(
+                max_head as f64 > 0.8 * h && (max_head as f64) < 1.5 * h,
+                "{task:?} head {max_head} h {h}"
+            );
+        }
+    }
+}
+
+#[test]
+fn gait_goes_back_and_forth_and_jumps_leave_the_ground() {
+    let mut c = cfg(Task::Gait, 3000).clean();
+    c.vertical = Vertical::Z;
+    let s = generate(&c, 9).unwrap();
+    let t = &s.trial;
+    let p = idx(t, "LASI");
+    let start = [t.points[[0, p, 0]], t.points[[0, p, 1]]];
+    let far = (0..t.frames())
+        .map(|f| ((t.points[[f, p, 0]] - start[0]).hypot(t.points[[f, p, 1]] - start[1])) as f64)
+        .fold(0.0, f64::max);
+    assert!(far > 2000.0 && far < 9000.0, "walked {far} mm");
+    // Mean speed of the pelvis is a walking speed.
+    let mut path = 0.0f64;
+    for f in 1..t.frames() {
+        path += ((t.points[[f, p, 0]] - t.points[[f - 1, p, 0]]) as f64)
+            .hypot((t.points[[f, p, 1]] - t.points[[f - 1, p, 1]]) as f64);
+    }
+    let v = path / 1000.0 / 30.0;
+    assert!((0.6..2.0).contains(&v), "mean speed {v} m/s");
+
+    let mut c = cfg(Task::Jump, 800).clean();
+    c.vertical = Vertical::Z;
+    c.side = Some(Side::Both);
+    let s = generate(&c, 2).unwrap();
+    let t = &s.trial;
+    let heel = idx(t, "LHEE");
+    let z: Vec<f32> = (0..t.frames()).map(|f| t.points[[f, heel, 2]]).collect();
+    let lo = z.iter().cloned().fold(f32::INFINITY, f32::min);
+    let hi = z.iter().cloned().fold(f32::MIN, f32::max);
+    assert!(hi - lo > 100.0, "heel rises {} mm", hi - lo);
+}
+
+#[test]
+fn corruption_is_marked_in_labels_and_truth() {
+    let mut c = cfg(Task::Gait, 6000);
+    c.layout = Layout::Both;
+    c.ghosts.per_min = 60.0;
+    c.extraneous.static_max = 3;
+    c.extraneous.second_person_prob = 1.0;
+    let s = generate(&c, 11).unwrap();
+    let t = &s.trial;
+    let set = &c.markerset;
+    assert_eq!(s.truth.points.len(), t.n_points());
+    // Markers first, then ghosts and extras.
+    for (j, pt) in s.truth.points.iter().enumerate() {
+        assert_eq!(pt.label, t.labels[j]);
+        match pt.kind {
+            Kind::Marker => assert!(set.index_of(&pt.label).is_some()),
+            Kind::Ghost => {
+                assert!(pt.label.starts_with("GHOST_"));
+                assert!(t.descriptions[j].starts_with("ghost"));
+                assert!(set.index_of(&pt.label).is_none());
+                // Every ghost sample is near its source marker.
+                for sp in &pt.spans {
+                    let src = idx(t, sp.source.as_deref().unwrap());
+                    for f in sp.first..=sp.last {
+                        if let (Some(g), Some(m)) = (t.point(f, j), t.point(f, src)) {
+                            let d = ((g[0] - m[0]).powi(2)
+                                + (g[1] - m[1]).powi(2)
+                                + (g[2] - m[2]).powi(2))
+                            .sqrt();
+                            assert!(d < 45.0, "ghost {d} mm from its source");
+                        }
+                    }
+                }
+            }
+            Kind::Extraneous => {
+                assert!(pt.label.starts_with("EXTRA_"));
+                assert!(t.descriptions[j].starts_with("extraneous"));
+            }
+        }
+        // Spans are exactly the visible runs.
+        let vis: usize = (0..t.frames()).filter(|&f| t.is_visible(f, j)).count();
+        let span_frames: usize = pt.spans.iter().map(|s| s.last - s.first + 1).sum();
+        if pt.kind != Kind::Ghost {
+            assert_eq!(vis, span_frames, "{}", pt.label);
+        }
+    }
+    let ghosts = s
+        .truth
+        .points
+        .iter()
+        .filter(|p| p.kind == Kind::Ghost)
+        .count();
+    let extras = s
+        .truth
+        .points
+        .iter()
+        .filter(|p| p.kind == Kind::Extraneous)
+        .count();
+    assert!(
+        ghosts >= 1 && extras >= 3,
+        "{ghosts} ghost tracks, {extras} extras"
+    );
+    // Occlusion: some, not most; feet more than the trunk.
+    let m = set.len();
+    let missing = |labels: &[&str]| -> f64 {
+        let mut n = 0;
+        for l in labels {
+            let j = idx(t, l);
+            n += (0..t.frames()).filter(|&f| !t.is_visible(f, j)).count();
+        }
+        n as f64 / (labels.len() * t.frames()) as f64
+    };
+    let all: Vec<&str> = set.labels();
+    let frac = missing(&all);
+    assert!(frac > 0.002 && frac < 0.3, "missing fraction {frac}");
+    let feet = missing(&["LHEE", "RHEE", "LTOE", "RTOE", "LANK", "RANK"]);
+    let trunk = missing(&["C7", "T10", "CLAV", "STRN", "LFHD", "RFHD"]);
+    assert!(feet > trunk, "feet {feet} trunk {trunk}");
+    // Tracker view: every visible sample of the labelled trial is in exactly one track.
+    let tr = s.tracker.as_ref().unwrap();
+    let vis_l = t.points.iter().filter(|v| v.is_finite()).count();
+    let vis_t = tr.points.iter().filter(|v| v.is_finite()).count();
+    assert_eq!(vis_l, vis_t);
+    assert!(tr.labels.iter().all(|l| mocap_io::is_generic_label(l)));
+    assert_eq!(s.truth.tracks.len(), tr.n_points());
+    assert!(
+        tr.n_points() > t.n_points(),
+        "fragmentation makes more tracks"
+    );
+    // A track's spans reproduce its samples from the labelled trial.
+    for (i, track) in s.truth.tracks.iter().enumerate().take(50) {
+        for sp in &track.spans {
+            let j = match sp.kind {
+                Kind::Marker => idx(t, sp.label.as_deref().unwrap()),
+                _ => continue,
+            };
+            for f in [sp.first, sp.last] {
+                assert_eq!(tr.point(f, i), t.point(f, j));
+            }
+        }
+    }
+    assert!(m == 39);
+}
+
+#[test]
+fn every_corruption_switches_off() {
+    let mut c = cfg(Task::Squat, 2000).clean();
+    c.layout = Layout::Both;
+    let s = generate(&c, 3).unwrap();
+    assert_eq!(s.trial.n_points(), 39);
+    assert!(s.trial.points.iter().all(|v| v.is_finite()));
+    assert_eq!(s.truth.noise_sd_mm, 0.0);
+    assert_eq!(
+        s.tracker.unwrap().n_points(),
+        39,
+        "no fragments without gaps and breaks"
+    );
+}
+
+#[test]
+fn noise_has_the_drawn_sigma() {
+    let mut clean = cfg(Task::Static, 3000).clean();
+    clean.subject.skin_motion = 0.0;
+    let mut noisy = clean.clone();
+    noisy.noise.enabled = true;
+    noisy.noise.sigma_mm = [1.0, 1.0];
+    let a = generate(&clean, 8).unwrap().trial;
+    let b = generate(&noisy, 8).unwrap();
+    let (mut s2, mut n) = (0.0f64, 0);
+    for (x, y) in a.points.iter().zip(b.trial.points.iter()) {
+        s2 += ((x - y) as f64).powi(2);
+        n += 1;
+    }
+    let sd = (s2 / n as f64).sqrt();
+    assert!((sd - 1.0).abs() < 0.05, "noise sd {sd}");
+}
+
+#[test]
+fn opensim_style_markers_scale_with_the_subject() {
+    let def = |l: &str, s: &str, o: [f64; 3]| MarkerDef {
+        segment: Some(s.into()),
+        offset: Some(o),
+        ..MarkerDef::new(l, "")
+    };
+    let set = MarkerSet::new(
+        "custom",
+        vec![
+            def("R.Knee.Lat", "femur_r", [0.0, -0.404, 0.05]),
+            def("R.Thigh.Upper", "femur_r", [0.018, -0.2, 0.064]),
+            def("Top.Head", "torso", [0.00084, 0.657, 0.0]),
+            def("R.Heel", "calcn_r", [-0.02, 0.02, 0.0]),
+        ],
+    );
+    let mut c = cfg(Task::Static, 200).clean();
+    c.markerset = set;
+    c.vertical = Vertical::Y;
+    c.subject.skin_motion = 0.0;
+    c.subject.placement_error_mm = [0.0, 0.0];
+    let mut ratios = Vec::new();
+    for seed in 0..6 {
+        let s = generate(&c, seed).unwrap();
+        let t = &s.trial;
+        let head = t.points[[0, 2, 1]] as f64 / 1000.0;
+        ratios.push(head / s.truth.subject.height);
+        let d = |a: usize, b: usize| {
+            let (p, q) = (t.point(0, a).unwrap(), t.point(0, b).unwrap());
+            (((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)) as f64).sqrt()
+        };
+        let expect = 0.2054 * 1000.0 * s.truth.subject.scales[1][1];
+        assert!(
+            (d(0, 1) - expect).abs() < 0.1 * expect,
+            "{} vs {expect}",
+            d(0, 1)
+        );
+    }
+    // The head-top marker at about the height of every subject (segment proportions vary).
+    for r in &ratios {
+        assert!((0.93..1.06).contains(r), "{ratios:?}");
+    }
+    // A marker without landmark or segment is an error naming it.
+    c.markerset = MarkerSet::new("bad", vec![MarkerDef::new("NOPE", "")]);
+    let e = generate(&c, 0).unwrap_err().to_string();
+    assert!(e.contains("NOPE"), "{e}");
+}
+
+#[test]
+fn replays_a_mot_file() {
+    let root = std::env::var("MOCAP_REALDATA").unwrap_or_else(|_| {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/realdata").into()
+    });
+    let p = std::path::Path::new(&root).join("opensim/Gait2392-motions/normal.mot");
+    if !p.exists() {
+        println!("SKIP: {} not found", p.display());
+        return;
+    }
+    let m = mot::read_mot(&p).unwrap();
+    let mut c = cfg(Task::Replay, 400).clean();
+    c.vertical = Vertical::Z;
+    let s = generate_with_motion(&c, 1, Some(&m)).unwrap();
+    let t = &s.trial;
+    assert!(t.points.iter().all(|v| v.is_finite()));
+    // A walking cycle: the heel rises and the body progresses.
+    let heel = idx(t, "RHEE");
+    let z: Vec<f32> = (0..t.frames()).map(|f| t.points[[f, heel, 2]]).collect();
+    let range = z.iter().cloned().fold(f32::MIN, f32::max)
+        - z.iter().cloned().fold(f32::INFINITY, f32::min);
+    assert!(range > 100.0, "heel range {range}");
+    let p = idx(t, "LASI");
+    let dx = (t.points[[399, p, 0]] - t.points[[0, p, 0]])
+        .hypot(t.points[[399, p, 1]] - t.points[[0, p, 1]]);
+    assert!(dx > 2000.0, "progressed {dx} mm in 4 s");
+    assert!(
+        generate(&c, 1).is_err(),
+        "replay without a motion is an error"
+    );
+}
+
+#[test]
+fn rates_lengths_and_sides_vary() {
+    let c = SynthConfig {
+        tasks: vec![],
+        frames: 100,
+        frames_max: Some(400),
+        rate_choices: vec![50.0, 120.0, 500.0],
+        ..SynthConfig::default()
+    };
+    let mut rates = std::collections::BTreeSet::new();
+    let mut lens = std::collections::BTreeSet::new();
+    let mut tasks = std::collections::BTreeSet::new();
+    for seed in 0..30 {
+        let s = generate(&c, seed).unwrap();
+        rates.insert(s.trial.rate as u32);
+        lens.insert(s.trial.frames());
+        tasks.insert(s.truth.task.name());
+        assert!(s.trial.frames() >= 100 && s.trial.frames() <= 400);
+    }
+    assert_eq!(rates.len(), 3);
+    assert!(lens.len() > 10 && tasks.len() >= 6, "{tasks:?}");
+}

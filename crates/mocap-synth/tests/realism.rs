@@ -1,0 +1,257 @@
+//! Realism check: marker-pair distances (within segments and across joints) and marker
+//! speeds of synthetic Plug-in Gait gait and static trials must cover those of the real
+//! labelled Plug-in Gait trials in `../shared/realdata`.
+//!
+//! Coverage rule (documented tolerance): for every pair, the real 5th-95th percentile
+//! range of the distance must lie inside the synthetic [min, max] range widened by 10 %;
+//! for every marker, the real 5th-95th percentile range of the speed (walking trial) must
+//! lie inside the synthetic gait range [min of 5th percentiles, max of 95th percentiles]
+//! widened by 15 % or 30 mm/s, whichever is more (the slowest frames of a still marker
+//! are its noise and the capture software's filtering; and the synthetic stance foot is
+//! not perfectly still, its 10th percentile speed is 40-70 mm/s above the real one, which
+//! the table shows). Synthetic trials use the default settings but for measurement noise,
+//! drawn in 0.2-0.4 mm (the low end of the generator's range) because the real trials were
+//! filtered by their capture software, and a still marker's speed is its noise. The table is printed (`cargo test -p mocap-synth --test realism --
+//! --nocapture`).
+
+use std::path::PathBuf;
+
+use mocap_io::{read_trial, Trial};
+use mocap_synth::{generate, SynthConfig, Task, TaskWeight, Vertical};
+
+const DIST_TOL: f64 = 0.10;
+const SPEED_TOL: f64 = 0.15;
+const SPEED_ABS: f64 = 30.0;
+
+fn realdata() -> PathBuf {
+    std::env::var("MOCAP_REALDATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../../shared/realdata"
+            ))
+        })
+}
+
+/// (segment pair kind, a, b).
+const PAIRS: &[(&str, &str, &str)] = &[
+    ("pelvis", "LASI", "RASI"),
+    ("pelvis", "LPSI", "RPSI"),
+    ("pelvis", "LASI", "LPSI"),
+    ("pelvis", "RASI", "RPSI"),
+    ("head", "LFHD", "RFHD"),
+    ("head", "LFHD", "LBHD"),
+    ("head", "RFHD", "RBHD"),
+    ("thorax", "C7", "CLAV"),
+    ("thorax", "C7", "T10"),
+    ("thorax", "CLAV", "STRN"),
+    ("thorax", "LSHO", "RSHO"),
+    ("forearm", "LWRA", "LWRB"),
+    ("forearm", "RWRA", "RWRB"),
+    ("thigh", "LKNE", "LTHI"),
+    ("thigh", "RKNE", "RTHI"),
+    ("shank", "LANK", "LTIB"),
+    ("shank", "RANK", "RTIB"),
+    ("foot", "LHEE", "LTOE"),
+    ("foot", "RHEE", "RTOE"),
+    ("hip", "LASI", "LKNE"),
+    ("hip", "RASI", "RKNE"),
+    ("knee", "LKNE", "LANK"),
+    ("knee", "RKNE", "RANK"),
+    ("ankle", "LANK", "LHEE"),
+    ("ankle", "RANK", "RHEE"),
+    ("ankle", "LANK", "LTOE"),
+    ("ankle", "RANK", "RTOE"),
+    ("shoulder", "LSHO", "LELB"),
+    ("shoulder", "RSHO", "RELB"),
+    ("elbow", "LELB", "LWRA"),
+    ("elbow", "RELB", "RWRA"),
+    ("wrist", "LWRA", "LFIN"),
+    ("wrist", "RWRA", "RFIN"),
+    ("neck", "LFHD", "C7"),
+    ("sh-girdle", "C7", "LSHO"),
+    ("sh-girdle", "C7", "RSHO"),
+];
+
+const SPEED_MARKERS: &[&str] = &[
+    "LASI", "RPSI", "C7", "LFHD", "LSHO", "LELB", "LWRA", "LFIN", "LKNE", "RKNE", "LANK", "RANK",
+    "LHEE", "RHEE", "LTOE", "RTOE",
+];
+
+/// Points in mm.
+fn mm(t: &Trial) -> f64 {
+    match t.units.trim().to_ascii_lowercase().as_str() {
+        "m" => 1000.0,
+        "cm" => 10.0,
+        _ => 1.0,
+    }
+}
+
+fn index(t: &Trial, l: &str) -> Option<usize> {
+    (0..t.n_points()).find(|&p| t.bare_label(p).eq_ignore_ascii_case(l))
+}
+
+fn distances(t: &Trial, a: &str, b: &str) -> Vec<f64> {
+    let (Some(i), Some(j)) = (index(t, a), index(t, b)) else {
+        return Vec::new();
+    };
+    let s = mm(t);
+    (0..t.frames())
+        .filter_map(|f| {
+            let (p, q) = (t.point(f, i)?, t.point(f, j)?);
+            let d = ((p[0] - q[0]) as f64)
+                .hypot((p[1] - q[1]) as f64)
+                .hypot((p[2] - q[2]) as f64)
+                * s;
+            (d > 0.0).then_some(d)
+        })
+        .collect()
+}
+
+/// Speeds by central differences over 40 ms (frames f-h and f+h, h = 20 ms), so that
+/// the speed of a still marker is not just its frame-to-frame noise (same for real and
+/// synthetic data).
+fn speeds(t: &Trial, m: &str) -> Vec<f64> {
+    let Some(i) = index(t, m) else {
+        return Vec::new();
+    };
+    let h = ((0.02 * t.rate).round() as usize).max(1);
+    let s = mm(t) * t.rate / (2 * h) as f64;
+    (h..t.frames().saturating_sub(h))
+        .filter_map(|f| {
+            let (p, q) = (t.point(f - h, i)?, t.point(f + h, i)?);
+            Some(
+                ((p[0] - q[0]) as f64)
+                    .hypot((p[1] - q[1]) as f64)
+                    .hypot((p[2] - q[2]) as f64)
+                    * s,
+            )
+        })
+        .collect()
+}
+
+fn pct(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let k = ((v.len() - 1) as f64 * p / 100.0).round() as usize;
+    v[k]
+}
+
+fn synthetic(task: Task, n: u64) -> Vec<Trial> {
+    (0..n)
+        .map(|s| {
+            let mut cfg = SynthConfig {
+                tasks: vec![TaskWeight { task, weight: 1.0 }],
+                frames: 1000,
+                rate: 100.0,
+                vertical: Vertical::Random,
+                ..SynthConfig::default()
+            };
+            // The real trials are Vicon-processed (filtered): compare at the low end of
+            // the noise range, which dominates the speed of a still marker.
+            cfg.noise.sigma_mm = [0.2, 0.4];
+            generate(&cfg, 1000 + s).expect("generation").trial
+        })
+        .collect()
+}
+
+#[test]
+fn synthetic_covers_real_plug_in_gait() {
+    let root = realdata();
+    let files = [
+        "c3d.org/sample00/NexGen_Ergonomics/test1.c3d",
+        "BTKData/PiG/PiG_Motion-FlatFoot-One.c3d",
+        "BTKData/PiG/PiG_Calibration-FlatFoot-One.c3d",
+    ];
+    let mut real = Vec::new();
+    for f in files {
+        let p = root.join(f);
+        if !p.exists() {
+            println!("SKIP: {} not found", p.display());
+            return;
+        }
+        match read_trial(&p) {
+            Ok(t) => real.push(t),
+            Err(e) => {
+                println!("SKIP: {} unreadable ({e})", p.display());
+                return;
+            }
+        }
+    }
+    let mut synth = synthetic(Task::Gait, 12);
+    synth.extend(synthetic(Task::Static, 8));
+    let mut failures = Vec::new();
+    println!(
+        "distances (mm): real p5..p95 over {} files vs synthetic min..max over {} trials",
+        real.len(),
+        synth.len()
+    );
+    println!(
+        "{:<10} {:<11} {:>14} {:>14}  ok",
+        "kind", "pair", "real", "synthetic"
+    );
+    for (kind, a, b) in PAIRS {
+        let mut r: Vec<f64> = real.iter().flat_map(|t| distances(t, a, b)).collect();
+        let mut s: Vec<f64> = synth.iter().flat_map(|t| distances(t, a, b)).collect();
+        if r.is_empty() {
+            continue;
+        }
+        assert!(!s.is_empty(), "no synthetic data for {a}-{b}");
+        let (r5, r95) = (pct(&mut r, 5.0), pct(&mut r, 95.0));
+        let (s0, s1) = (pct(&mut s, 0.0), pct(&mut s, 100.0));
+        let ok = r5 >= s0 * (1.0 - DIST_TOL) && r95 <= s1 * (1.0 + DIST_TOL);
+        println!(
+            "{kind:<10} {:<11} {:>6.0}..{:<6.0} {:>6.0}..{:<6.0}  {}",
+            format!("{a}-{b}"),
+            r5,
+            r95,
+            s0,
+            s1,
+            if ok { "yes" } else { "NO" }
+        );
+        if !ok {
+            failures.push(format!("{a}-{b}"));
+        }
+    }
+    // Speeds: the walking trial against synthetic gait.
+    let walk = &real[1];
+    let gait = &synth[..12];
+    println!("speeds (mm/s, 40 ms central differences): real walk vs synthetic gait");
+    for m in SPEED_MARKERS {
+        let mut r = speeds(walk, m);
+        if r.len() < 10 {
+            continue;
+        }
+        let (r5, r10, r50, r95) = (
+            pct(&mut r, 5.0),
+            pct(&mut r, 10.0),
+            pct(&mut r, 50.0),
+            pct(&mut r, 95.0),
+        );
+        let mut lo5 = f64::INFINITY;
+        let mut lo = f64::INFINITY;
+        let mut hi: f64 = 0.0;
+        let mut mids = Vec::new();
+        for t in gait {
+            let mut s = speeds(t, m);
+            lo5 = lo5.min(pct(&mut s, 5.0));
+            lo = lo.min(pct(&mut s, 10.0));
+            hi = hi.max(pct(&mut s, 95.0));
+            mids.push(pct(&mut s, 50.0));
+        }
+        let (m0, m1) = (pct(&mut mids, 0.0), pct(&mut mids, 100.0));
+        let ok =
+            r5 >= (lo5 * (1.0 - SPEED_TOL)).min(lo5 - SPEED_ABS) && r95 <= hi * (1.0 + SPEED_TOL);
+        println!(
+            "{m:<6} real p5 {r5:>5.0} p10 {r10:>5.0} p50 {r50:>5.0} p95 {r95:>5.0} | synth min p5 {lo5:>5.0} min p10 {lo:>5.0} p50 {m0:>5.0}..{m1:<5.0} max p95 {hi:>5.0}  {}",
+            if ok { "yes" } else { "NO" }
+        );
+        if !ok {
+            failures.push(format!("speed {m}"));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "synthetic ranges miss the real ones: {failures:?}"
+    );
+}
