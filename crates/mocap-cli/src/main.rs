@@ -12,7 +12,12 @@ use clap::{Parser, Subcommand};
 
 /// Automatic labelling of optical motion-capture markers.
 #[derive(Parser)]
-#[command(name = "mocap-label", version, about, long_about = None)]
+#[command(
+    name = "mocap-label",
+    version,
+    about = "Automatic labelling of optical motion-capture markers (C3D, BTS TDF, TRC)",
+    long_about = None
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
