@@ -50,6 +50,15 @@ fn fields(line: &str) -> Vec<&str> {
     }
 }
 
+/// The fields of a data row without allocating: tab-separated, or (for a line without
+/// tabs) separated by runs of blanks.
+fn row_fields(line: &str) -> impl Iterator<Item = &str> + '_ {
+    let line = line.trim_end_matches(['\r', '\n']);
+    let tabbed = line.contains('\t');
+    line.split(move |c: char| if tabbed { c == '\t' } else { c.is_whitespace() })
+        .filter(move |s| tabbed || !s.is_empty())
+}
+
 fn parse_value(s: &str) -> Option<f32> {
     let s = s.trim();
     if s.is_empty() {
@@ -120,18 +129,16 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
     let (_, _xyz) = next("coordinate names")?;
 
     // Data rows: blank lines skipped.
-    let rows: Vec<(usize, Vec<&str>)> = lines
-        .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(n, l)| (n, fields(l)))
-        .collect();
+    let rows: Vec<(usize, &str)> = lines.filter(|(_, l)| !l.trim().is_empty()).collect();
     let widest = rows
         .iter()
-        .map(|(_, f)| {
+        .map(|(_, l)| {
             // Trailing blank fields carry no marker.
-            let used = f
-                .iter()
-                .rposition(|v| !v.trim().is_empty())
-                .map_or(0, |i| i + 1);
+            let used = row_fields(l)
+                .enumerate()
+                .filter(|(_, v)| !v.trim().is_empty())
+                .last()
+                .map_or(0, |(i, _)| i + 1);
             used.saturating_sub(2).div_ceil(3)
         })
         .max()
@@ -152,31 +159,31 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
     let mut points = Array3::from_elem((nf, np, 3), f32::NAN);
     let mut residuals = Array2::from_elem((nf, np), -1.0f32);
     let mut first_frame = None;
-    for (f, (n, row)) in rows.iter().enumerate() {
-        if row.len() < 2 {
+    for (f, (n, line)) in rows.iter().enumerate() {
+        let mut it = row_fields(line);
+        let frame = it.next().unwrap_or("");
+        if it.next().is_none() {
             return Err(invalid(*n, "a data row needs Frame# and Time"));
         }
         if f == 0 {
-            first_frame = row[0].trim().parse::<u32>().ok();
+            first_frame = frame.trim().parse::<u32>().ok();
         }
-        for p in 0..np {
-            let mut v = [f32::NAN; 3];
-            for (d, c) in v.iter_mut().enumerate() {
-                let Some(s) = row.get(2 + 3 * p + d) else {
-                    continue;
-                };
-                let s = s.trim();
-                if s.is_empty() {
-                    continue;
-                }
-                *c = match parse_value(s) {
+        let mut v = [f32::NAN; 3];
+        for (k, s) in it.enumerate() {
+            let (p, d) = (k / 3, k % 3);
+            if d == 0 {
+                v = [f32::NAN; 3];
+            }
+            let s = s.trim();
+            if !s.is_empty() {
+                v[d] = match parse_value(s) {
                     Some(x) => x,
                     None => return Err(invalid(*n, format!("{s:?} is not a number"))),
                 };
             }
-            if v.iter().all(|x| x.is_finite()) {
-                for d in 0..3 {
-                    points[[f, p, d]] = v[d];
+            if d == 2 && p < np && v.iter().all(|x| x.is_finite()) {
+                for (c, x) in v.iter().enumerate() {
+                    points[[f, p, c]] = *x;
                 }
                 residuals[[f, p]] = 0.0;
             }

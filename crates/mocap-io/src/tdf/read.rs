@@ -153,6 +153,13 @@ pub(crate) fn parse_data3d(block: &[u8], format: u32) -> Result<Data3d> {
     }
     let mut points = Array3::from_elem((frames, tracks, 3), f32::NAN);
     let mut labels = Vec::with_capacity(tracks);
+    // Freshly made, so in standard layout: sample (f, t) is at 3 * (f * tracks + t).
+    let Some(flat) = points.as_slice_mut() else {
+        return Err(Error::invalid(
+            "TDF",
+            "internal: non-contiguous point array",
+        ));
+    };
     if format <= 2 {
         for t in 0..tracks {
             labels.push(decode_label(c.take(LABEL_SIZE)?));
@@ -185,9 +192,8 @@ pub(crate) fn parse_data3d(block: &[u8], format: u32) -> Result<Data3d> {
                     let f = start as usize + k;
                     let v = decode_xyz(xyz);
                     if v.iter().all(|x| x.is_finite()) {
-                        for (d, x) in v.iter().enumerate() {
-                            points[[f, t, d]] = *x;
-                        }
+                        let at = 3 * (f * tracks + t);
+                        flat[at..at + 3].copy_from_slice(&v);
                     }
                 }
             }
@@ -202,10 +208,7 @@ pub(crate) fn parse_data3d(block: &[u8], format: u32) -> Result<Data3d> {
             let v = decode_xyz(xyz);
             let missing = v.iter().any(|x| !x.is_finite()) || v == [0.0, 0.0, 0.0];
             if !missing {
-                let (f, t) = (s / tracks, s % tracks);
-                for (d, x) in v.iter().enumerate() {
-                    points[[f, t, d]] = *x;
-                }
+                flat[3 * s..3 * s + 3].copy_from_slice(&v);
             }
         }
     }

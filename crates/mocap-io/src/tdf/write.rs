@@ -1,6 +1,6 @@
 //! Serialising a trial as TDF: Data3D write-back into the source file, or a minimal file.
 
-use super::read::{block_slice, find_data3d, first_frame_of, parse_data3d, parse_table};
+use super::read::{block_slice, find_data3d, first_frame_of, parse_data3d, parse_table, Data3d};
 use super::{
     Link, TdfInfo, DATA3D, DATA3D_HEADER_SIZE, ENTRY_SIZE, HEADER_SIZE, LABEL_SIZE, SIGNATURE,
 };
@@ -154,14 +154,11 @@ fn encode_data3d(trial: &Trial, scale: f64, lay: &Data3dLayout<'_>) -> Result<Ve
     Ok(out)
 }
 
-/// Whether the trial's Data3D content equals what `block` decodes to.
-fn unchanged(trial: &Trial, block: &[u8], format: u32, scale: f64) -> bool {
+/// Whether the trial's Data3D content equals the decoded source block `d`.
+fn unchanged(trial: &Trial, d: &Data3d, scale: f64) -> bool {
     if scale != 1.0 {
         return false;
     }
-    let Ok(d) = parse_data3d(block, format) else {
-        return false;
-    };
     d.labels == trial.labels
         && d.rate as f64 == trial.rate
         && first_frame_of(d.start_time, d.rate) == trial.first_frame
@@ -206,10 +203,10 @@ fn write_back(trial: &Trial, info: &TdfInfo, scale: f64) -> Result<Vec<u8>> {
     };
     let b = blocks[i];
     let old = block_slice(src, &b, i)?;
-    if unchanged(trial, old, b.format, scale) {
+    let d = parse_data3d(old, b.format)?;
+    if unchanged(trial, &d, scale) {
         return Ok(src.clone());
     }
-    let d = parse_data3d(old, b.format)?;
     let mut header = [0u8; DATA3D_HEADER_SIZE];
     header.copy_from_slice(&old[..DATA3D_HEADER_SIZE]);
     let keep_start = whole_rate(trial.rate).ok() == Some(d.rate)
