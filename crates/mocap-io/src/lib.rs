@@ -4,7 +4,8 @@
 //! mocap-label uses, [`Trial`], and the readers and writers of the formats labs produce:
 //!
 //! - [`c3d`]: C3D read and write (Intel, DEC and MIPS processors; integer and float storage);
-//! - [`tdf`]: BTS TDF read, and write-back of the Data3D block;
+//! - [`tdf`]: BTS TDF read (Data3D points, EMG as analog), and write-back of the Data3D
+//!   block keeping every other block byte for byte;
 //! - [`trc`]: OpenSim TRC read and write;
 //! - [`markerset`]: marker-set definitions (the project's XML schema, OpenSim MarkerSet XML,
 //!   `.osim` models) and the built-in sets `ior-full`, `ior-lower` and `plug-in-gait`.

@@ -350,3 +350,71 @@ fn minimal(trial: &Trial, scale: f64) -> Result<Vec<u8>> {
     out.extend_from_slice(&block);
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_trial() -> Trial {
+        let mut t = Trial::new(6, 3, 100.0);
+        t.units = "m".into();
+        t.labels = vec!["a".into(), "b".into(), "".into()];
+        for f in 0..6 {
+            if f != 2 {
+                t.set_point(f, 0, Some([f as f32, 1.0, -2.5]));
+            }
+            if f >= 3 {
+                t.set_point(f, 2, Some([0.5, 0.25, f as f32]));
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn all_four_layouts_round_trip() {
+        let t = sample_trial();
+        let links = [[0, 1], [1, 2]];
+        for format in 1..=4 {
+            let mut lay = fresh_layout();
+            lay.format = format;
+            lay.links = &links;
+            let block = encode_data3d(&t, 1.0, &lay).unwrap();
+            let d = parse_data3d(&block, format).unwrap();
+            assert_eq!(d.labels, t.labels, "format {format}");
+            assert_eq!(d.rate, 100);
+            let expect_links: &[Link] = if format % 2 == 1 { &links } else { &[] };
+            assert_eq!(d.links, expect_links, "format {format}");
+            assert_eq!(d.points.shape(), t.points.shape());
+            for (a, b) in d.points.iter().zip(t.points.iter()) {
+                assert!(a == b || (a.is_nan() && b.is_nan()), "format {format}");
+            }
+        }
+    }
+
+    #[test]
+    fn rates_units_and_labels_checked() {
+        let mut t = sample_trial();
+        t.rate = 59.94;
+        assert!(to_bytes(&t).is_err());
+        t.rate = 60.0;
+        t.labels[0] = "x".repeat(300);
+        assert!(to_bytes(&t).is_err());
+        t.labels[0] = "a".into();
+        t.units = "mm".into();
+        let back = super::super::read(&to_bytes(&t).unwrap()).unwrap();
+        assert_eq!(back.point(0, 0), Some([0.0, 0.001, -0.0025]));
+    }
+
+    #[test]
+    fn links_remap_by_label() {
+        let info = TdfInfo {
+            links: vec![[0, 1], [1, 2], [0, 2]],
+            track_labels: vec!["a".into(), "b".into(), "c".into()],
+            ..TdfInfo::default()
+        };
+        // Same labels: verbatim. Reordered with "b" dropped: remapped, links to b gone.
+        assert_eq!(remap_links(&info, &info.track_labels.clone()), info.links);
+        let new = vec!["c".to_string(), "x".into(), "a".into()];
+        assert_eq!(remap_links(&info, &new), vec![[2, 0]]);
+    }
+}
