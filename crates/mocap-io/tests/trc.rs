@@ -143,3 +143,29 @@ fn committed_excerpt_round_trip() {
         let _ = trc::read(&bytes[..len]);
     }
 }
+
+#[test]
+fn file_dispatch_tdf_to_trc_and_back() {
+    // gait9-small.tdf (metres) -> TRC file -> TDF file through read_trial/write_trial.
+    let dir = tempfile::tempdir().unwrap();
+    let src = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/gait9-small.tdf"
+    ));
+    let t = mocap_io::read_trial(&src).unwrap();
+    let trc_path = dir.path().join("g.trc");
+    mocap_io::write_trial(&t, &trc_path).unwrap();
+    let from_trc = mocap_io::read_trial(&trc_path).unwrap();
+    assert_eq!(from_trc.units, "m");
+    assert_eq!(from_trc.labels, t.labels);
+    assert_eq!(from_trc.rate, 250.0);
+    let tdf_path = dir.path().join("g.tdf");
+    mocap_io::write_trial(&from_trc, &tdf_path).unwrap();
+    let back = mocap_io::read_trial(&tdf_path).unwrap();
+    assert_eq!(back.labels, t.labels);
+    for (a, b) in back.points.iter().zip(t.points.iter()) {
+        assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()));
+    }
+    // Writing over the input is refused.
+    assert!(mocap_io::write_trial_checked(&back, &tdf_path, &tdf_path).is_err());
+}
