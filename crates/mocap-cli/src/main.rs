@@ -24,6 +24,8 @@ enum Command {
     Analyze(commands::analyze::Args),
     Report(commands::report::Args),
     Convert(commands::convert::Args),
+    Windows(commands::windows::Args),
+    Synth(commands::synth::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +42,8 @@ fn main() -> ExitCode {
         Command::Analyze(a) => commands::analyze::run(a),
         Command::Report(a) => commands::report::run(a),
         Command::Convert(a) => commands::convert::run(a),
+        Command::Windows(a) => commands::windows::run(a),
+        Command::Synth(a) => commands::synth::run(a),
     };
     match result {
         Ok(code) => code,
