@@ -1,6 +1,6 @@
 //! Serialising a trial as TDF: Data3D write-back into the source file, or a minimal file.
 
-use super::read::{block_slice, find_data3d, first_frame_of, parse_data3d, parse_table};
+use super::read::{block_slice, find_data3d, first_frame_of, parse_data3d, parse_table, Data3d};
 use super::{
     Link, TdfInfo, DATA3D, DATA3D_HEADER_SIZE, ENTRY_SIZE, HEADER_SIZE, LABEL_SIZE, SIGNATURE,
 };
@@ -154,14 +154,11 @@ fn encode_data3d(trial: &Trial, scale: f64, lay: &Data3dLayout<'_>) -> Result<Ve
     Ok(out)
 }
 
-/// Whether the trial's Data3D content equals what `block` decodes to.
-fn unchanged(trial: &Trial, block: &[u8], format: u32, scale: f64) -> bool {
+/// Whether the trial's Data3D content equals the decoded source block `d`.
+fn unchanged(trial: &Trial, d: &Data3d, scale: f64) -> bool {
     if scale != 1.0 {
         return false;
     }
-    let Ok(d) = parse_data3d(block, format) else {
-        return false;
-    };
     d.labels == trial.labels
         && d.rate as f64 == trial.rate
         && first_frame_of(d.start_time, d.rate) == trial.first_frame
@@ -206,10 +203,10 @@ fn write_back(trial: &Trial, info: &TdfInfo, scale: f64) -> Result<Vec<u8>> {
     };
     let b = blocks[i];
     let old = block_slice(src, &b, i)?;
-    if unchanged(trial, old, b.format, scale) {
+    let d = parse_data3d(old, b.format)?;
+    if unchanged(trial, &d, scale) {
         return Ok(src.clone());
     }
-    let d = parse_data3d(old, b.format)?;
     let mut header = [0u8; DATA3D_HEADER_SIZE];
     header.copy_from_slice(&old[..DATA3D_HEADER_SIZE]);
     let keep_start = whole_rate(trial.rate).ok() == Some(d.rate)
@@ -352,4 +349,72 @@ fn minimal(trial: &Trial, scale: f64) -> Result<Vec<u8>> {
     out.resize(offset, 0);
     out.extend_from_slice(&block);
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_trial() -> Trial {
+        let mut t = Trial::new(6, 3, 100.0);
+        t.units = "m".into();
+        t.labels = vec!["a".into(), "b".into(), "".into()];
+        for f in 0..6 {
+            if f != 2 {
+                t.set_point(f, 0, Some([f as f32, 1.0, -2.5]));
+            }
+            if f >= 3 {
+                t.set_point(f, 2, Some([0.5, 0.25, f as f32]));
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn all_four_layouts_round_trip() {
+        let t = sample_trial();
+        let links = [[0, 1], [1, 2]];
+        for format in 1..=4 {
+            let mut lay = fresh_layout();
+            lay.format = format;
+            lay.links = &links;
+            let block = encode_data3d(&t, 1.0, &lay).unwrap();
+            let d = parse_data3d(&block, format).unwrap();
+            assert_eq!(d.labels, t.labels, "format {format}");
+            assert_eq!(d.rate, 100);
+            let expect_links: &[Link] = if format % 2 == 1 { &links } else { &[] };
+            assert_eq!(d.links, expect_links, "format {format}");
+            assert_eq!(d.points.shape(), t.points.shape());
+            for (a, b) in d.points.iter().zip(t.points.iter()) {
+                assert!(a == b || (a.is_nan() && b.is_nan()), "format {format}");
+            }
+        }
+    }
+
+    #[test]
+    fn rates_units_and_labels_checked() {
+        let mut t = sample_trial();
+        t.rate = 59.94;
+        assert!(to_bytes(&t).is_err());
+        t.rate = 60.0;
+        t.labels[0] = "x".repeat(300);
+        assert!(to_bytes(&t).is_err());
+        t.labels[0] = "a".into();
+        t.units = "mm".into();
+        let back = super::super::read(&to_bytes(&t).unwrap()).unwrap();
+        assert_eq!(back.point(0, 0), Some([0.0, 0.001, -0.0025]));
+    }
+
+    #[test]
+    fn links_remap_by_label() {
+        let info = TdfInfo {
+            links: vec![[0, 1], [1, 2], [0, 2]],
+            track_labels: vec!["a".into(), "b".into(), "c".into()],
+            ..TdfInfo::default()
+        };
+        // Same labels: verbatim. Reordered with "b" dropped: remapped, links to b gone.
+        assert_eq!(remap_links(&info, &info.track_labels.clone()), info.links);
+        let new = vec!["c".to_string(), "x".into(), "a".into()];
+        assert_eq!(remap_links(&info, &new), vec![[2, 0]]);
+    }
 }
