@@ -208,9 +208,9 @@ pub fn run(args: Args) -> CmdResult {
         eprintln!("wrote {} ({} rows)", out.display(), rows.len());
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else if args.output.is_none() {
-        print!("{}", to_text(&rows));
+        out!("{}", to_text(&rows));
     }
     let failed = rows.iter().filter(|r| r.error.is_some()).count();
     eprintln!("{} files analysed, {} unreadable", rows.len(), failed);

@@ -131,11 +131,11 @@ pub fn run(args: Args) -> CmdResult {
         } else {
             serde_json::to_string_pretty(&infos)?
         };
-        println!("{s}");
+        outln!("{s}");
     } else {
         for i in &infos {
-            println!("{}", i.path);
-            println!(
+            outln!("{}", i.path);
+            outln!(
                 "  format      {}{}",
                 i.format,
                 match (&i.processor, &i.storage) {
@@ -143,19 +143,22 @@ pub fn run(args: Args) -> CmdResult {
                     _ => String::new(),
                 }
             );
-            println!("  frames      {} at {} Hz", i.frames, i.rate);
-            println!(
+            outln!("  frames      {} at {} Hz", i.frames, i.rate);
+            outln!(
                 "  points      {} ({} labelled), units {}",
-                i.points, i.labelled_points, i.units
+                i.points,
+                i.labelled_points,
+                i.units
             );
-            println!(
+            outln!(
                 "  analog      {} channels at {} Hz",
-                i.analog_channels, i.analog_rate
+                i.analog_channels,
+                i.analog_rate
             );
-            println!("  events      {}", i.events);
+            outln!("  events      {}", i.events);
             match (i.first_frame, i.last_frame) {
-                (Some(a), Some(b)) => println!("  data        frames {a}..={b}"),
-                _ => println!("  data        none"),
+                (Some(a), Some(b)) => outln!("  data        frames {a}..={b}"),
+                _ => outln!("  data        none"),
             }
         }
     }

@@ -247,7 +247,7 @@ pub fn run(args: Args) -> CmdResult {
     let (page, labels, unlabelled) = html(&trial, &args.input.display().to_string(), side.as_ref());
     atomic_write(&args.output, page.as_bytes()).map_err(|e| e.in_file(&args.output))?;
     if args.json {
-        println!(
+        outln!(
             "{}",
             serde_json::json!({
                 "output": args.output.display().to_string(),

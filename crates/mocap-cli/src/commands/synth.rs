@@ -186,7 +186,7 @@ fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
 pub fn run(args: Args) -> CmdResult {
     let cfg = config(&args)?;
     if args.print_config {
-        println!("{}", serde_json::to_string_pretty(&cfg)?);
+        outln!("{}", serde_json::to_string_pretty(&cfg)?);
         return Ok(ExitCode::SUCCESS);
     }
     let motion = match &args.mot {

@@ -132,7 +132,7 @@ pub fn run(args: Args) -> CmdResult {
     for (p, e) in &s.skipped {
         eprintln!("skipped {p}: {e}");
     }
-    println!(
+    outln!(
         "wrote {} windows ({} x {} features) in {} shard(s) to {}",
         s.windows,
         s.config.window,
@@ -141,10 +141,10 @@ pub fn run(args: Args) -> CmdResult {
         args.out.display()
     );
     for (c, n) in s.classes.iter().zip(&s.class_counts) {
-        println!("  {c:<12} {n}");
+        outln!("  {c:<12} {n}");
     }
     if let Some(sc) = &s.config.scales {
-        println!(
+        outln!(
             "  scales: position {:.4} m, velocity {:.4}, acceleration {:.4}, own velocity {:.4}, own acceleration {:.4}",
             sc.position, sc.velocity, sc.acceleration, sc.own_velocity, sc.own_acceleration
         );
