@@ -46,6 +46,10 @@ pub struct FeatureExtractor {
     /// Per frame of the window: value vector of the current series.
     c: Vec<[f64; 3]>,
     vis: Vec<bool>,
+    /// Per point of the trial: distance sum, tie-break sum, co-visible count.
+    sum: Vec<f64>,
+    tbs: Vec<f64>,
+    cnt: Vec<u32>,
     speed: Vec<f64>,
     acc: Vec<f64>,
 }
@@ -64,6 +68,9 @@ impl FeatureExtractor {
             cands: Vec::new(),
             c: vec![[0.0; 3]; t],
             vis: vec![false; t],
+            sum: Vec::new(),
+            tbs: Vec::new(),
+            cnt: Vec::new(),
             speed: vec![0.0; t],
             acc: vec![0.0; t],
         }
@@ -126,6 +133,9 @@ impl FeatureExtractor {
         if self.cands.capacity() < np {
             self.cands.reserve(np);
         }
+        self.sum.reserve(np);
+        self.tbs.reserve(np);
+        self.cnt.reserve(np);
         for (w, o) in windows.iter().zip(out.chunks_exact_mut(ws)) {
             let (m, a, b) = (w.marker as usize, w.first as usize, w.last as usize);
             if m >= np || b >= nf || a > b || b - a + 1 > self.t {
@@ -186,34 +196,40 @@ impl FeatureExtractor {
             row[own - 1] = (self.acc[t] / s.own_acceleration) as f32;
         }
         // Candidates (`c` still holds the own positions here).
-        self.cands.clear();
-        for q in 0..np {
-            if q == m {
+        // Frame-major pass over contiguous rows of the trial, accumulating per point.
+        self.sum.clear();
+        self.sum.resize(np, 0.0);
+        self.tbs.clear();
+        self.tbs.resize(np, 0.0);
+        self.cnt.clear();
+        self.cnt.resize(np, 0);
+        for t in 0..len {
+            if !self.vis[t] {
                 continue;
             }
-            let (mut n, mut sum, mut tb) = (0u32, 0.0f64, 0.0f64);
-            for t in 0..len {
-                if !self.vis[t] {
-                    continue;
-                }
-                let pq = at(a + t, q);
+            let pm = self.c[t];
+            let row = &data[(a + t) * np * 3..(a + t + 1) * np * 3];
+            for (q, pq) in row.chunks_exact(3).enumerate() {
                 if !pq[0].is_finite() {
                     continue;
                 }
-                let pm = self.c[t];
                 let d = [pq[0] - pm[0], pq[1] - pm[1], pq[2] - pm[2]];
-                sum += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                tb += pq[0] + pq[1] + pq[2];
-                n += 1;
+                self.sum[q] += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                self.tbs[q] += pq[0] + pq[1] + pq[2];
+                self.cnt[q] += 1;
             }
-            if n == 0 {
+        }
+        self.cands.clear();
+        for q in 0..np {
+            let n = self.cnt[q];
+            if q == m || n == 0 {
                 continue;
             }
             self.cands.push(Cand {
                 tier: if 2 * n as usize >= len { 0 } else { 1 },
-                mean: sum / n as f64,
+                mean: self.sum[q] / n as f64,
                 n,
-                tb,
+                tb: self.tbs[q],
                 q: q as u32,
             });
         }
