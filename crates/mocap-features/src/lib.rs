@@ -1,5 +1,5 @@
 //! Everything between a read [`mocap_io::Trial`] and the numbers the labelling network
-//! sees, computed in Rust only (the Python trainer reads what [`export`] writes, so the
+//! sees, computed in Rust only (the Python trainer reads what [`export()`] writes, so the
 //! features exist in exactly one place).
 //!
 //! Pipeline: [`reorder::reorder`] (labelled trial -> marker-set order + extraneous
@@ -50,6 +50,18 @@
 //! unlabelled pieces).
 //!
 //! No value is ever NaN or infinite.
+//!
+//! # Labelled and unlabelled trials
+//!
+//! Training ([`export()`], `mocap-label windows`): drop model outputs stored as points
+//! ([`reorder::model_output_points`], when `exclude_model_outputs`), [`reorder()`], then
+//! prepare, windows and features; class = marker-set index, extraneous trajectories are
+//! neighbours and, with `unlabelled_class`, the extra class "unlabelled".
+//!
+//! Inference: drop model outputs the same way, [`split_pieces()`] (every continuous run
+//! becomes one point, so the network sees shuffled unidentified pieces), then
+//! [`prepare()`] with the model's saved config, [`windows()`], and
+//! [`FeatureExtractor::compute`]; a window's `marker` is the piece index.
 #![deny(missing_docs)]
 
 pub mod body;
