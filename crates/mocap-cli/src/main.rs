@@ -12,7 +12,12 @@ use clap::{Parser, Subcommand};
 
 /// Automatic labelling of optical motion-capture markers.
 #[derive(Parser)]
-#[command(name = "mocap-label", version, about, long_about = None)]
+#[command(
+    name = "mocap-label",
+    version,
+    about = "Automatic labelling of optical motion-capture markers (C3D, BTS TDF, TRC)",
+    long_about = None
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -25,6 +30,7 @@ enum Command {
     Report(commands::report::Args),
     Convert(commands::convert::Args),
     Windows(commands::windows::Args),
+    Synth(commands::synth::Args),
 }
 
 fn main() -> ExitCode {
@@ -42,6 +48,7 @@ fn main() -> ExitCode {
         Command::Report(a) => commands::report::run(a),
         Command::Convert(a) => commands::convert::run(a),
         Command::Windows(a) => commands::windows::run(a),
+        Command::Synth(a) => commands::synth::run(a),
     };
     match result {
         Ok(code) => code,
