@@ -193,7 +193,7 @@ fn more_than_65535_frames() {
     );
     assert_eq!(
         r.parameters.get("POINT", "FRAMES").unwrap().value,
-        ParamValue::Float(vec![70_000.0])
+        ParamValue::Int(vec![-1])
     );
     assert_eq!(r.point(69_999, 0), Some([69_999.0, 1.0, 2.0]));
     assert_eq!(r.point(69_998, 0), None);

@@ -129,10 +129,12 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
     );
     ps.set(
         "POINT",
+        // Beyond 16 bits: -1 (as ezc3d writes; strict readers demand an integer), the true
+        // range being in TRIAL:ACTUAL_START_FIELD/END_FIELD.
         if nf <= 65535 {
             count_param("FRAMES", nf)
         } else {
-            Parameter::floats("FRAMES", &[nf as f32], true)
+            Parameter::ints("FRAMES", &[-1], true)
         },
     );
     ps.set(
@@ -224,7 +226,11 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
         analog_scales: &analog_scales,
     };
     data::encode(&mut out, trial, &spec, codec);
-    out.resize(out.len().div_ceil(512) * 512, 0);
+    // Pad to whole blocks, except past 65,535 frames: readers that cannot use
+    // TRIAL:ACTUAL_* (ezc3d) count frames from the file size there.
+    if nf <= 65535 {
+        out.resize(out.len().div_ceil(512) * 512, 0);
+    }
     Ok(out)
 }
 
