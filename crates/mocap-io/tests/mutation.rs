@@ -197,8 +197,13 @@ fn mutations_never_panic_nor_overallocate() {
                 let r = c3d::read(&m);
                 if let Ok(t) = &r {
                     // The writer must not panic on whatever the reader produced.
+                    // ...and what it writes must read back.
                     if k % 16 == 0 {
-                        let _ = c3d::to_bytes(t, &c3d::WriteOptions::default());
+                        if let Ok(w) = c3d::to_bytes(t, &c3d::WriteOptions::default()) {
+                            if let Err(e) = c3d::read(&w) {
+                                panic!("written file does not read back: {e}");
+                            }
+                        }
                     }
                 }
                 r.is_ok()
@@ -206,7 +211,14 @@ fn mutations_never_panic_nor_overallocate() {
             let peak = PEAK.load(Ordering::Relaxed).saturating_sub(base);
             cases += 1;
             match res {
-                Err(_) => failures.push(format!("{name}: PANIC on {desc}")),
+                Err(e) => {
+                    let msg = e
+                        .downcast_ref::<String>()
+                        .cloned()
+                        .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+                        .unwrap_or_default();
+                    failures.push(format!("{name}: PANIC on {desc}: {msg}"))
+                }
                 Ok(r) => ok += r as usize,
             }
             let limit = budget(m.len()) + if k % 16 == 0 { 4 * budget(m.len()) } else { 0 };

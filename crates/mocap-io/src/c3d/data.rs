@@ -194,46 +194,57 @@ pub fn encode(out: &mut Vec<u8>, trial: &crate::Trial, spec: &EncodeSpec<'_>, co
     let (nf, np) = (trial.frames(), trial.n_points());
     let nc = trial.analog.channels();
     let s = spec.point_scale;
+    // Contiguous views (copies only when a caller built non-standard-layout arrays).
+    let pts = trial.points.as_standard_layout();
+    let res = trial.residuals.as_standard_layout();
+    let cam = trial.camera_masks.as_standard_layout();
+    let ana = trial.analog.data.as_standard_layout();
+    let (Some(pts), Some(res), Some(cam), Some(ana)) = (
+        pts.as_slice(),
+        res.as_slice(),
+        cam.as_slice(),
+        ana.as_slice(),
+    ) else {
+        return; // unreachable: standard layout is contiguous
+    };
+    let inv_s = 1.0 / s;
     for f in 0..nf {
-        for p in 0..np {
-            let (x, y, z) = (
-                trial.points[[f, p, 0]],
-                trial.points[[f, p, 1]],
-                trial.points[[f, p, 2]],
-            );
-            let r = trial.residuals[[f, p]];
+        let fp = &pts[f * np * 3..(f + 1) * np * 3];
+        let fr = &res[f * np..(f + 1) * np];
+        let fc = &cam[f * np..(f + 1) * np];
+        for ((xyz, &r), &mask) in fp.chunks_exact(3).zip(fr).zip(fc) {
+            let (x, y, z) = (xyz[0], xyz[1], xyz[2]);
             let valid = x.is_finite() && y.is_finite() && z.is_finite() && r >= 0.0;
             let byte = if valid {
                 (r / s).round().clamp(0.0, 255.0) as u32
             } else {
                 0
             };
-            let mask = trial.camera_masks[[f, p]] as u32;
+            let mask = mask as u32;
             match spec.storage {
                 Storage::Float => {
-                    if valid {
-                        codec.put_f32(out, x);
-                        codec.put_f32(out, y);
-                        codec.put_f32(out, z);
-                        codec.put_f32(out, ((mask << 8) | byte) as f32);
+                    let w = if valid {
+                        [x, y, z, ((mask << 8) | byte) as f32]
                     } else {
-                        for _ in 0..3 {
-                            codec.put_f32(out, 0.0);
-                        }
-                        codec.put_f32(out, -1.0);
+                        [0.0, 0.0, 0.0, -1.0]
+                    };
+                    for v in w {
+                        out.extend_from_slice(&codec.f32_bytes(v));
                     }
                 }
                 Storage::Integer => {
-                    if valid {
-                        for v in [x, y, z] {
-                            codec.put_i16(out, (v / s).round().clamp(-32768.0, 32767.0) as i16);
-                        }
-                        codec.put_i16(out, (((mask & 0x7f) << 8) | byte) as i16);
+                    let w = if valid {
+                        [
+                            quantise(x * inv_s),
+                            quantise(y * inv_s),
+                            quantise(z * inv_s),
+                            (((mask & 0x7f) << 8) | byte) as i16,
+                        ]
                     } else {
-                        for _ in 0..3 {
-                            codec.put_i16(out, 0);
-                        }
-                        codec.put_i16(out, -1);
+                        [0, 0, 0, -1]
+                    };
+                    for v in w {
+                        out.extend_from_slice(&codec.u16_bytes(v as u16));
                     }
                 }
             }
@@ -241,18 +252,27 @@ pub fn encode(out: &mut Vec<u8>, trial: &crate::Trial, spec: &EncodeSpec<'_>, co
         if nc == 0 {
             continue;
         }
-        for si in 0..spec.samples_per_frame {
-            let row = trial.analog.data.row(f * spec.samples_per_frame + si);
-            for (c, v) in row.iter().enumerate() {
-                match spec.storage {
-                    Storage::Float => codec.put_f32(out, *v),
-                    Storage::Integer => {
-                        let d = spec.analog_scales.get(c).copied().unwrap_or(1.0);
-                        let q = if v.is_finite() { (v / d).round() } else { 0.0 };
-                        codec.put_i16(out, q.clamp(-32768.0, 32767.0) as i16);
-                    }
+        let rows = spec.samples_per_frame;
+        let block = &ana[f * rows * nc..(f + 1) * rows * nc];
+        match spec.storage {
+            Storage::Float => {
+                for v in block {
+                    out.extend_from_slice(&codec.f32_bytes(*v));
+                }
+            }
+            Storage::Integer => {
+                for (i, v) in block.iter().enumerate() {
+                    let d = spec.analog_scales.get(i % nc).copied().unwrap_or(1.0);
+                    let q = if v.is_finite() { quantise(v / d) } else { 0 };
+                    out.extend_from_slice(&codec.u16_bytes(q as u16));
                 }
             }
         }
     }
+}
+
+/// Rounds to the nearest 16-bit integer, saturating.
+#[inline]
+fn quantise(v: f32) -> i16 {
+    v.round().clamp(-32768.0, 32767.0) as i16
 }
