@@ -4,6 +4,7 @@
 //! Exit codes: 0 success, 1 runtime error, 2 usage error.
 
 mod commands;
+mod sidecar;
 
 use std::process::ExitCode;
 
@@ -11,7 +12,12 @@ use clap::{Parser, Subcommand};
 
 /// Automatic labelling of optical motion-capture markers.
 #[derive(Parser)]
-#[command(name = "mocap-label", version, about, long_about = None)]
+#[command(
+    name = "mocap-label",
+    version,
+    about = "Automatic labelling of optical motion-capture markers (C3D, BTS TDF, TRC)",
+    long_about = None
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -20,7 +26,11 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Info(commands::info::Args),
+    Analyze(commands::analyze::Args),
+    Report(commands::report::Args),
     Convert(commands::convert::Args),
+    Windows(commands::windows::Args),
+    Synth(commands::synth::Args),
 }
 
 fn main() -> ExitCode {
@@ -34,7 +44,11 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Info(a) => commands::info::run(a),
+        Command::Analyze(a) => commands::analyze::run(a),
+        Command::Report(a) => commands::report::run(a),
         Command::Convert(a) => commands::convert::run(a),
+        Command::Windows(a) => commands::windows::run(a),
+        Command::Synth(a) => commands::synth::run(a),
     };
     match result {
         Ok(code) => code,
