@@ -342,7 +342,7 @@ impl Default for SynthConfig {
             rate: 100.0,
             rate_choices: Vec::new(),
             vertical: Vertical::Random,
-            kinematic_rate: 50.0,
+            kinematic_rate: 40.0,
             volume: [2.0, 1.0],
             subject: SubjectConfig::default(),
             noise: NoiseConfig::default(),

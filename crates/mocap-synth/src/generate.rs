@@ -160,17 +160,12 @@ pub fn generate_with_motion(
         let res = trial.residuals.as_slice_mut().unwrap_or(&mut []);
         let nsd = noise_sd as f32;
         let resid = (noise_sd as f32).max(0.1);
-        for f in 0..frames {
-            for j in 0..m {
-                let o = (f * m + j) * 3;
-                if nsd > 0.0 {
-                    for c in 0..3 {
-                        pts[o + c] += nsd * fast.normal() as f32;
-                    }
-                }
-                res[f * m + j] = resid;
+        if nsd > 0.0 {
+            for v in pts.iter_mut() {
+                *v += nsd * fast.normal() as f32;
             }
         }
+        res.fill(resid);
         if cfg.occlusion.enabled {
             occlude(
                 cfg, &placed, frames, rate, &low, m, &key_of, &mut rng, &mut fast, pts, res,
@@ -217,22 +212,36 @@ pub fn generate_with_motion(
     let n_total = m + ghosts.len() + extras.len();
     if n_total > m {
         let mut pts = Array3::from_elem((frames, n_total, 3), f32::NAN);
-        pts.slice_mut(ndarray::s![.., ..m, ..])
-            .assign(&trial.points);
         let mut res = Array2::from_elem((frames, n_total), -1.0f32);
-        res.slice_mut(ndarray::s![.., ..m]).assign(&trial.residuals);
         let resid = (noise_sd as f32).max(0.1);
+        {
+            let dst = pts.as_slice_mut().unwrap_or(&mut []);
+            let dres = res.as_slice_mut().unwrap_or(&mut []);
+            let src = trial.points.as_slice().unwrap_or(&[]);
+            let sres = trial.residuals.as_slice().unwrap_or(&[]);
+            let put = |dst: &mut [f32], dres: &mut [f32], j: usize, data: &[f32]| {
+                for (f, v) in data.chunks_exact(3).enumerate() {
+                    if v[0].is_finite() {
+                        let o = (f * n_total + j) * 3;
+                        dst[o..o + 3].copy_from_slice(v);
+                        dres[f * n_total + j] = resid;
+                    }
+                }
+            };
+            for f in 0..frames {
+                dst[f * n_total * 3..f * n_total * 3 + m * 3]
+                    .copy_from_slice(&src[f * m * 3..(f + 1) * m * 3]);
+                dres[f * n_total..f * n_total + m].copy_from_slice(&sres[f * m..(f + 1) * m]);
+            }
+            for (gi, g) in ghosts.iter().enumerate() {
+                put(dst, dres, m + gi, &g.data);
+            }
+            for (ei, (_, _, data)) in extras.iter().enumerate() {
+                put(dst, dres, m + ghosts.len() + ei, data);
+            }
+        }
         for (gi, g) in ghosts.iter().enumerate() {
             let j = m + gi;
-            for f in 0..frames {
-                let v = &g.data[f * 3..f * 3 + 3];
-                if v[0].is_finite() {
-                    for c in 0..3 {
-                        pts[[f, j, c]] = v[c];
-                    }
-                    res[[f, j]] = resid;
-                }
-            }
             let label = format!("GHOST_{}", gi + 1);
             let mut sources: Vec<&str> = g.events.iter().map(|e| e.2.as_str()).collect();
             sources.sort_unstable();
@@ -262,17 +271,8 @@ pub fn generate_with_motion(
                     .collect(),
             });
         }
-        for (ei, (kind, source, data)) in extras.iter().enumerate() {
+        for (ei, (kind, source, _)) in extras.iter().enumerate() {
             let j = m + ghosts.len() + ei;
-            for f in 0..frames {
-                let v = &data[f * 3..f * 3 + 3];
-                if v[0].is_finite() {
-                    for c in 0..3 {
-                        pts[[f, j, c]] = v[c];
-                    }
-                    res[[f, j]] = resid;
-                }
-            }
             let label = format!("EXTRA_{}", ei + 1);
             let desc = match kind {
                 ExtraKind::Static => "extraneous: static object".to_string(),
@@ -517,8 +517,10 @@ fn mirror(p: V3) -> V3 {
 fn runs(trial: &Trial, j: usize) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     let mut start = None;
+    let np = trial.n_points();
+    let pts = trial.points.as_slice().unwrap_or(&[]);
     for f in 0..trial.frames() {
-        let vis = trial.points[[f, j, 0]].is_finite();
+        let vis = pts.get((f * np + j) * 3).is_some_and(|v| v.is_finite());
         match (vis, start) {
             (true, None) => start = Some(f),
             (false, Some(s)) => {
@@ -862,29 +864,39 @@ fn fragment(
         }
     }
     if fr.enabled && fr.swap_prob > 0.0 && m > 1 {
-        // Close encounters between markers (checked every ~20 ms).
+        // Candidate pairs: closer than 150 mm at some 100 ms check; their encounters
+        // (closer than `swap_distance_mm`) are then checked every ~20 ms.
+        let pts = trial.points.as_slice().unwrap_or(&[]);
+        let np = trial.n_points();
+        let d2 = |f: usize, a: usize, b: usize| -> f32 {
+            let (i, j) = ((f * np + a) * 3, (f * np + b) * 3);
+            (pts[i] - pts[j]).powi(2)
+                + (pts[i + 1] - pts[j + 1]).powi(2)
+                + (pts[i + 2] - pts[j + 2]).powi(2)
+        };
+        let coarse = ((rate / 10.0).round() as usize).max(1);
+        let mut cand = Vec::new();
+        for a in 0..m {
+            for b in a + 1..m {
+                if (0..trial.frames())
+                    .step_by(coarse)
+                    .any(|f| d2(f, a, b) < 150.0 * 150.0)
+                {
+                    cand.push((a, b, false));
+                }
+            }
+        }
         let stride = ((rate / 50.0).round() as usize).max(1);
-        let d2 = (fr.swap_distance_mm * fr.swap_distance_mm) as f32;
-        let mut close = vec![false; m * m];
+        let lim = (fr.swap_distance_mm * fr.swap_distance_mm) as f32;
         let mut f = 1;
         while f < trial.frames() {
-            for a in 0..m {
-                let Some(pa) = trial.point(f, a) else {
-                    continue;
-                };
-                for b in a + 1..m {
-                    let Some(pb) = trial.point(f, b) else {
-                        close[a * m + b] = false;
-                        continue;
-                    };
-                    let dd =
-                        (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2);
-                    let now = dd < d2;
-                    if now && !close[a * m + b] && rng.random_bool(fr.swap_prob.clamp(0.0, 1.0)) {
-                        swap(&mut pieces, a, b, f);
-                    }
-                    close[a * m + b] = now;
+            for (a, b, was) in cand.iter_mut() {
+                // NaN (either missing) compares false: not close.
+                let now = d2(f, *a, *b) < lim;
+                if now && !*was && rng.random_bool(fr.swap_prob.clamp(0.0, 1.0)) {
+                    swap(&mut pieces, *a, *b, f);
                 }
+                *was = now;
             }
             f += stride;
         }

@@ -288,10 +288,10 @@ impl Motion {
         let p = &mut pose.0;
         p[q::HEADING] = self.heading + dir * PI * (n + turning);
         let lean = if run { d(-8.0 - 8.0 * v[4]) } else { 0.0 };
-        let (hip_a, knee_a, knee_o, ank_a) = if run {
-            (1.45, 1.5, d(-18.0), 1.35)
+        let (hip_a, knee_a, knee_o) = if run {
+            (1.45, 1.5, d(-18.0))
         } else {
-            (1.0, 1.0, 0.0, 1.0)
+            (1.0, 1.0, 0.0)
         };
         for (base, shift) in [(0usize, false), (q::LEG_L, true)] {
             let hf = series(&GAIT_HIP_FLEX, &hr, shift);
