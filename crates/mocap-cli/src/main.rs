@@ -24,7 +24,7 @@ enum Command {
     Analyze(commands::analyze::Args),
     Report(commands::report::Args),
     Convert(commands::convert::Args),
-    Synth(commands::synth::Args),
+    Synth(Box<commands::synth::Args>),
 }
 
 fn main() -> ExitCode {
@@ -41,7 +41,7 @@ fn main() -> ExitCode {
         Command::Analyze(a) => commands::analyze::run(a),
         Command::Report(a) => commands::report::run(a),
         Command::Convert(a) => commands::convert::run(a),
-        Command::Synth(a) => commands::synth::run(a),
+        Command::Synth(a) => commands::synth::run(*a),
     };
     match result {
         Ok(code) => code,

@@ -467,6 +467,36 @@ impl Body {
     }
 }
 
+/// Mirroring of right-side points (z negated).
+pub trait V3Ext {
+    /// The mirror image about the sagittal plane.
+    fn mirror(self) -> Self;
+}
+
+impl V3Ext for V3 {
+    fn mirror(self) -> V3 {
+        mirror_point(self)
+    }
+}
+
+/// The left twin of a right-side segment (midline segments map to themselves).
+pub fn left_of(s: usize) -> usize {
+    match s {
+        seg::FEMUR_R..=seg::TOES_R => s + 5,
+        seg::HUMERUS_R..=seg::HAND_R => s + 4,
+        other => other,
+    }
+}
+
+/// Whether a segment is on the left (-1), right (+1) or the midline (0).
+pub fn side_of(s: usize) -> i8 {
+    match s {
+        seg::FEMUR_R..=seg::TOES_R | seg::HUMERUS_R..=seg::HAND_R => 1,
+        seg::FEMUR_L..=seg::TOES_L | seg::HUMERUS_L..=seg::HAND_L => -1,
+        _ => 0,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -500,35 +530,5 @@ mod tests {
         assert!(fr[seg::HAND_L].pos[0] > 0.15);
         assert_eq!(segment_index("calcn_l"), Some(seg::CALCN_L));
         assert_eq!(coord_index("KNEE_ANGLE_L"), Some(q::KNEE_L));
-    }
-}
-
-/// Mirroring of right-side points (z negated).
-pub trait V3Ext {
-    /// The mirror image about the sagittal plane.
-    fn mirror(self) -> Self;
-}
-
-impl V3Ext for V3 {
-    fn mirror(self) -> V3 {
-        mirror_point(self)
-    }
-}
-
-/// The left twin of a right-side segment (midline segments map to themselves).
-pub fn left_of(s: usize) -> usize {
-    match s {
-        seg::FEMUR_R..=seg::TOES_R => s + 5,
-        seg::HUMERUS_R..=seg::HAND_R => s + 4,
-        other => other,
-    }
-}
-
-/// Whether a segment is on the left (-1), right (+1) or the midline (0).
-pub fn side_of(s: usize) -> i8 {
-    match s {
-        seg::FEMUR_R..=seg::TOES_R | seg::HUMERUS_R..=seg::HAND_R => 1,
-        seg::FEMUR_L..=seg::TOES_L | seg::HUMERUS_L..=seg::HAND_L => -1,
-        _ => 0,
     }
 }

@@ -132,8 +132,8 @@ pub fn generate_with_motion(
                 let k1 = &keys[i * row..(i + 1) * row];
                 let k2 = &keys[(i + 1) * row..(i + 2) * row];
                 let k3 = &keys[(i + 2) * row..(i + 3) * row];
-                for j in 0..row {
-                    out[j] = w[0] * k0[j] + w[1] * k1[j] + w[2] * k2[j] + w[3] * k3[j];
+                for ((((o, a), b), c), d) in out.iter_mut().zip(k0).zip(k1).zip(k2).zip(k3) {
+                    *o = w[0] * a + w[1] * b + w[2] * c + w[3] * d;
                 }
             }
         }
@@ -496,8 +496,8 @@ fn kinematics(
         for (j, mk) in placed.iter().enumerate() {
             let qv = p[mk.sta_coord];
             let mut l = mk.local;
-            for c in 0..3 {
-                l[c] += mk.sta_lin[c] * qv + mk.sta_quad[c] * qv * qv + mk.breath[c] * breath;
+            for (c, lc) in l.iter_mut().enumerate() {
+                *lc += mk.sta_lin[c] * qv + mk.sta_quad[c] * qv * qv + mk.breath[c] * breath;
             }
             let g = fr[mk.segment].apply(l);
             let lab = if z_up { [g[0], -g[2], g[1]] } else { g };
@@ -792,9 +792,8 @@ fn static_and_reflections(
                 for c in 0..3 {
                     d[f * 3 + c] = pos[c] as f32;
                 }
-                if reflection && fast.unit() < p_off {
-                    on = false;
-                } else if !reflection && fast.unit() < 0.05 / rate {
+                let p_drop = if reflection { p_off } else { 0.05 / rate };
+                if fast.unit() < p_drop {
                     on = false;
                 }
             } else if fast.unit() < p_on.min(1.0) {
@@ -864,7 +863,7 @@ fn fragment(
         }
     }
     if fr.enabled && fr.swap_prob > 0.0 && m > 1 {
-        // Candidate pairs: closer than 150 mm at some 100 ms check; their encounters
+        // Candidate pairs: closer than 150 mm at some 200 ms check; their encounters
         // (closer than `swap_distance_mm`) are then checked every ~20 ms.
         let pts = trial.points.as_slice().unwrap_or(&[]);
         let np = trial.n_points();
@@ -874,7 +873,7 @@ fn fragment(
                 + (pts[i + 1] - pts[j + 1]).powi(2)
                 + (pts[i + 2] - pts[j + 2]).powi(2)
         };
-        let coarse = ((rate / 10.0).round() as usize).max(1);
+        let coarse = ((rate / 5.0).round() as usize).max(1);
         let mut cand = Vec::new();
         for a in 0..m {
             for b in a + 1..m {

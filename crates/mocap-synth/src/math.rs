@@ -128,6 +128,12 @@ pub fn zxy(a: f64, b: f64, c: f64) -> M3 {
     ]
 }
 
+/// Dot product.
+#[inline]
+pub fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -147,10 +153,4 @@ mod tests {
         let v = mul_v(&rz, [1.0, 0.0, 0.0]);
         assert!((v[1] - a.sin()).abs() < 1e-12);
     }
-}
-
-/// Dot product.
-#[inline]
-pub fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }

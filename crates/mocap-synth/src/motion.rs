@@ -271,11 +271,7 @@ impl Motion {
         } else {
             2.5 + 2.0 * v[1]
         };
-        let turn = if run {
-            2.0 + 1.0 * v[2]
-        } else {
-            2.0 + 1.0 * v[2]
-        };
+        let turn = 2.0 + 1.0 * v[2];
         let cycle = walk + turn;
         let n = (t / cycle).floor();
         let u = t - n * cycle;
