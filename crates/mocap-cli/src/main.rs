@@ -57,7 +57,7 @@ enum Command {
     Report(commands::report::Args),
     Convert(commands::convert::Args),
     Windows(commands::windows::Args),
-    Synth(commands::synth::Args),
+    Synth(Box<commands::synth::Args>),
 }
 
 fn main() -> ExitCode {
@@ -75,7 +75,7 @@ fn main() -> ExitCode {
         Command::Report(a) => commands::report::run(a),
         Command::Convert(a) => commands::convert::run(a),
         Command::Windows(a) => commands::windows::run(a),
-        Command::Synth(a) => commands::synth::run(a),
+        Command::Synth(a) => commands::synth::run(*a),
     };
     match result {
         Ok(code) => code,
