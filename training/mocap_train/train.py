@@ -210,6 +210,7 @@ def train(
     stop_after: int | None = None,
     progress: bool | None = None,
     export: bool = True,
+    keep_checkpoints: bool = False,
     log: Callable[[str], None] | None = None,
 ) -> TrainResult:
     """Train on a windows folder (or a loaded WindowSet) and write ``out``:
@@ -218,6 +219,7 @@ def train(
 
     ``resume``: continue from ``out/checkpoints/last.pt`` (a missing checkpoint starts afresh).
     ``stop_after``: train at most this many epochs in this call (training in tranches).
+    ``keep_checkpoints``: also keep ``checkpoints/epoch-NNNN.pt`` of every epoch.
     """
     cfg.validate()
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
@@ -356,6 +358,8 @@ def train(
             "time_s": elapsed_before + (time.perf_counter() - t_start),
         }
         _atomic_save(ck, ckpt_path)
+        if keep_checkpoints:
+            _atomic_write_bytes(out / "checkpoints" / f"epoch-{epoch + 1:04d}.pt", ckpt_path.read_bytes())
         write_logs(out, history, ws.classes)
 
     done = len(history)

@@ -64,7 +64,6 @@ def tune(windows: str | os.PathLike, out: str | os.PathLike, *, samples: int = 1
     from ray.tune.schedulers import ASHAScheduler
 
     from .data import load_windows
-    from .train import TrainConfig, evaluate  # noqa: F401
     from .train import make_config, train
 
     windows = str(Path(windows).resolve())
