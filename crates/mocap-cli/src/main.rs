@@ -3,7 +3,35 @@
 //! This binary only parses arguments and prints; all work is done by the library crates.
 //! Exit codes: 0 success, 1 runtime error, 2 usage error.
 
+/// `println!` that ends the process quietly (exit 0) when standard output is closed, as
+/// when the output is piped into `head`, instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let mut out = std::io::stdout().lock();
+        if let Err(e) = writeln!(out, $($t)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+        }
+    }};
+}
+
+/// `print!` with the same broken-pipe behaviour as `outln!`.
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let mut out = std::io::stdout().lock();
+        if let Err(e) = write!(out, $($t)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+        }
+    }};
+}
+
 mod commands;
+mod sidecar;
 
 use std::process::ExitCode;
 
@@ -11,7 +39,12 @@ use clap::{Parser, Subcommand};
 
 /// Automatic labelling of optical motion-capture markers.
 #[derive(Parser)]
-#[command(name = "mocap-label", version, about, long_about = None)]
+#[command(
+    name = "mocap-label",
+    version,
+    about = "Automatic labelling of optical motion-capture markers (C3D, BTS TDF, TRC)",
+    long_about = None
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -20,7 +53,11 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Info(commands::info::Args),
+    Analyze(commands::analyze::Args),
+    Report(commands::report::Args),
     Convert(commands::convert::Args),
+    Windows(commands::windows::Args),
+    Synth(commands::synth::Args),
 }
 
 fn main() -> ExitCode {
@@ -34,7 +71,11 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Info(a) => commands::info::run(a),
+        Command::Analyze(a) => commands::analyze::run(a),
+        Command::Report(a) => commands::report::run(a),
         Command::Convert(a) => commands::convert::run(a),
+        Command::Windows(a) => commands::windows::run(a),
+        Command::Synth(a) => commands::synth::run(a),
     };
     match result {
         Ok(code) => code,

@@ -4,7 +4,8 @@
 //! mocap-label uses, [`Trial`], and the readers and writers of the formats labs produce:
 //!
 //! - [`c3d`]: C3D read and write (Intel, DEC and MIPS processors; integer and float storage);
-//! - [`tdf`]: BTS TDF read, and write-back of the Data3D block;
+//! - [`tdf`]: BTS TDF read (Data3D points, EMG as analog), and write-back of the Data3D
+//!   block keeping every other block byte for byte;
 //! - [`trc`]: OpenSim TRC read and write;
 //! - [`markerset`]: marker-set definitions (the project's XML schema, OpenSim MarkerSet XML,
 //!   `.osim` models) and the built-in sets `ior-full`, `ior-lower` and `plug-in-gait`.
@@ -18,6 +19,7 @@
 //! input file is refused by [`write_trial_checked`].
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod c3d;
 mod error;
 mod file;
@@ -26,7 +28,9 @@ pub mod params;
 pub mod tdf;
 pub mod trc;
 mod trial;
+mod walk;
 
 pub use error::{Error, Result};
 pub use file::{atomic_write, read_trial, same_file, write_trial, write_trial_checked, Format};
 pub use trial::{bare_label, is_generic_label, AnalogData, Event, FormatExtra, Trial};
+pub use walk::collect_trial_files;
