@@ -485,6 +485,17 @@ const BILATERAL: &[(&str, Landmark)] = &[
 /// Midline landmarks.
 const MIDLINE: &[(&str, Landmark)] = &[
     (
+        "TV2",
+        lm(
+            seg::TORSO,
+            [-0.09, 0.41, 0.0],
+            [-1.0, 0.3, 0.0],
+            0.005,
+            Trunk,
+            false,
+        ),
+    ),
+    (
         "L5",
         lm(
             seg::PELVIS,

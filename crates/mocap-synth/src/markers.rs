@@ -51,10 +51,16 @@ pub fn place<R: Rng>(
     let err_sd = subject.placement_sd_mm / 1000.0;
     let radius_extra = (diameter_mm - 14.0) / 2000.0;
     for m in &set.markers {
+        // A definition on a body segment of the model; one fixed to `ground` (a template
+        // mistake in some published sets) falls back to the built-in landmark of its name.
         let from_def = match (&m.segment, m.offset) {
             (Some(s), Some(o)) => Some((s, o)),
             _ => None,
-        };
+        }
+        .filter(|(s, _)| {
+            !(s.trim_start_matches('/').eq_ignore_ascii_case("ground")
+                && landmarks::landmark(&m.label).is_some())
+        });
         let mut wand = 0.0;
         let mut slide = 0.0;
         let (segment, pos, normal, tissue, region, medial) =
@@ -67,7 +73,11 @@ pub fn place<R: Rng>(
             } else if let Some((s, o)) = from_def {
                 let si = body::segment_index(s).ok_or_else(|| Error::Unplaceable {
                     label: m.label.clone(),
-                    reason: format!("unknown segment {s:?}"),
+                    reason: if s.trim_start_matches('/').eq_ignore_ascii_case("ground") {
+                        "fixed to the ground, not to a body segment (give it one)".to_string()
+                    } else {
+                        format!("unknown segment {s:?}")
+                    },
                 })?;
                 if !o.iter().all(|v| v.is_finite() && v.abs() < 2.0) {
                     return Err(Error::Unplaceable {

@@ -286,6 +286,12 @@ fn opensim_style_markers_scale_with_the_subject() {
     for r in &ratios {
         assert!((0.93..1.06).contains(r), "{ratios:?}");
     }
+    // A marker fixed to the ground falls back to its built-in landmark, else is an error.
+    c.markerset = MarkerSet::new("g", vec![def("TV2", "ground", [0.0, 1.4, 0.0])]);
+    assert!(generate(&c, 0).is_ok());
+    c.markerset = MarkerSet::new("g", vec![def("L_SIA", "/ground", [0.0, 1.0, 0.0])]);
+    let e = generate(&c, 0).unwrap_err().to_string();
+    assert!(e.contains("L_SIA") && e.contains("ground"), "{e}");
     // A marker without landmark or segment is an error naming it.
     c.markerset = MarkerSet::new("bad", vec![MarkerDef::new("NOPE", "")]);
     let e = generate(&c, 0).unwrap_err().to_string();
