@@ -232,6 +232,9 @@ def train(
     data_name = ws.manifest.get("name") or (Path(windows).name if not isinstance(windows, WindowSet) else "windows")
     split = split_by_trial(ws.trial, cfg.val_fraction, cfg.test_fraction, cfg.seed)
     train_ws, val_ws, test_ws = ws.subset(split.train), ws.subset(split.val), ws.subset(split.test)
+    if len(split.val_trials) == 0:
+        log(f"warning: {len(split.train_trials)} trial(s) only: no validation/test split is possible "
+            "(the split is by trial); validation metrics will be n/a")
     if len(train_ws) < 2:
         raise TrainError(f"only {len(train_ws)} training windows")
     arch = cfg.architecture(ws.features, ws.n_classes)

@@ -2,7 +2,7 @@
 """Write the torch/Rust parity fixture of contract §4.
 
 Output (default: crates/mocap-model/tests/fixtures/parity/ of this repository):
-``model.json``, ``model.safetensors``, ``model.pt`` (a small LabelNet, L=3 H=64 FC=64 F=40 C=12,
+``model.json``, ``model.safetensors``, ``model.pt`` (a small LabelNet, L=3 H=64 FC=64 F=38 C=12,
 briefly trained on random data so that BatchNorm running statistics are non-trivial and the
 probabilities are far from uniform) and ``io.safetensors`` with ``x`` f32 [B,T,F] (zero after
 each length), ``lengths`` i64 [B] (varied, many < T), ``logits`` f32 [B,C] and ``probs`` f32 [B,C]
@@ -33,7 +33,15 @@ def main() -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "crates/mocap-model/tests/fixtures/parity")
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
-    L, H, FC, F, C, B, T = 3, 64, 64, 40, 12, 64, 10
+    L, H, FC, C, B, T = 3, 64, 64, 12, 64, 10
+    # a real mocap-features FeatureConfig: variant relative, K = 6 neighbours -> F = 2 + 6 K = 38
+    features = {"variant": "relative", "neighbours": 6, "window": T, "step": 5, "max_gap": 3,
+                "filter": {"enabled": True, "order": 2, "cutoff_hz": 6.0},
+                "scales": {"position": 0.1145, "velocity": 0.0116, "acceleration": 0.0130,
+                           "own_velocity": 0.0070, "own_acceleration": 0.0100, "windows": 5000},
+                "unlabelled_class": False, "markerset": "parity", "rate_scaled": True, "vertical": "auto",
+                "heading_min_speed": 0.2, "exclude_model_outputs": True}
+    F = 2 + 6 * features["neighbours"]
     torch.manual_seed(a.seed)
     torch.set_num_threads(1)
     model = LabelNet(Architecture(input_size=F, classes=C, hidden=H, layers=L, fc=FC, dropout=0.17))
@@ -68,9 +76,7 @@ def main() -> int:
     manifest = {
         "classes": classes,
         "markerset": {"name": "parity", "markers": [{"label": c, "description": f"parity marker {c}"} for c in classes]},
-        "config": {"variant": "relative", "neighbours": 3, "window": T, "step": 5, "max_gap": 3,
-                   "filter": {"order": 2, "cutoff_hz": 6.0, "enabled": True}, "scales": None,
-                   "unlabelled_class": False, "markerset": "parity"},
+        "config": features,
     }
     summary = {"data": {"name": "random (make_parity_fixture.py)"}, "preset": "parity", "epochs": 0,
                "metrics": {"final_train_loss": float(loss.detach())}, "time_s": 0.0, "seed": a.seed,

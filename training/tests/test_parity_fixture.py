@@ -15,7 +15,7 @@ def test_committed_parity_fixture_reproduces():
     model, meta = load_model(FIXTURE)
     io = load_file(str(FIXTURE / "io.safetensors"))
     B, T, F = io["x"].shape
-    assert (B, T, F) == (64, 10, 40) and meta["architecture"]["input_size"] == F
+    assert (B, T, F) == (64, 10, 38) and meta["architecture"]["input_size"] == F
     assert int((io["lengths"] < T).sum()) > 0 and int(io["lengths"].min()) >= 1
     assert io["probs"].shape == (B, len(meta["classes"]))
     with torch.inference_mode():
