@@ -1,0 +1,335 @@
+//! From per-window probabilities to one label (or unlabelled) per trajectory piece
+//! (thesis 5.3.11-5.3.12, made robust for real tracker output). Pure functions on
+//! probability tables; no network, no I/O.
+//!
+//! 1. [`Coverage`]: per-frame probabilities of each piece from the windows covering it.
+//! 2. [`Segments`]: key frames (a piece appears or disappears) and segment averages.
+//! 3. [`solve::solve`]: per segment, a rectangular Hungarian assignment maximising the summed
+//!    log-probability, with an "unlabelled" option per piece; no label twice in a segment.
+//! 4. A confidence-weighted vote over each piece's frames gives one label per piece.
+//! 5. Duplicates (overlapping pieces with one label): ghosts (near-identical paths) are kept
+//!    or merged ([`GhostPolicy`]); otherwise the less confident piece is banned from the
+//!    label and its segments re-solved, for up to `max_rounds` rounds.
+//! 6. [`join`]: the pieces of each label become one trajectory.
+
+mod coverage;
+mod join;
+mod segments;
+mod settings;
+pub mod solve;
+
+pub use coverage::Coverage;
+pub use join::{join, Joined};
+pub use segments::Segments;
+pub use settings::{AssignSettings, GhostPolicy};
+pub use solve::Choice;
+
+use ndarray::ArrayView3;
+
+/// A piece's frames, `first..=last` (the piece is taken as present in all of them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Span {
+    /// First frame.
+    pub first: usize,
+    /// Last frame (inclusive).
+    pub last: usize,
+}
+
+impl Span {
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        (self.last + 1).saturating_sub(self.first)
+    }
+    /// Whether the span has no frame.
+    pub fn is_empty(&self) -> bool {
+        self.last < self.first
+    }
+}
+
+/// The frames one window of a piece covers, `first..=last`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WindowRef {
+    /// Piece index.
+    pub piece: usize,
+    /// First frame.
+    pub first: usize,
+    /// Last frame (inclusive).
+    pub last: usize,
+}
+
+/// The classes of the model's output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Classes {
+    /// Number of marker labels (the first classes).
+    pub labels: usize,
+    /// Whether class `labels` is the model's "unlabelled" class.
+    pub unlabelled_class: bool,
+}
+
+impl Classes {
+    /// Probability values per row.
+    pub fn width(&self) -> usize {
+        self.labels + usize::from(self.unlabelled_class)
+    }
+}
+
+/// The per-segment choices (the per-frame assignment) of a trial.
+#[derive(Debug, Clone, Default)]
+pub struct FrameAssignment {
+    /// The segments (frames and visible pieces).
+    pub segments: Segments,
+    /// One choice per segment entry (same indexing as `segments.piece`).
+    pub choices: Vec<Choice>,
+}
+
+impl FrameAssignment {
+    /// The (piece, choice) pairs at `frame` (empty when no piece is visible).
+    pub fn at(&self, frame: usize) -> Vec<(usize, Choice)> {
+        let s = &self.segments;
+        let i = s.last.partition_point(|&l| l < frame);
+        if i >= s.len() || s.first[i] > frame {
+            return Vec::new();
+        }
+        let (a, b) = s.range[i];
+        (a..b).map(|e| (s.piece[e], self.choices[e])).collect()
+    }
+}
+
+/// The result of the assignment.
+#[derive(Debug, Clone, Default)]
+pub struct Assignment {
+    /// Final label per piece (`None` = unlabelled).
+    pub label: Vec<Option<usize>>,
+    /// Per piece, the vote share of its label: the mean over the piece's frames of the
+    /// confidence of that label (0 where another choice won).
+    pub confidence: Vec<f32>,
+    /// Per-segment choices (after re-solving).
+    pub frames: FrameAssignment,
+    /// Ghost pairs (overlapping pieces with one label and near-identical paths), kept labelled.
+    pub ghosts: Vec<(usize, usize)>,
+    /// Pieces that lost a label to a more confident overlapping piece (at any round).
+    pub demoted: Vec<usize>,
+    /// Re-solve rounds run.
+    pub rounds: usize,
+}
+
+/// Mean distance between two pieces over common frames where both have data, or `None`.
+fn mean_distance(
+    points: &ArrayView3<f32>,
+    a: usize,
+    b: usize,
+    first: usize,
+    last: usize,
+) -> Option<f64> {
+    let mut sum = 0f64;
+    let mut n = 0usize;
+    let frames = points.shape()[0];
+    for f in first..=last.min(frames.saturating_sub(1)) {
+        let mut d2 = 0f64;
+        let mut ok = true;
+        for c in 0..3 {
+            let (x, y) = (points[[f, a, c]], points[[f, b, c]]);
+            if !x.is_finite() || !y.is_finite() {
+                ok = false;
+                break;
+            }
+            d2 += ((x - y) as f64).powi(2);
+        }
+        if ok {
+            sum += d2.sqrt();
+            n += 1;
+        }
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// Vote: per piece, the label with the largest confidence x frames over its segments.
+fn vote(
+    fa: &FrameAssignment,
+    n_pieces: usize,
+    spans: &[Span],
+    label: &mut [Option<usize>],
+    conf: &mut [f32],
+) {
+    let s = &fa.segments;
+    let mut tally: Vec<(Option<usize>, f64)> = Vec::new();
+    for p in 0..n_pieces {
+        tally.clear();
+        for &si in &s.of_piece[p] {
+            let (a, b) = s.range[si];
+            let Some(e) = (a..b).find(|&e| s.piece[e] == p) else {
+                continue;
+            };
+            let ch = fa.choices[e];
+            let w = ch.confidence as f64 * s.frames(si) as f64;
+            match tally.iter_mut().find(|t| t.0 == ch.label) {
+                Some(t) => t.1 += w,
+                None => tally.push((ch.label, w)),
+            }
+        }
+        // Largest weight; ties go to a label over unlabelled, then the smaller label.
+        let best = tally.iter().copied().max_by(|x, y| {
+            x.1.total_cmp(&y.1)
+                .then_with(|| x.0.is_some().cmp(&y.0.is_some()))
+                .then_with(|| y.0.cmp(&x.0))
+        });
+        let len = spans[p].len().max(1) as f64;
+        match best {
+            Some((l, w)) => {
+                label[p] = l;
+                conf[p] = (w / len) as f32;
+            }
+            None => {
+                label[p] = None;
+                conf[p] = 0.0;
+            }
+        }
+    }
+}
+
+/// Overlapping same-label pairs: (ghost pairs, non-ghost conflicts as (winner, loser)).
+fn duplicates(
+    points: &ArrayView3<f32>,
+    spans: &[Span],
+    label: &[Option<usize>],
+    conf: &[f32],
+    n_labels: usize,
+    s: &AssignSettings,
+) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+    let mut by_label: Vec<Vec<usize>> = vec![Vec::new(); n_labels];
+    for (p, l) in label.iter().enumerate() {
+        if let Some(l) = *l {
+            if l < n_labels {
+                by_label[l].push(p);
+            }
+        }
+    }
+    let mut ghosts = Vec::new();
+    let mut conflicts = Vec::new();
+    for ps in &mut by_label {
+        ps.sort_by_key(|&p| (spans[p].first, p));
+        for i in 0..ps.len() {
+            for j in i + 1..ps.len() {
+                let (a, b) = (ps[i], ps[j]);
+                if spans[b].first > spans[a].last {
+                    break;
+                }
+                let lo = spans[a].first.max(spans[b].first);
+                let hi = spans[a].last.min(spans[b].last);
+                let ghost =
+                    mean_distance(points, a, b, lo, hi).is_some_and(|d| d < s.ghost_distance);
+                if ghost {
+                    ghosts.push((a.min(b), a.max(b)));
+                } else if conf[a] > conf[b] || (conf[a] == conf[b] && a < b) {
+                    conflicts.push((a, b));
+                } else {
+                    conflicts.push((b, a));
+                }
+            }
+        }
+    }
+    (ghosts, conflicts)
+}
+
+/// Runs steps 1-5 for the pieces of one trial.
+///
+/// `points` is frames x pieces x 3 (the split trial, one point per piece, NaN = missing),
+/// `spans[p]` piece `p`'s frames, `windows` and `probs` (windows x `classes.width()`) the
+/// network's output. Panics only if `probs` is shorter than `windows.len() * width`, which
+/// callers of this crate guarantee.
+pub fn assign(
+    points: ArrayView3<f32>,
+    spans: &[Span],
+    windows: &[WindowRef],
+    probs: &[f32],
+    classes: Classes,
+    s: &AssignSettings,
+) -> Assignment {
+    let width = classes.width();
+    let n = spans.len();
+    let cov = Coverage::new(n, windows, probs, width);
+    let segments = Segments::new(spans, &cov);
+    let mut banned: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut fa = FrameAssignment {
+        choices: vec![
+            Choice {
+                label: None,
+                confidence: 0.0
+            };
+            segments.piece.len()
+        ],
+        segments,
+    };
+    let mut buf = Vec::new();
+    let solve_segment =
+        |fa: &mut FrameAssignment, si: usize, banned: &[Vec<usize>], buf: &mut Vec<Choice>| {
+            let (a, b) = fa.segments.range[si];
+            let pieces = &fa.segments.piece[a..b];
+            solve::solve(
+                &fa.segments.probs[a * width..b * width],
+                b - a,
+                width,
+                classes.labels,
+                classes.unlabelled_class,
+                |r, l| banned[pieces[r]].contains(&l),
+                s,
+                buf,
+            );
+            fa.choices[a..b].copy_from_slice(buf);
+        };
+    for si in 0..fa.segments.len() {
+        solve_segment(&mut fa, si, &banned, &mut buf);
+    }
+    let mut label = vec![None; n];
+    let mut conf = vec![0f32; n];
+    let mut demoted = Vec::new();
+    let mut rounds = 0;
+    let ghosts = loop {
+        vote(&fa, n, spans, &mut label, &mut conf);
+        let (ghosts, conflicts) = duplicates(&points, spans, &label, &conf, classes.labels, s);
+        if conflicts.is_empty() {
+            break ghosts;
+        }
+        if rounds >= s.max_rounds {
+            // Out of rounds: the less confident of each remaining pair becomes unlabelled.
+            let mut losers: Vec<usize> = conflicts.iter().map(|c| c.1).collect();
+            losers.sort_unstable();
+            losers.dedup();
+            for p in losers {
+                label[p] = None;
+                conf[p] = 0.0;
+                demoted.push(p);
+            }
+            break duplicates(&points, spans, &label, &conf, classes.labels, s).0;
+        }
+        rounds += 1;
+        let mut dirty = Vec::new();
+        for &(_, loser) in &conflicts {
+            if let Some(l) = label[loser] {
+                if !banned[loser].contains(&l) {
+                    banned[loser].push(l);
+                    demoted.push(loser);
+                    dirty.extend_from_slice(&fa.segments.of_piece[loser]);
+                }
+            }
+        }
+        dirty.sort_unstable();
+        dirty.dedup();
+        for si in dirty {
+            solve_segment(&mut fa, si, &banned, &mut buf);
+        }
+    };
+    demoted.sort_unstable();
+    demoted.dedup();
+    Assignment {
+        label,
+        confidence: conf,
+        frames: fa,
+        ghosts,
+        demoted,
+        rounds,
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,83 @@
+//! Settings of the assignment stage. Every threshold is here, with its meaning and default.
+
+use serde::{Deserialize, Serialize};
+
+/// What to do with two overlapping pieces that got the same label and follow nearly the
+/// same path (a ghost: the tracker reconstructed one marker twice).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GhostPolicy {
+    /// Keep both pieces labelled, as the thesis does; in the joined trajectory the more
+    /// confident piece wins in the frames where both exist.
+    #[default]
+    KeepBoth,
+    /// Keep both labelled and average their positions where both exist.
+    Merge,
+}
+
+/// Thresholds of the assignment (thesis 5.3.11-5.3.12 made robust).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct AssignSettings {
+    /// Probabilities are clipped to `[clip, 1 - clip]` before taking logs (default 1e-6;
+    /// keeps every weight finite, the Hungarian solver loops on infinities).
+    pub clip: f64,
+    /// A piece may stay unlabelled in a segment; doing so scores `ln(max(min_prob, p_unl))`
+    /// where `p_unl` is the model's "unlabelled" class probability (0 without that class).
+    /// So a piece is left unlabelled when every label it could take is less probable than
+    /// `min_prob` (default 0.1: one tenth; with 30-60 classes a chance-level probability is
+    /// 0.02-0.03, so a label below 0.1 is not better than a guess).
+    pub min_prob: f64,
+    /// Log-probabilities are multiplied by this and rounded to i64 for the solver
+    /// (default 1e6: resolution 1e-6 in log-probability).
+    pub weight_scale: f64,
+    /// Two overlapping pieces with the same label are a ghost pair when their mean distance
+    /// over the common frames is below this, in the trial's length unit as given to
+    /// [`crate::assign::assign`] (the Labeler converts from mm; default 10 mm: half a
+    /// marker's diameter, while distinct markers on one segment are >= 40 mm apart).
+    pub ghost_distance: f64,
+    /// What to do with ghost pairs.
+    pub ghost_policy: GhostPolicy,
+    /// Rounds of "demote the less confident duplicate, re-solve its segments" before the
+    /// remaining duplicates are simply made unlabelled (default 8).
+    pub max_rounds: usize,
+}
+
+impl Default for AssignSettings {
+    fn default() -> Self {
+        AssignSettings {
+            clip: 1e-6,
+            min_prob: 0.1,
+            weight_scale: 1e6,
+            ghost_distance: 10.0,
+            ghost_policy: GhostPolicy::KeepBoth,
+            max_rounds: 8,
+        }
+    }
+}
+
+impl AssignSettings {
+    /// Checks the ranges: `0 < clip < 0.5`, `clip <= min_prob < 1`, `weight_scale` in
+    /// `[1, 1e9]`, `ghost_distance >= 0`.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.clip > 0.0 && self.clip < 0.5) {
+            return Err(format!("clip {} not in (0, 0.5)", self.clip));
+        }
+        if !(self.min_prob >= self.clip && self.min_prob < 1.0) {
+            return Err(format!("min_prob {} not in [clip, 1)", self.min_prob));
+        }
+        if !(self.weight_scale >= 1.0 && self.weight_scale <= 1e9) {
+            return Err(format!(
+                "weight_scale {} not in [1, 1e9]",
+                self.weight_scale
+            ));
+        }
+        if !(self.ghost_distance >= 0.0) {
+            return Err(format!(
+                "ghost_distance {} is negative",
+                self.ghost_distance
+            ));
+        }
+        Ok(())
+    }
+}

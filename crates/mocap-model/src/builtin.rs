@@ -1,0 +1,33 @@
+//! Built-in models embedded in the library.
+//!
+//! Each entry is `(name, model.json text, model.safetensors bytes)` taken with
+//! `include_str!`/`include_bytes!` from `crates/mocap-model/models/<name>/`. Adding a trained
+//! model is one line in [`REGISTRY`] (plus its two files in that folder).
+
+use crate::error::{ModelError, Result};
+use crate::model::Model;
+
+/// One embedded model: name, `model.json`, `model.safetensors`.
+pub type Entry = (&'static str, &'static str, &'static [u8]);
+
+/// The embedded models. Add one with
+/// `("name", include_str!("../models/name/model.json"), include_bytes!("../models/name/model.safetensors")),`.
+pub const REGISTRY: &[Entry] = &[];
+
+/// Names of the built-in models.
+pub fn names() -> Vec<&'static str> {
+    REGISTRY.iter().map(|e| e.0).collect()
+}
+
+/// Loads a built-in model by name.
+pub fn load(name: &str) -> Result<Model> {
+    let (_, json, st) =
+        REGISTRY
+            .iter()
+            .find(|e| e.0 == name)
+            .ok_or_else(|| ModelError::UnknownBuiltin {
+                name: name.to_string(),
+                available: names().into_iter().map(String::from).collect(),
+            })?;
+    Model::from_bytes(json, st)
+}

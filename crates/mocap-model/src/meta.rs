@@ -1,0 +1,106 @@
+//! `model.json`: the description that accompanies the weights of a trained model
+//! (contract §3, format `mocap-label-model/1`).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ModelError, Result};
+
+/// The format tag every `model.json` carries.
+pub const MODEL_FORMAT: &str = "mocap-label-model/1";
+
+/// Network sizes (contract §3 `architecture`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Architecture {
+    /// Features per frame (F).
+    pub input_size: usize,
+    /// LSTM units per layer (H).
+    pub hidden: usize,
+    /// Number of stacked LSTM layers (L).
+    pub layers: usize,
+    /// Width of the fully connected layer (FC).
+    pub fc: usize,
+    /// Number of output classes (C).
+    pub classes: usize,
+    /// Dropout used in training (ignored at inference).
+    #[serde(default)]
+    pub dropout: f64,
+}
+
+/// Parsed `model.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelMeta {
+    /// Must be [`MODEL_FORMAT`].
+    pub format: String,
+    /// Model name.
+    pub name: String,
+    /// Network sizes.
+    pub architecture: Architecture,
+    /// Class labels in output order; the last one is "unlabelled" when `unlabelled_class`.
+    pub classes: Vec<String>,
+    /// Whether the last class means "not a marker of the set".
+    #[serde(default)]
+    pub unlabelled_class: bool,
+    /// The marker set the classes come from.
+    pub markerset: mocap_io::markerset::MarkerSet,
+    /// The feature configuration used to make the training windows, verbatim.
+    #[serde(default)]
+    pub features: serde_json::Value,
+    /// Training summary (free form).
+    #[serde(default)]
+    pub training: serde_json::Value,
+}
+
+impl ModelMeta {
+    /// Parses and checks a `model.json` text: format tag, non-zero sizes, class list length.
+    pub fn from_json(text: &str) -> Result<ModelMeta> {
+        let meta: ModelMeta = serde_json::from_str(text)?;
+        meta.check()?;
+        Ok(meta)
+    }
+
+    /// Checks internal consistency.
+    pub fn check(&self) -> Result<()> {
+        if self.format != MODEL_FORMAT {
+            return Err(ModelError::Format(self.format.clone()));
+        }
+        let a = &self.architecture;
+        if a.input_size == 0 || a.hidden == 0 || a.layers == 0 || a.fc == 0 || a.classes == 0 {
+            return Err(ModelError::Meta(format!(
+                "architecture has a zero size: {a:?}"
+            )));
+        }
+        // Bound sizes so that a lying header cannot make us allocate absurd buffers.
+        let limit = 1 << 16;
+        if a.input_size > limit
+            || a.hidden > limit
+            || a.fc > limit
+            || a.classes > limit
+            || a.layers > 64
+        {
+            return Err(ModelError::Meta(format!(
+                "architecture sizes out of range: {a:?}"
+            )));
+        }
+        if self.classes.len() != a.classes {
+            return Err(ModelError::Meta(format!(
+                "{} class labels but architecture.classes = {}",
+                self.classes.len(),
+                a.classes
+            )));
+        }
+        let markers = self.n_markers();
+        if markers == 0 {
+            return Err(ModelError::Meta("no marker classes".into()));
+        }
+        Ok(())
+    }
+
+    /// Number of marker classes (classes without the "unlabelled" class).
+    pub fn n_markers(&self) -> usize {
+        if self.unlabelled_class {
+            self.classes.len().saturating_sub(1)
+        } else {
+            self.classes.len()
+        }
+    }
+}
