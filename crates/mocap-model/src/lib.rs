@@ -7,6 +7,29 @@
 //!   layers ([`candle_net::CandleNet`], the reference).
 //! - [`assign`]: pure functions from per-window probabilities to per-piece labels (key-frame
 //!   segments, rectangular Hungarian assignment, vote, duplicate check, joining).
+//! - [`Labeler`]: split a trial into pieces, preprocess, windows, features, the network over
+//!   all windows, assignment; [`Labelled::to_trial`] gives the labelled trial.
+//!
+//! ```
+//! use mocap_model::{testdata, Architecture, LabelSettings, Labeler};
+//! use mocap_features::FeatureConfig;
+//!
+//! // A generated 8-marker trial and a (random-weight) model with the default features.
+//! let trial = testdata::trial(8, 300, 1);
+//! let cfg = FeatureConfig::default();
+//! let arch = Architecture { input_size: cfg.n_features(), hidden: 16, layers: 2, fc: 16,
+//!                           classes: 9, dropout: 0.0 };
+//! let model = testdata::random_model(arch, serde_json::to_value(&cfg).unwrap(), 7).unwrap();
+//! let labeler = Labeler::new(model, LabelSettings { threads: 1, ..Default::default() }).unwrap();
+//! let out = labeler.label(&trial).unwrap();
+//! // Markers 0, 3, 6 have a 15-frame gap: 8 + 3 pieces.
+//! assert_eq!(out.pieces.len(), 11);
+//! assert!(out.pieces.iter().all(|p| p.label.map_or(true, |l| l < 8)));
+//! let labelled = out.to_trial();
+//! assert_eq!(labelled.frames(), 300);
+//! assert_eq!(labelled.rate, trial.rate);
+//! println!("{:?}", out.timings);
+//! ```
 #![deny(missing_docs)]
 
 pub mod activations;
@@ -15,6 +38,7 @@ pub mod builtin;
 pub mod candle_net;
 mod error;
 pub mod fused;
+mod labeler;
 pub mod meta;
 mod model;
 pub mod testdata;
@@ -22,5 +46,6 @@ pub mod weights;
 
 pub use error::{ModelError, Result};
 pub use fused::Output;
+pub use labeler::{LabelSettings, Labeler, Labelled, PieceLabel, Timings};
 pub use meta::{Architecture, ModelMeta};
 pub use model::{Backend, Model};

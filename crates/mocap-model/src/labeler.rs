@@ -1,0 +1,368 @@
+//! The [`Labeler`]: a trial and a model in, a label and a confidence per trajectory piece
+//! out, and the labelled [`Trial`].
+
+use std::time::Instant;
+
+use mocap_features::{
+    prepare, split_pieces_with_gap, windows, FeatureConfig, FeatureExtractor, Piece,
+};
+use mocap_io::Trial;
+use ndarray::Array3;
+use serde::{Deserialize, Serialize};
+
+use crate::assign::{self, AssignSettings, Assignment, Classes, GhostPolicy, Span, WindowRef};
+use crate::error::{ModelError, Result};
+use crate::fused::Output;
+use crate::model::{Backend, Model};
+
+/// Settings of a label run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LabelSettings {
+    /// Assignment thresholds. `assign.ghost_distance` is in **millimetres** here (the
+    /// Labeler converts it to the trial's unit).
+    pub assign: AssignSettings,
+    /// Worker threads for the network (0 = rayon's default, all cores).
+    pub threads: usize,
+    /// Network implementation.
+    pub backend: Backend,
+    /// Windows per network batch: bounds the feature buffer to `batch * T * F` floats
+    /// (default 4,096 = 3 MB for T=10, F=62).
+    pub batch: usize,
+}
+
+impl Default for LabelSettings {
+    fn default() -> Self {
+        LabelSettings {
+            assign: AssignSettings::default(),
+            threads: 0,
+            backend: Backend::Fused,
+            batch: 4096,
+        }
+    }
+}
+
+impl Serialize for Backend {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(match self {
+            Backend::Fused => "fused",
+            Backend::Candle => "candle",
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for Backend {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        match s.as_str() {
+            "fused" => Ok(Backend::Fused),
+            "candle" => Ok(Backend::Candle),
+            other => Err(serde::de::Error::custom(format!(
+                "unknown backend {other:?}"
+            ))),
+        }
+    }
+}
+
+/// Wall-clock time of each stage of a label run, in milliseconds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// Reading the file (0 when the trial was given in memory).
+    pub read_ms: f64,
+    /// Splitting into pieces and preprocessing (gap fill, filter).
+    pub preprocess_ms: f64,
+    /// Cutting windows and computing features.
+    pub features_ms: f64,
+    /// The network over all windows.
+    pub network_ms: f64,
+    /// Assignment (steps 1-6).
+    pub assignment_ms: f64,
+}
+
+/// The outcome for one piece.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PieceLabel {
+    /// Point index in the input trial.
+    pub source: usize,
+    /// First frame (0-based).
+    pub first: usize,
+    /// Last frame (inclusive).
+    pub last: usize,
+    /// Marker class index, or `None` for unlabelled.
+    pub label: Option<usize>,
+    /// Marker label, or `None`.
+    pub name: Option<String>,
+    /// Vote share of the label (see [`Assignment::confidence`]).
+    pub confidence: f32,
+}
+
+/// The result of [`Labeler::label`].
+#[derive(Debug, Clone)]
+pub struct Labelled {
+    /// One entry per piece, in the order of [`mocap_features::split_pieces_with_gap`].
+    pub pieces: Vec<PieceLabel>,
+    /// The full assignment (per-segment choices = the per-frame assignment, ghosts, ...).
+    pub assignment: Assignment,
+    /// Marker labels in class order.
+    pub labels: Vec<String>,
+    /// Number of windows the network saw.
+    pub windows: usize,
+    /// Stage timings.
+    pub timings: Timings,
+    ghost_policy: GhostPolicy,
+    split: Trial,
+    input: Trial,
+}
+
+impl Labelled {
+    /// The labelled trial: one point per label that received a piece (marker-set order,
+    /// its pieces joined; samples, residuals and camera masks from the pieces), then one
+    /// point per unlabelled piece named `*1`, `*2`, ... Rate, units, first frame, analog
+    /// data, events, parameters and format extras are those of the input trial.
+    pub fn to_trial(&self) -> Trial {
+        let spans: Vec<Span> = self
+            .pieces
+            .iter()
+            .map(|p| Span {
+                first: p.first,
+                last: p.last,
+            })
+            .collect();
+        let n_labels = self.labels.len();
+        let joined = assign::join(
+            self.split.points.view(),
+            &spans,
+            &self.assignment,
+            n_labels,
+            self.ghost_policy,
+        );
+        let used: Vec<usize> = (0..n_labels)
+            .filter(|&l| self.pieces.iter().any(|p| p.label == Some(l)))
+            .collect();
+        let unl: Vec<usize> = (0..self.pieces.len())
+            .filter(|&i| self.pieces[i].label.is_none())
+            .collect();
+        let frames = self.split.frames();
+        let n = used.len() + unl.len();
+        let mut out = self.input.clone();
+        out.points = Array3::from_elem((frames, n, 3), f32::NAN);
+        out.residuals = ndarray::Array2::from_elem((frames, n), -1.0);
+        out.camera_masks = ndarray::Array2::zeros((frames, n));
+        out.labels = Vec::with_capacity(n);
+        out.descriptions = Vec::with_capacity(n);
+        for (k, &l) in used.iter().enumerate() {
+            out.labels.push(self.labels[l].clone());
+            let desc = self
+                .pieces
+                .iter()
+                .find(|p| p.label == Some(l))
+                .and_then(|p| self.input.descriptions.get(p.source).cloned())
+                .unwrap_or_default();
+            out.descriptions.push(desc);
+            for f in 0..frames {
+                let src = joined.source[[f, l]];
+                if src < 0 {
+                    continue;
+                }
+                for c in 0..3 {
+                    out.points[[f, k, c]] = joined.points[[f, l, c]];
+                }
+                out.residuals[[f, k]] = self.split.residuals[[f, src as usize]];
+                out.camera_masks[[f, k]] = self.split.camera_masks[[f, src as usize]];
+            }
+        }
+        for (j, &i) in unl.iter().enumerate() {
+            let k = used.len() + j;
+            out.labels.push(format!("*{}", j + 1));
+            out.descriptions.push(String::new());
+            let p = &self.pieces[i];
+            for f in p.first..=p.last.min(frames.saturating_sub(1)) {
+                for c in 0..3 {
+                    out.points[[f, k, c]] = self.split.points[[f, i, c]];
+                }
+                out.residuals[[f, k]] = self.split.residuals[[f, i]];
+                out.camera_masks[[f, k]] = self.split.camera_masks[[f, i]];
+            }
+        }
+        out
+    }
+}
+
+/// Labels trials with one model.
+#[derive(Debug)]
+pub struct Labeler {
+    model: Model,
+    settings: LabelSettings,
+    cfg: FeatureConfig,
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl Labeler {
+    /// A labeler for `model`. Fails when the model's feature configuration cannot be read,
+    /// does not give the network's input size, or a setting is out of range.
+    pub fn new(model: Model, settings: LabelSettings) -> Result<Labeler> {
+        settings.assign.check().map_err(ModelError::Setting)?;
+        if settings.batch == 0 {
+            return Err(ModelError::Setting("batch must be at least 1".into()));
+        }
+        let meta = model.meta();
+        let cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
+        cfg.validate()
+            .map_err(|e| ModelError::Features(e.to_string()))?;
+        if cfg.n_features() != meta.architecture.input_size {
+            return Err(ModelError::Meta(format!(
+                "the feature configuration gives {} features per frame, the network takes {}",
+                cfg.n_features(),
+                meta.architecture.input_size
+            )));
+        }
+        if meta.n_markers() != meta.markerset.len() {
+            return Err(ModelError::Meta(format!(
+                "{} marker classes but the marker set has {} markers",
+                meta.n_markers(),
+                meta.markerset.len()
+            )));
+        }
+        let pool = if settings.threads > 0 {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(settings.threads)
+                    .build()
+                    .map_err(|e| ModelError::Threads(e.to_string()))?,
+            )
+        } else {
+            None
+        };
+        Ok(Labeler {
+            model,
+            settings,
+            cfg,
+            pool,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &LabelSettings {
+        &self.settings
+    }
+
+    /// Reads a trial file (any format mocap-io reads) and labels it; `timings.read_ms`
+    /// includes the read.
+    pub fn label_path(&self, path: impl AsRef<std::path::Path>) -> Result<Labelled> {
+        let t0 = Instant::now();
+        let trial =
+            mocap_io::read_trial(path.as_ref()).map_err(|e| ModelError::Features(e.to_string()))?;
+        let read_ms = ms(t0);
+        let mut l = self.label(&trial)?;
+        l.timings.read_ms = read_ms;
+        Ok(l)
+    }
+
+    /// Labels a trial: split into pieces at gaps longer than the model's `max_gap`,
+    /// preprocess, cut windows, compute features, run the network over all windows in
+    /// batches, and assign (see [`crate::assign`]).
+    pub fn label(&self, trial: &Trial) -> Result<Labelled> {
+        let mut tm = Timings::default();
+        let t0 = Instant::now();
+        let (split, pieces): (Trial, Vec<Piece>) = split_pieces_with_gap(trial, self.cfg.max_gap);
+        let prepared = prepare(&split, &self.cfg);
+        tm.preprocess_ms = ms(t0);
+
+        let t1 = Instant::now();
+        let wins = windows(&prepared, 0, &self.cfg);
+        let mut extractor = FeatureExtractor::new(&self.cfg);
+        tm.features_ms = ms(t1);
+
+        let a = &self.model.meta().architecture;
+        let (t, f, c) = (self.cfg.window, a.input_size, a.classes);
+        let mut probs = vec![0f32; wins.len() * c];
+        let batch = self.settings.batch.min(wins.len().max(1));
+        let mut x = vec![0f32; batch * t * f];
+        let mut lengths = Vec::with_capacity(batch);
+        for (ws, out) in wins.chunks(batch).zip(probs.chunks_mut(batch * c)) {
+            let tf = Instant::now();
+            let xs = &mut x[..ws.len() * t * f];
+            extractor
+                .compute(&prepared, ws, xs)
+                .map_err(|e| ModelError::Features(e.to_string()))?;
+            tm.features_ms += ms(tf);
+            let tn = Instant::now();
+            lengths.clear();
+            lengths.extend(ws.iter().map(|w| w.len()));
+            let mut run = || {
+                self.model
+                    .run(self.settings.backend, xs, &lengths, t, out, Output::Probs)
+            };
+            match &self.pool {
+                Some(pool) => pool.install(run)?,
+                None => run()?,
+            }
+            tm.network_ms += ms(tn);
+        }
+
+        let ta = Instant::now();
+        let spans: Vec<Span> = pieces
+            .iter()
+            .map(|p| Span {
+                first: p.first,
+                last: p.last,
+            })
+            .collect();
+        let wrefs: Vec<WindowRef> = wins
+            .iter()
+            .map(|w| WindowRef {
+                piece: w.marker as usize,
+                first: w.first as usize,
+                last: w.last as usize,
+            })
+            .collect();
+        let meta = self.model.meta();
+        let classes = Classes {
+            labels: meta.n_markers(),
+            unlabelled_class: meta.unlabelled_class,
+        };
+        let mut s = self.settings.assign;
+        // mm -> trial units.
+        let unit_scale = if prepared.unit_scale > 0.0 {
+            prepared.unit_scale
+        } else {
+            0.001
+        };
+        s.ghost_distance = self.settings.assign.ghost_distance * 0.001 / unit_scale;
+        let assignment = assign::assign(split.points.view(), &spans, &wrefs, &probs, classes, &s);
+        tm.assignment_ms = ms(ta);
+
+        let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();
+        let out_pieces = pieces
+            .iter()
+            .enumerate()
+            .map(|(i, p)| PieceLabel {
+                source: p.source,
+                first: p.first,
+                last: p.last,
+                label: assignment.label[i],
+                name: assignment.label[i].map(|l| labels[l].clone()),
+                confidence: assignment.confidence[i],
+            })
+            .collect();
+        Ok(Labelled {
+            pieces: out_pieces,
+            assignment,
+            labels,
+            windows: wins.len(),
+            timings: tm,
+            ghost_policy: self.settings.assign.ghost_policy,
+            split,
+            input: trial.clone(),
+        })
+    }
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
