@@ -19,7 +19,7 @@ pub fn exp(x: f32) -> f32 {
     y = y * r + 8.333_452e-3;
     y = y * r + 4.166_579_6e-2;
     y = y * r + 1.666_666_5e-1;
-    y = y * r + 5.000_000_1e-1;
+    y = y * r + 0.5;
     y = y * r * r + r + 1.0;
     // fx is integral and within [-126, 128): the exponent field stays in range.
     let n = fx as i32;
@@ -68,7 +68,7 @@ fn cell_rows_body(
     y_stride: usize,
     rows: usize,
 ) {
-    let hd = if rows == 0 { 0 } else { c.len() / rows };
+    let hd = c.len().checked_div(rows).unwrap_or(0);
     for r in 0..rows {
         let g = &gates[r * g_stride..r * g_stride + 4 * hd];
         let cr = &mut c[r * hd..(r + 1) * hd];
@@ -154,7 +154,7 @@ mod tests {
         assert!(worst.0 < 3e-7, "exp rel err {}", worst.0);
         assert!(worst.1 < 2e-7, "sigmoid abs err {}", worst.1);
         assert!(worst.2 < 3e-7, "tanh abs err {}", worst.2);
-        assert_eq!(exp(-1000.0).is_finite(), true);
+        assert!(exp(-1000.0).is_finite());
         assert!(exp(1000.0).is_finite());
         assert!((sigmoid(-1000.0)).abs() < 1e-30);
         assert!((tanh(1000.0) - 1.0).abs() < 1e-7);

@@ -187,6 +187,9 @@ fn vote(
     }
 }
 
+/// Pairs of piece indices.
+type Pairs = Vec<(usize, usize)>;
+
 /// Overlapping same-label pairs: (ghost pairs, non-ghost conflicts as (winner, loser)).
 fn duplicates(
     points: &ArrayView3<f32>,
@@ -195,7 +198,7 @@ fn duplicates(
     conf: &[f32],
     n_labels: usize,
     s: &AssignSettings,
-) -> (Vec<(usize, usize)>, Vec<(usize, usize)>) {
+) -> (Pairs, Pairs) {
     let mut by_label: Vec<Vec<usize>> = vec![Vec::new(); n_labels];
     for (p, l) in label.iter().enumerate() {
         if let Some(l) = *l {

@@ -72,7 +72,7 @@ impl AssignSettings {
                 self.weight_scale
             ));
         }
-        if !(self.ghost_distance >= 0.0) {
+        if self.ghost_distance.is_nan() || self.ghost_distance < 0.0 {
             return Err(format!(
                 "ghost_distance {} is negative",
                 self.ghost_distance
