@@ -51,13 +51,13 @@ pub fn random_model(arch: Architecture, features: serde_json::Value, seed: u64) 
     let n_markers = arch.classes.saturating_sub(1);
     let mut classes: Vec<String> = (0..n_markers).map(|i| format!("M{i}")).collect();
     classes.push("unlabelled".into());
-    let markerset = mocap_io::markerset::MarkerSet {
-        name: "generated".into(),
-        markers: classes[..n_markers]
+    let markerset = mocap_io::markerset::MarkerSet::new(
+        "generated",
+        classes[..n_markers]
             .iter()
             .map(|l| mocap_io::markerset::MarkerDef::new(l, ""))
             .collect(),
-    };
+    );
     let meta = ModelMeta {
         format: MODEL_FORMAT.into(),
         name: "random".into(),

@@ -177,7 +177,8 @@ fn shape_mismatch_is_rejected() {
     ));
     // Bad input sizes are errors, not panics.
     let m = Model::from_bytes(&json, &st).unwrap();
-    let mut out = vec![0f32; 12];
+    let a = m.meta().architecture;
+    let mut out = vec![0f32; a.classes];
     assert!(m
         .run(
             Backend::Fused,
@@ -188,7 +189,7 @@ fn shape_mismatch_is_rejected() {
             Output::Probs
         )
         .is_err());
-    let x = vec![0f32; 10 * 40];
+    let x = vec![0f32; 10 * a.input_size];
     assert!(m
         .run(Backend::Fused, &x, &[0], 10, &mut out, Output::Probs)
         .is_err());
