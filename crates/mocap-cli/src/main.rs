@@ -52,6 +52,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    Label(commands::label::Args),
+    Batch(commands::batch::Args),
+    Eval(commands::eval::Args),
+    Models(commands::models::Args),
+    Train(commands::train::Args),
     Info(commands::info::Args),
     Analyze(commands::analyze::Args),
     Report(commands::report::Args),
@@ -70,6 +75,11 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
+        Command::Label(a) => commands::label::run(a),
+        Command::Batch(a) => commands::batch::run(a),
+        Command::Eval(a) => commands::eval::run(a),
+        Command::Models(a) => commands::models::run(a),
+        Command::Train(a) => commands::train::run(a),
         Command::Info(a) => commands::info::run(a),
         Command::Analyze(a) => commands::analyze::run(a),
         Command::Report(a) => commands::report::run(a),

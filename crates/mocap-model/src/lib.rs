@@ -41,6 +41,7 @@ pub mod fused;
 mod labeler;
 pub mod meta;
 mod model;
+pub mod select;
 pub mod testdata;
 pub mod weights;
 

@@ -1,10 +1,15 @@
 //! One module per sub-command.
 
 pub mod analyze;
+pub mod batch;
 pub mod convert;
+pub mod eval;
 pub mod info;
+pub mod label;
+pub mod models;
 pub mod report;
 pub mod synth;
+pub mod train;
 pub mod windows;
 
 /// Error type of a command: anything displayable.

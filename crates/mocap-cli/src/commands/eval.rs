@@ -1,0 +1,275 @@
+//! `mocap-label eval --truth FILES...`: the evaluation protocol.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use mocap_eval::{prepare, Accumulator, Corruption, PieceTruth, Prediction, Scores};
+use mocap_io::{collect_trial_files, read_trial};
+use mocap_model::{select, LabelSettings, Labeler, Model};
+use serde::Serialize;
+
+use super::label::LabelOptions;
+use super::CmdResult;
+
+/// Evaluate a model on labelled trials: strip the labels, split every trajectory at its
+/// gaps, shuffle the pieces, optionally add occlusions, ghosts and noise (seeded), label,
+/// and score every true marker-frame.
+#[derive(clap::Args)]
+#[command(
+    after_help = "Truth labels outside the model's marker set count as extraneous (like ghosts). \
+A synthetic trial's <stem>.truth.json sidecar (from `mocap-label synth`) adds per-task figures.\n\n\
+JSON keys: accuracy, precision, recall, f1_macro, ghost_rejection, ece, per_label, confused, counts, \
+per_task, per_file, model, settings.\n\nExamples:\n  mocap-label eval --truth data/pig/*.c3d --json\n  \
+mocap-label eval --truth synth/ --model plug-in-gait --occlude 5 --ghosts 3 --seed 1"
+)]
+pub struct Args {
+    /// Labelled trials (files or folders).
+    #[arg(long, required = true, num_args = 1..)]
+    truth: Vec<PathBuf>,
+    #[command(flatten)]
+    common: LabelOptions,
+    /// Added occlusions: mean number of markers hidden at any frame.
+    #[arg(long, default_value_t = 0.0)]
+    occlude: f64,
+    /// Added ghost markers: mean number present at any frame.
+    #[arg(long, default_value_t = 0.0)]
+    ghosts: f64,
+    /// Added Gaussian noise, standard deviation in mm.
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// Seed of the shuffle and corruption (trial i uses SEED + i).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct FileRow {
+    path: String,
+    task: Option<String>,
+    accuracy: Option<f64>,
+    ghost_rejection: Option<f64>,
+    pieces: usize,
+    error: Option<String>,
+}
+
+#[derive(Serialize)]
+struct TaskRow {
+    trials: u64,
+    accuracy: f64,
+    ghost_rejection: f64,
+    f1_macro: f64,
+}
+
+#[derive(Serialize)]
+struct Report {
+    #[serde(flatten)]
+    scores: Scores,
+    model: String,
+    per_task: BTreeMap<String, TaskRow>,
+    per_file: Vec<FileRow>,
+    settings: Corruption,
+}
+
+fn task_of(path: &std::path::Path) -> Option<String> {
+    let stem = path.file_stem()?.to_str()?;
+    let side = path.with_file_name(format!("{stem}.truth.json"));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(side).ok()?).ok()?;
+    v.get("task")?.as_str().map(String::from)
+}
+
+/// Runs `eval`.
+pub fn run(args: Args) -> CmdResult {
+    let files = collect_trial_files(&args.truth);
+    if files.is_empty() {
+        return Err("no trial files found in --truth".into());
+    }
+    let mut labeler: Option<Labeler> = None;
+    let mut acc: Option<Accumulator> = None;
+    let mut per_task: BTreeMap<String, Accumulator> = BTreeMap::new();
+    let mut rows = Vec::new();
+    let mut failed = 0;
+    for (i, path) in files.iter().enumerate() {
+        let mut row = FileRow {
+            path: path.display().to_string(),
+            task: task_of(path),
+            accuracy: None,
+            ghost_rejection: None,
+            pieces: 0,
+            error: None,
+        };
+        let result = (|| -> Result<_, Box<dyn std::error::Error>> {
+            let trial = read_trial(path)?;
+            if labeler.is_none() {
+                let model = match &args.common.model {
+                    Some(m) if std::path::Path::new(m).exists() => Model::load(m)?,
+                    Some(m) => Model::builtin(m)?,
+                    None => {
+                        let c = select::choose_builtin(&trial, args.common.markerset.as_deref())?;
+                        eprintln!("model: {} ({})", c.name, c.reason);
+                        Model::builtin(&c.name)?
+                    }
+                };
+                let settings = LabelSettings {
+                    threads: args.common.threads,
+                    ..LabelSettings::default()
+                };
+                labeler = Some(Labeler::new(model, settings)?);
+            }
+            let lab = labeler.as_ref().expect("set above");
+            let set = &lab.model().meta().markerset;
+            let corruption = Corruption {
+                occlusions: args.occlude,
+                ghosts: args.ghosts,
+                noise_mm: args.noise,
+                seed: args.seed.wrapping_add(i as u64),
+            };
+            let case = prepare(&trial, set, &corruption);
+            let mut labelled = lab.label(&case.trial)?;
+            if let Some(p) = args.common.min_confidence {
+                for piece in labelled.pieces.iter_mut() {
+                    if piece.confidence < p {
+                        piece.label = None;
+                    }
+                }
+            }
+            let mut truth = Vec::with_capacity(labelled.pieces.len());
+            let mut pred = Vec::with_capacity(labelled.pieces.len());
+            for p in &labelled.pieces {
+                let Some(t) = case.truth.get(p.source) else {
+                    continue;
+                };
+                truth.push(PieceTruth {
+                    class: t.class,
+                    source: t.source,
+                    first: p.first,
+                    last: p.last,
+                });
+                pred.push(Prediction {
+                    class: p.label,
+                    confidence: p.confidence,
+                });
+            }
+            Ok((
+                lab.model().meta().classes[..set.len()].to_vec(),
+                truth,
+                pred,
+            ))
+        })();
+        match result {
+            Ok((classes, truth, pred)) => {
+                let a = acc.get_or_insert_with(|| Accumulator::new(&classes));
+                a.add(&truth, &pred);
+                let s = mocap_eval::score(&classes, &truth, &pred);
+                row.accuracy = Some(s.accuracy);
+                row.ghost_rejection = Some(s.ghost_rejection);
+                row.pieces = truth.len();
+                if let Some(t) = &row.task {
+                    per_task
+                        .entry(t.clone())
+                        .or_insert_with(|| Accumulator::new(&classes))
+                        .add(&truth, &pred);
+                }
+                if !args.json {
+                    eprintln!(
+                        "{}: accuracy {:.4}, ghost rejection {:.4}, {} pieces",
+                        row.path, s.accuracy, s.ghost_rejection, row.pieces
+                    );
+                }
+            }
+            Err(e) => {
+                failed += 1;
+                let msg = e.to_string();
+                let msg = if msg.contains(&row.path) {
+                    msg
+                } else {
+                    format!("{}: {msg}", row.path)
+                };
+                eprintln!("error: {msg}");
+                row.error = Some(msg);
+            }
+        }
+        rows.push(row);
+    }
+    let (Some(acc), Some(lab)) = (acc, labeler) else {
+        return Err(format!("none of the {} truth files could be evaluated", files.len()).into());
+    };
+    let scores = acc.finish();
+    let report = Report {
+        model: lab.model().meta().name.clone(),
+        per_task: per_task
+            .into_iter()
+            .map(|(k, a)| {
+                let s = a.finish();
+                (
+                    k,
+                    TaskRow {
+                        trials: s.counts.trials,
+                        accuracy: s.accuracy,
+                        ghost_rejection: s.ghost_rejection,
+                        f1_macro: s.f1_macro,
+                    },
+                )
+            })
+            .collect(),
+        per_file: rows,
+        settings: Corruption {
+            occlusions: args.occlude,
+            ghosts: args.ghosts,
+            noise_mm: args.noise,
+            seed: args.seed,
+        },
+        scores,
+    };
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        let s = &report.scores;
+        outln!(
+            "model {}: {} trials ({} failed)",
+            report.model,
+            s.counts.trials,
+            failed
+        );
+        outln!(
+            "  accuracy        {:.4} ({} / {} marker-frames)",
+            s.accuracy,
+            s.counts.correct,
+            s.counts.true_marker_frames
+        );
+        outln!("  precision       {:.4}", s.precision);
+        outln!("  recall          {:.4}", s.recall);
+        outln!("  f1 (macro)      {:.4}", s.f1_macro);
+        outln!(
+            "  ghost rejection {:.4} ({} / {} frames)",
+            s.ghost_rejection,
+            s.counts.extraneous_rejected,
+            s.counts.extraneous_frames
+        );
+        outln!("  ECE             {:.4}", s.ece);
+        for (t, r) in &report.per_task {
+            outln!(
+                "  task {t:<13} accuracy {:.4}, ghost rejection {:.4} ({} trials)",
+                r.accuracy,
+                r.ghost_rejection,
+                r.trials
+            );
+        }
+        for c in s.confused.iter().take(5) {
+            outln!(
+                "  confused        {} -> {} ({} frames)",
+                c.truth,
+                c.predicted,
+                c.frames
+            );
+        }
+    }
+    Ok(if failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}

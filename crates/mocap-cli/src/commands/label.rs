@@ -1,0 +1,385 @@
+//! `mocap-label label IN [-o OUT] [--model NAME|PATH] ...`: label one trial.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use mocap_io::{read_trial, write_trial_checked, Format, Trial};
+use mocap_model::{select, LabelSettings, Labeler, Labelled, Model};
+use serde::Serialize;
+
+use super::CmdResult;
+use crate::sidecar::{self, PieceRecord, PointRecord, Sidecar};
+
+/// Label the markers of a C3D or TDF trial with a trained model.
+#[derive(clap::Args, Clone)]
+#[command(
+    after_help = "Without --model, the built-in model whose marker set fits the trial best is used \
+(by its labels when it has some, else by its marker count), and the choice is printed.\n\
+The output is never the input; it is written atomically, with a JSON sidecar (<stem>.json) that \
+`mocap-label report` reads.\n\nExamples:\n  mocap-label label walk.c3d\n  \
+mocap-label label walk.c3d -o walk-labelled.c3d --model plug-in-gait --json\n  \
+mocap-label label gait.tdf --model my-model/ --min-confidence 0.5 --threads 1"
+)]
+pub struct Args {
+    /// Input trial (.c3d, .tdf; .trc also works).
+    pub input: PathBuf,
+    /// Output trial (default: <stem>.labelled.c3d, or .tdf for a TDF input, next to the input).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub common: LabelOptions,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Options shared by `label`, `batch` and `eval`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct LabelOptions {
+    /// Model: a built-in name (see `mocap-label models`) or a model folder / model.json path.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Restrict the automatic choice to built-in models of this marker set.
+    #[arg(long)]
+    pub markerset: Option<String>,
+    /// Pieces whose label confidence is below this stay unlabelled (0-1).
+    #[arg(long, value_parser = parse_unit)]
+    pub min_confidence: Option<f32>,
+    /// Threads for the network (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+fn parse_unit(s: &str) -> Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is not in [0, 1]"))
+    }
+}
+
+/// The model section of the JSON summary.
+#[derive(Serialize, Clone)]
+pub struct ModelSummary {
+    /// Model name.
+    pub name: String,
+    /// LSTM layers.
+    pub layers: usize,
+    /// LSTM units.
+    pub hidden: usize,
+    /// Features per frame.
+    pub inputs: usize,
+    /// Window length (frames).
+    pub window: usize,
+    /// Why this model was chosen.
+    pub chosen: String,
+}
+
+/// Stage timings in milliseconds.
+#[derive(Serialize, Clone, Default)]
+pub struct TimingsMs {
+    read: f64,
+    preprocess: f64,
+    features: f64,
+    network: f64,
+    assignment: f64,
+    write: f64,
+    total: f64,
+}
+
+/// The summary of one label run (`--json` output).
+#[derive(Serialize, Clone)]
+pub struct Summary {
+    /// Input path.
+    pub input: String,
+    /// Output path.
+    pub output: String,
+    /// Labels found, in marker-set order.
+    pub labels: Vec<String>,
+    /// Marker-set labels not found.
+    pub missing: Vec<String>,
+    /// Unlabelled pieces.
+    pub unlabelled: usize,
+    /// Trajectory pieces labelled in all.
+    pub pieces: usize,
+    /// Mean confidence over labelled pieces, weighted by frames.
+    pub mean_confidence: f64,
+    /// Windows the network saw.
+    pub windows: usize,
+    /// The model.
+    pub model: ModelSummary,
+    /// Stage timings.
+    pub timings_ms: TimingsMs,
+}
+
+/// The default output path of an input: `<stem>.labelled.c3d` (or `.tdf`) beside it.
+pub fn default_output(input: &Path) -> PathBuf {
+    let ext = match Format::from_path(input) {
+        Ok(Format::Tdf) => "tdf",
+        _ => "c3d",
+    };
+    let stem = input
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("trial");
+    input.with_file_name(format!("{stem}.labelled.{ext}"))
+}
+
+/// Resolves the model for a trial: the one named by `--model`, else the best built-in.
+pub fn resolve_model(
+    opts: &LabelOptions,
+    trial: &Trial,
+) -> Result<(Model, String), Box<dyn std::error::Error>> {
+    if let Some(m) = &opts.model {
+        let path = Path::new(m);
+        if path.exists() {
+            return Ok((Model::load(path)?, format!("given: {}", path.display())));
+        }
+        return Ok((Model::builtin(m)?, "given: built-in".to_string()));
+    }
+    let choice = select::choose_builtin(trial, opts.markerset.as_deref())?;
+    Ok((Model::builtin(&choice.name)?, choice.reason))
+}
+
+/// Labels `trial` (already read from `input`) and writes `output` and its sidecar.
+pub fn label_trial(
+    input: &Path,
+    trial: Trial,
+    read_ms: f64,
+    output: &Path,
+    opts: &LabelOptions,
+    cache: &mut Vec<(String, Labeler)>,
+) -> Result<Summary, Box<dyn std::error::Error>> {
+    let t_total = Instant::now();
+    let key = match &opts.model {
+        Some(m) => m.clone(),
+        None => select::choose_builtin(&trial, opts.markerset.as_deref())?.name,
+    };
+    if !cache.iter().any(|(k, _)| *k == key) {
+        let (model, _) = resolve_model(opts, &trial)?;
+        let settings = LabelSettings {
+            threads: opts.threads,
+            ..LabelSettings::default()
+        };
+        cache.push((key.clone(), Labeler::new(model, settings)?));
+    }
+    let labeler = &cache
+        .iter()
+        .find(|(k, _)| *k == key)
+        .expect("inserted above")
+        .1;
+    let chosen = match &opts.model {
+        Some(_) => "given".to_string(),
+        None => select::choose_builtin(&trial, opts.markerset.as_deref())?.reason,
+    };
+    let mut labelled = labeler.label(&trial)?;
+    if let Some(p) = opts.min_confidence {
+        for (i, piece) in labelled.pieces.iter_mut().enumerate() {
+            if piece.label.is_some() && piece.confidence < p {
+                piece.label = None;
+                piece.name = None;
+                labelled.assignment.label[i] = None;
+            }
+        }
+    }
+    let out_trial = labelled.to_trial();
+    let tw = Instant::now();
+    write_trial_checked(&out_trial, output, input)?;
+    let meta = labeler.model().meta();
+    let side = sidecar_of(&labelled, input, &meta.name, &out_trial);
+    let side_path = sidecar::path_for(output);
+    mocap_io::atomic_write(&side_path, serde_json::to_string_pretty(&side)?.as_bytes())
+        .map_err(|e| e.in_file(&side_path))?;
+    let write_ms = tw.elapsed().as_secs_f64() * 1e3;
+    Ok(summarise(
+        &labelled, input, output, labeler, chosen, read_ms, write_ms, t_total,
+    ))
+}
+
+fn frames(p: &mocap_model::PieceLabel) -> f64 {
+    (p.last + 1).saturating_sub(p.first) as f64
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summarise(
+    l: &Labelled,
+    input: &Path,
+    output: &Path,
+    labeler: &Labeler,
+    chosen: String,
+    read_ms: f64,
+    write_ms: f64,
+    t_total: Instant,
+) -> Summary {
+    let meta = labeler.model().meta();
+    let found: Vec<String> = l
+        .labels
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| l.pieces.iter().any(|p| p.label == Some(*i)))
+        .map(|(_, s)| s.clone())
+        .collect();
+    let missing = l
+        .labels
+        .iter()
+        .filter(|s| !found.contains(s))
+        .cloned()
+        .collect();
+    let (mut wsum, mut csum) = (0.0, 0.0);
+    for p in l.pieces.iter().filter(|p| p.label.is_some()) {
+        wsum += frames(p);
+        csum += frames(p) * p.confidence as f64;
+    }
+    let t = &l.timings;
+    Summary {
+        input: input.display().to_string(),
+        output: output.display().to_string(),
+        labels: found,
+        missing,
+        unlabelled: l.pieces.iter().filter(|p| p.label.is_none()).count(),
+        pieces: l.pieces.len(),
+        mean_confidence: if wsum > 0.0 { csum / wsum } else { 0.0 },
+        windows: l.windows,
+        model: ModelSummary {
+            name: meta.name.clone(),
+            layers: meta.architecture.layers,
+            hidden: meta.architecture.hidden,
+            inputs: meta.architecture.input_size,
+            window: meta
+                .features
+                .get("window")
+                .and_then(|v| v.as_u64())
+                .unwrap_or(0) as usize,
+            chosen,
+        },
+        timings_ms: TimingsMs {
+            read: read_ms,
+            preprocess: t.preprocess_ms,
+            features: t.features_ms,
+            network: t.network_ms,
+            assignment: t.assignment_ms,
+            write: write_ms,
+            total: read_ms + t_total.elapsed().as_secs_f64() * 1e3,
+        },
+    }
+}
+
+/// The sidecar of a label run, in the point order of [`Labelled::to_trial`].
+fn sidecar_of(l: &Labelled, input: &Path, model: &str, out: &Trial) -> Sidecar {
+    let mut points = Vec::new();
+    for (c, name) in l.labels.iter().enumerate() {
+        let pieces: Vec<PieceRecord> = l
+            .pieces
+            .iter()
+            .filter(|p| p.label == Some(c))
+            .map(|p| PieceRecord {
+                first: p.first,
+                last: p.last,
+                confidence: p.confidence,
+            })
+            .collect();
+        if pieces.is_empty() {
+            continue;
+        }
+        let w: f64 = pieces.iter().map(|p| (p.last + 1 - p.first) as f64).sum();
+        let conf = pieces
+            .iter()
+            .map(|p| (p.last + 1 - p.first) as f64 * p.confidence as f64)
+            .sum::<f64>()
+            / w.max(1.0);
+        points.push(PointRecord {
+            index: points.len(),
+            label: Some(name.clone()),
+            confidence: conf as f32,
+            pieces,
+        });
+    }
+    for p in l.pieces.iter().filter(|p| p.label.is_none()) {
+        points.push(PointRecord {
+            index: points.len(),
+            label: None,
+            confidence: p.confidence,
+            pieces: vec![PieceRecord {
+                first: p.first,
+                last: p.last,
+                confidence: p.confidence,
+            }],
+        });
+    }
+    Sidecar {
+        format: sidecar::FORMAT.to_string(),
+        input: input.display().to_string(),
+        model: model.to_string(),
+        rate: out.rate,
+        frames: out.frames(),
+        points,
+    }
+}
+
+/// Prints a summary as text.
+pub fn print_summary(s: &Summary) {
+    outln!("{} -> {}", s.input, s.output);
+    outln!(
+        "  model       {} ({}; {} x {} LSTM, {} inputs, window {})",
+        s.model.name,
+        s.model.chosen,
+        s.model.layers,
+        s.model.hidden,
+        s.model.inputs,
+        s.model.window
+    );
+    outln!(
+        "  labels      {} found, {} missing{}",
+        s.labels.len(),
+        s.missing.len(),
+        if s.missing.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", s.missing.join(" "))
+        }
+    );
+    outln!(
+        "  pieces      {} ({} unlabelled), {} windows",
+        s.pieces,
+        s.unlabelled,
+        s.windows
+    );
+    outln!(
+        "  confidence  {:.3} (mean over labelled frames)",
+        s.mean_confidence
+    );
+    let t = &s.timings_ms;
+    outln!(
+        "  time        {:.0} ms: read {:.1}, preprocess {:.1}, features {:.1}, network {:.1}, assignment {:.1}, write {:.1}",
+        t.total, t.read, t.preprocess, t.features, t.network, t.assignment, t.write
+    );
+}
+
+/// Runs `label`.
+pub fn run(args: Args) -> CmdResult {
+    let t0 = Instant::now();
+    let trial = read_trial(&args.input)?;
+    let read_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.input));
+    let mut cache = Vec::new();
+    let s = label_trial(
+        &args.input,
+        trial,
+        read_ms,
+        &output,
+        &args.common,
+        &mut cache,
+    )
+    .map_err(|e| format!("{}: {e}", args.input.display()))?;
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&s)?);
+    } else {
+        print_summary(&s);
+    }
+    Ok(ExitCode::SUCCESS)
+}
