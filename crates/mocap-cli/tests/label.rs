@@ -1,0 +1,257 @@
+//! End-to-end tests of `label`, `batch`, `eval`, `models` and `report` on real files, with
+//! the small committed parity model (its marker set is generic, so these tests check the
+//! plumbing, files and JSON; accuracy is measured by `eval` with the built-in models).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mocap-label"))
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn sample() -> PathBuf {
+    root().join("data/samples/nexgen-walk.c3d")
+}
+
+fn model() -> String {
+    root()
+        .join("crates/mocap-model/tests/fixtures/parity")
+        .display()
+        .to_string()
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn label_writes_trial_and_sidecar_and_json() {
+    let d = tempfile::tempdir().unwrap();
+    let input = d.path().join("walk.c3d");
+    std::fs::copy(sample(), &input).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let m = model();
+    let o = run(&[
+        "label",
+        input.to_str().unwrap(),
+        "--model",
+        &m,
+        "--threads",
+        "1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    for key in [
+        "labels",
+        "unlabelled",
+        "mean_confidence",
+        "windows",
+        "model",
+        "timings_ms",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    for key in ["name", "layers", "hidden", "inputs", "window"] {
+        assert!(v["model"].get(key).is_some(), "missing model.{key}");
+    }
+    for key in [
+        "read",
+        "preprocess",
+        "features",
+        "network",
+        "assignment",
+        "write",
+        "total",
+    ] {
+        assert!(
+            v["timings_ms"][key].as_f64().is_some(),
+            "missing timings_ms.{key}"
+        );
+    }
+    assert_eq!(v["model"]["layers"], 3);
+    assert_eq!(v["model"]["inputs"], 38);
+    assert!(v["windows"].as_u64().unwrap() > 1000);
+    // Default output name, input untouched.
+    let out = d.path().join("walk.labelled.c3d");
+    assert!(out.exists());
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+    // The labelled trial reads back with every input sample kept (labelled + unlabelled).
+    let o = run(&["info", "--json", out.to_str().unwrap()]);
+    let info: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    assert_eq!(info["frames"], 721);
+    let found = v["labels"].as_array().unwrap().len() as u64;
+    assert_eq!(
+        info["points"].as_u64().unwrap(),
+        found + v["unlabelled"].as_u64().unwrap()
+    );
+    // The sidecar feeds the report.
+    let side = d.path().join("walk.labelled.json");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&side).unwrap()).unwrap();
+    assert_eq!(s["format"], "mocap-label-result/1");
+    let html = d.path().join("r.html");
+    let o = run(&[
+        "report",
+        out.to_str().unwrap(),
+        "-o",
+        html.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let r: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    assert_eq!(r["sidecar"], true);
+    assert_eq!(r["labels"].as_u64().unwrap(), found);
+}
+
+#[test]
+fn label_refuses_to_overwrite_its_input() {
+    let d = tempfile::tempdir().unwrap();
+    let input = d.path().join("walk.c3d");
+    std::fs::copy(sample(), &input).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let m = model();
+    let o = run(&[
+        "label",
+        input.to_str().unwrap(),
+        "-o",
+        input.to_str().unwrap(),
+        "--model",
+        &m,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("overwrite"), "{}", text(&o.stderr));
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+}
+
+#[test]
+fn label_errors_name_the_file() {
+    let d = tempfile::tempdir().unwrap();
+    let bad = d.path().join("bad.c3d");
+    std::fs::write(&bad, vec![7u8; 2048]).unwrap();
+    let m = model();
+    let o = run(&["label", bad.to_str().unwrap(), "--model", &m]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("bad.c3d"), "{}", text(&o.stderr));
+    let o = run(&[
+        "label",
+        sample().to_str().unwrap(),
+        "--model",
+        "no-such-model",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let o = run(&["label", sample().to_str().unwrap(), "--min-confidence", "2"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "out-of-range option is a usage error"
+    );
+}
+
+#[test]
+fn batch_goes_on_after_a_corrupt_trial_and_resumes() {
+    let d = tempfile::tempdir().unwrap();
+    let data = d.path().join("data");
+    std::fs::create_dir_all(data.join("sub")).unwrap();
+    std::fs::copy(sample(), data.join("a.c3d")).unwrap();
+    std::fs::write(data.join("b.c3d"), b"corrupt corrupt corrupt").unwrap();
+    std::fs::copy(sample(), data.join("sub/c.c3d")).unwrap();
+    let out = d.path().join("out");
+    let m = model();
+    let args = [
+        "batch",
+        data.to_str().unwrap(),
+        "--out-dir",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--model",
+        &m,
+        "--json",
+    ];
+    let o = run(&args);
+    assert_eq!(o.status.code(), Some(1), "a failed trial gives exit code 1");
+    let rows: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    let status: Vec<&str> = rows.iter().map(|r| r["status"].as_str().unwrap()).collect();
+    assert_eq!(status, ["ok", "error", "ok"]);
+    assert!(rows[1]["error"].as_str().unwrap().contains("b.c3d"));
+    assert!(out.join("a.labelled.c3d").exists());
+    assert!(out.join("sub/c.labelled.c3d").exists());
+    let csv = std::fs::read_to_string(out.join("batch-report.csv")).unwrap();
+    assert!(csv.starts_with("input,output,status,error,labels"));
+    assert_eq!(csv.lines().count(), 4);
+    // Resume: done trials are skipped, the broken one is tried again.
+    let o = run(&[&args[..], &["--resume"]].concat());
+    let rows: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    let status: Vec<&str> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["status"].as_str().unwrap())
+        .collect();
+    assert_eq!(status, ["skipped", "error", "skipped"]);
+}
+
+#[test]
+fn eval_reports_the_protocol_keys() {
+    let m = model();
+    let s = sample();
+    let o = run(&[
+        "eval",
+        "--truth",
+        s.to_str().unwrap(),
+        "--model",
+        &m,
+        "--occlude",
+        "2",
+        "--ghosts",
+        "1",
+        "--seed",
+        "3",
+        "--threads",
+        "1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    for key in [
+        "accuracy",
+        "precision",
+        "recall",
+        "f1_macro",
+        "ghost_rejection",
+        "ece",
+        "per_label",
+        "confused",
+        "counts",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    // The parity model's marker set (M0..) names none of the PiG labels: every real
+    // marker is extraneous for it.
+    assert_eq!(v["counts"]["true_marker_frames"], 0);
+    assert!(v["counts"]["extraneous_frames"].as_u64().unwrap() > 20_000);
+    let g = v["ghost_rejection"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&g));
+}
+
+#[test]
+fn models_lists_json() {
+    let o = run(&["models", "--json"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    for m in v.as_array().unwrap() {
+        assert!(m["markers"].as_u64().unwrap() > 0);
+        assert!(m["inputs"].as_u64().unwrap() > 0);
+    }
+}
