@@ -4,7 +4,8 @@
 use std::time::Instant;
 
 use mocap_features::{
-    prepare, split_pieces_with_gap, windows, FeatureConfig, FeatureExtractor, Piece,
+    model_output_points, prepare, split_pieces_with_gap, windows, without_points, FeatureConfig,
+    FeatureExtractor, Piece,
 };
 use mocap_io::Trial;
 use ndarray::Array3;
@@ -112,6 +113,9 @@ pub struct Labelled {
     ghost_policy: GhostPolicy,
     split: Trial,
     input: Trial,
+    /// Input points that are model outputs (angles, forces, segment frames stored as
+    /// points): not labelled, appended unchanged by [`Labelled::to_trial`].
+    outputs: Vec<usize>,
 }
 
 impl Labelled {
@@ -182,6 +186,17 @@ impl Labelled {
                 }
                 out.residuals[[f, k]] = self.split.residuals[[f, i]];
                 out.camera_masks[[f, k]] = self.split.camera_masks[[f, i]];
+            }
+        }
+        for &p in &self.outputs {
+            let label = self.input.labels.get(p).cloned().unwrap_or_default();
+            if let Ok(k) = out.push_point(label, self.input.points.index_axis(ndarray::Axis(1), p))
+            {
+                out.descriptions[k] = self.input.descriptions.get(p).cloned().unwrap_or_default();
+                for f in 0..frames.min(self.input.frames()) {
+                    out.residuals[[f, k]] = self.input.residuals[[f, p]];
+                    out.camera_masks[[f, k]] = self.input.camera_masks[[f, p]];
+                }
             }
         }
         out
@@ -269,7 +284,18 @@ impl Labeler {
     pub fn label(&self, trial: &Trial) -> Result<Labelled> {
         let mut tm = Timings::default();
         let t0 = Instant::now();
-        let (split, pieces): (Trial, Vec<Piece>) = split_pieces_with_gap(trial, self.cfg.max_gap);
+        // Model outputs stored as points (angles, forces, segment frames) are not markers.
+        let outputs = if self.cfg.exclude_model_outputs {
+            model_output_points(trial)
+        } else {
+            Vec::new()
+        };
+        let (work, kept) = without_points(trial, &outputs);
+        let (split, mut pieces): (Trial, Vec<Piece>) =
+            split_pieces_with_gap(&work, self.cfg.max_gap);
+        for p in &mut pieces {
+            p.source = kept.get(p.source).copied().unwrap_or(p.source);
+        }
         let prepared = prepare(&split, &self.cfg);
         tm.preprocess_ms = ms(t0);
 
@@ -359,6 +385,7 @@ impl Labeler {
             ghost_policy: self.settings.assign.ghost_policy,
             split,
             input: trial.clone(),
+            outputs,
         })
     }
 }

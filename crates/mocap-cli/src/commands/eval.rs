@@ -103,6 +103,12 @@ pub fn run(args: Args) -> CmdResult {
         };
         let result = (|| -> Result<_, Box<dyn std::error::Error>> {
             let trial = read_trial(path)?;
+            // Model outputs stored as points (angles, forces, PiG segment frames) are
+            // neither markers nor tracker trajectories: drop them from the truth.
+            let (trial, _) = mocap_features::without_points(
+                &trial,
+                &mocap_features::model_output_points(&trial),
+            );
             if labeler.is_none() {
                 let model = match &args.common.model {
                     Some(m) if std::path::Path::new(m).exists() => Model::load(m)?,
