@@ -6,9 +6,11 @@
 //! - [`io`]: C3D, BTS TDF and TRC reading and writing, the [`io::Trial`] type, marker sets;
 //! - [`features`]: gap filling, Butterworth filtering, windows and network input features;
 //! - [`synth`]: the synthetic labelled-trial generator;
-//! - [`model`]: the LSTM network, assignment and the `Labeler`.
+//! - [`model`]: the LSTM network, assignment and the `Labeler`;
+//! - [`eval`]: the evaluation protocol (corrupt, shuffle, score).
 #![forbid(unsafe_code)]
 
+pub use mocap_eval as eval;
 pub use mocap_features as features;
 pub use mocap_io as io;
 pub use mocap_model as model;
