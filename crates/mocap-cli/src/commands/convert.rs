@@ -17,12 +17,26 @@ pub struct Args {
     input: PathBuf,
     /// Output trial (.c3d, .tdf, .trc); never the input itself.
     output: PathBuf,
+    /// Print a JSON summary.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Runs `convert`.
 pub fn run(args: Args) -> CmdResult {
     let trial = read_trial(&args.input)?;
     write_trial_checked(&trial, &args.output, &args.input)?;
+    if args.json {
+        outln!(
+            "{}",
+            serde_json::json!({
+                "input": args.input.display().to_string(),
+                "output": args.output.display().to_string(),
+                "frames": trial.frames(),
+                "points": trial.n_points(),
+            })
+        );
+    }
     eprintln!(
         "wrote {} ({} frames, {} points)",
         args.output.display(),

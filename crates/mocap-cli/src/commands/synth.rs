@@ -20,6 +20,9 @@ use super::CmdResult;
     mocap-label synth --markerset model.osim --task replay --mot normal.mot -o replay.c3d\n\
     Tasks: static, gait, hip-rotation, squat, drop, step, jump, axel, pirouette, run, replay (needs --mot).")]
 pub struct Args {
+    /// Also print a JSON summary (trials, frames, files) on standard output.
+    #[arg(long)]
+    json: bool,
     /// Marker set: a built-in name (ior-full, ior-lower, plug-in-gait) or a file (.xml, .osim, .json).
     #[arg(long, default_value = "plug-in-gait")]
     markerset: String,
@@ -264,6 +267,21 @@ pub fn run(args: Args) -> CmdResult {
         total_frames,
         started.elapsed().as_secs_f64()
     );
+    if args.json {
+        let files: Vec<String> = outputs
+            .iter()
+            .map(|(p, _)| p.display().to_string())
+            .collect();
+        outln!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "trials": outputs.len(),
+                "frames": total_frames,
+                "files": files,
+                "seconds": started.elapsed().as_secs_f64(),
+            }))?
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -62,6 +62,9 @@ pub struct Args {
     /// Continue: keep generated data and resume training from the last checkpoint.
     #[arg(long)]
     resume: bool,
+    /// Print a JSON summary at the end.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Finds the training package folder (holding `mocap_train/`).
@@ -233,5 +236,18 @@ pub fn run(args: Args) -> CmdResult {
         args.out.display(),
         t0.elapsed().as_secs_f64() / 60.0
     );
+    if args.json {
+        outln!(
+            "{}",
+            serde_json::json!({
+                "model": model.meta().name,
+                "out": args.out.display().to_string(),
+                "markerset": model.meta().markerset.name,
+                "markers": model.meta().markerset.len(),
+                "training": model.meta().training.get("summary").cloned().unwrap_or(serde_json::Value::Null),
+                "minutes": t0.elapsed().as_secs_f64() / 60.0,
+            })
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -15,6 +15,9 @@ use super::CmdResult;
     after_help = "Examples:\n  mocap-label windows --markerset ior-full --out train/ data/*.c3d\n  mocap-label windows --markerset set.json --out val/ --config train/manifest.json val/*.c3d\n  mocap-label windows --markerset plug-in-gait --out w/ --variant body --neighbours 12 --unlabelled-class t.c3d"
 )]
 pub struct Args {
+    /// Print a JSON summary instead of the text one.
+    #[arg(long)]
+    json: bool,
     /// Marker set: a built-in name (ior-full, ior-lower, plug-in-gait) or a file
     /// (project XML, OpenSim MarkerSet XML, .osim, JSON).
     #[arg(long)]
@@ -131,6 +134,23 @@ pub fn run(args: Args) -> CmdResult {
     let s = export::export(&mut src, &set, &cfg, &args.out, &opts)?;
     for (p, e) in &s.skipped {
         eprintln!("skipped {p}: {e}");
+    }
+    if args.json {
+        outln!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "out": args.out.display().to_string(),
+                "windows": s.windows,
+                "window": s.config.window,
+                "features": s.features,
+                "shards": s.shards,
+                "classes": s.classes,
+                "class_counts": s.class_counts,
+                "skipped": s.skipped,
+                "config": s.config,
+            }))?
+        );
+        return Ok(ExitCode::SUCCESS);
     }
     outln!(
         "wrote {} windows ({} x {} features) in {} shard(s) to {}",

@@ -1,0 +1,118 @@
+//! End-to-end tests through the facade crate: generated and real trials in, labels out,
+//! scored by the evaluation protocol against known answers.
+
+use std::path::Path;
+
+use mocap_label::eval::{prepare, score, Corruption, PieceTruth, Prediction};
+use mocap_label::io::markerset::MarkerSet;
+use mocap_label::model::{LabelSettings, Labeler, Model};
+use mocap_label::synth::{generate, SynthConfig, Task, TaskWeight};
+
+/// Labels a prepared evaluation case and scores it.
+fn label_and_score(
+    labeler: &Labeler,
+    truth: &mocap_label::io::Trial,
+    c: &Corruption,
+) -> mocap_label::eval::Scores {
+    let set = &labeler.model().meta().markerset;
+    let case = prepare(truth, set, c);
+    let out = labeler.label(&case.trial).expect("label");
+    let mut t = Vec::new();
+    let mut p = Vec::new();
+    for piece in &out.pieces {
+        let tr = &case.truth[piece.source];
+        t.push(PieceTruth {
+            class: tr.class,
+            source: tr.source,
+            first: piece.first,
+            last: piece.last,
+        });
+        p.push(Prediction {
+            class: piece.label,
+            confidence: piece.confidence,
+        });
+    }
+    score(&out.labels, &t, &p)
+}
+
+fn synthetic(set: &MarkerSet, task: Task, seed: u64) -> mocap_label::io::Trial {
+    let mut cfg = SynthConfig::default();
+    cfg.markerset = set.clone();
+    cfg.tasks = vec![TaskWeight { task, weight: 1.0 }];
+    cfg.frames = 400;
+    cfg.frames_max = None;
+    cfg.rate = 100.0;
+    generate(&cfg, seed).expect("generate").trial
+}
+
+#[test]
+fn builtin_plug_in_gait_labels_a_held_out_synthetic_walk() {
+    let model = Model::builtin("plug-in-gait").expect("the plug-in-gait model is built in");
+    let set = model.meta().markerset.clone();
+    let labeler = Labeler::new(
+        model,
+        LabelSettings {
+            threads: 1,
+            ..LabelSettings::default()
+        },
+    )
+    .unwrap();
+    // Seeds far from the training seeds (1..=100).
+    let walk = synthetic(&set, Task::Gait, 777_001);
+    let s = label_and_score(
+        &labeler,
+        &walk,
+        &Corruption {
+            seed: 5,
+            ..Corruption::default()
+        },
+    );
+    eprintln!(
+        "synthetic walk: accuracy {:.4}, ghost rejection {:.4}",
+        s.accuracy, s.ghost_rejection
+    );
+    assert!(s.counts.true_marker_frames > 10_000);
+    assert!(
+        s.accuracy >= ACCURACY_FLOOR,
+        "accuracy {} below {}",
+        s.accuracy,
+        ACCURACY_FLOOR
+    );
+}
+
+#[test]
+fn builtin_plug_in_gait_labels_the_real_sample() {
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/samples/nexgen-walk.c3d");
+    let trial = mocap_label::io::read_trial(&sample).unwrap();
+    let model = Model::builtin("plug-in-gait").expect("built in");
+    let labeler = Labeler::new(
+        model,
+        LabelSettings {
+            threads: 1,
+            ..LabelSettings::default()
+        },
+    )
+    .unwrap();
+    let s = label_and_score(
+        &labeler,
+        &trial,
+        &Corruption {
+            seed: 1,
+            ..Corruption::default()
+        },
+    );
+    eprintln!("real sample: accuracy {:.4}", s.accuracy);
+    // 38 of the 39 set markers are in the sample (no RBAK).
+    assert!(s.per_label.len() >= 36);
+    assert!(
+        s.accuracy >= REAL_FLOOR,
+        "accuracy {} below {}",
+        s.accuracy,
+        REAL_FLOOR
+    );
+}
+
+/// Floors set below the figures measured when the models were shipped (README, "Models"),
+/// so that a regression in features, network or assignment fails these tests.
+const ACCURACY_FLOOR: f64 = 0.5;
+const REAL_FLOOR: f64 = 0.3;
