@@ -36,12 +36,14 @@ fn label_and_score(
 }
 
 fn synthetic(set: &MarkerSet, task: Task, seed: u64) -> mocap_label::io::Trial {
-    let mut cfg = SynthConfig::default();
-    cfg.markerset = set.clone();
-    cfg.tasks = vec![TaskWeight { task, weight: 1.0 }];
-    cfg.frames = 400;
-    cfg.frames_max = None;
-    cfg.rate = 100.0;
+    let cfg = SynthConfig {
+        markerset: set.clone(),
+        tasks: vec![TaskWeight { task, weight: 1.0 }],
+        frames: 400,
+        frames_max: None,
+        rate: 100.0,
+        ..SynthConfig::default()
+    };
     generate(&cfg, seed).expect("generate").trial
 }
 
