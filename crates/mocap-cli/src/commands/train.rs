@@ -136,6 +136,8 @@ fn python_for(training: &Path) -> Result<PathBuf, Box<dyn std::error::Error>> {
 fn run_step(what: &str, cmd: &mut Command) -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     eprintln!("==> {what}");
+    // Children talk on our standard error, so that our standard output stays ours (--json).
+    cmd.stdout(std::process::Stdio::from(std::io::stderr()));
     let status = cmd.status().map_err(|e| format!("{what}: {e}"))?;
     if !status.success() {
         return Err(format!("{what} failed ({status})").into());
@@ -244,7 +246,9 @@ pub fn run(args: Args) -> CmdResult {
                 "out": args.out.display().to_string(),
                 "markerset": model.meta().markerset.name,
                 "markers": model.meta().markerset.len(),
-                "training": model.meta().training.get("summary").cloned().unwrap_or(serde_json::Value::Null),
+                "epochs": model.meta().training.get("epochs").cloned().unwrap_or_default(),
+                "test_accuracy": model.meta().training.pointer("/metrics/test/acc").cloned().unwrap_or_default(),
+                "val_accuracy": model.meta().training.pointer("/metrics/final/val_acc").cloned().unwrap_or_default(),
                 "minutes": t0.elapsed().as_secs_f64() / 60.0,
             })
         );
