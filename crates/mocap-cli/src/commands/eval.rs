@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use mocap_eval::{prepare, Accumulator, Corruption, PieceTruth, Prediction, Scores};
 use mocap_io::{collect_trial_files, read_trial};
-use mocap_model::{select, LabelSettings, Labeler, Model};
+use mocap_model::{select, Labeler, Model};
 use serde::Serialize;
 
 use super::label::LabelOptions;
@@ -119,11 +119,7 @@ pub fn run(args: Args) -> CmdResult {
                         Model::builtin(&c.name)?
                     }
                 };
-                let settings = LabelSettings {
-                    threads: args.common.threads,
-                    ..LabelSettings::default()
-                };
-                labeler = Some(Labeler::new(model, settings)?);
+                labeler = Some(Labeler::new(model, args.common.settings())?);
             }
             let lab = labeler.as_ref().expect("set above");
             let set = &lab.model().meta().markerset;

@@ -49,6 +49,25 @@ pub struct LabelOptions {
     /// Threads for the network (0 = all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Two pieces with the same label closer than this (mean distance, mm) are one marker
+    /// seen twice (a ghost) and both keep the label; farther apart, the less confident one
+    /// becomes unlabelled.
+    #[arg(long)]
+    pub ghost_distance: Option<f64>,
+}
+
+impl LabelOptions {
+    /// The label settings these options give.
+    pub fn settings(&self) -> LabelSettings {
+        let mut s = LabelSettings {
+            threads: self.threads,
+            ..LabelSettings::default()
+        };
+        if let Some(d) = self.ghost_distance {
+            s.assign.ghost_distance = d;
+        }
+        s
+    }
 }
 
 fn parse_unit(s: &str) -> Result<f32, String> {
@@ -159,11 +178,7 @@ pub fn label_trial(
     };
     if !cache.iter().any(|(k, _)| *k == key) {
         let (model, _) = resolve_model(opts, &trial)?;
-        let settings = LabelSettings {
-            threads: opts.threads,
-            ..LabelSettings::default()
-        };
-        cache.push((key.clone(), Labeler::new(model, settings)?));
+        cache.push((key.clone(), Labeler::new(model, opts.settings())?));
     }
     let labeler = &cache
         .iter()
