@@ -12,7 +12,23 @@ pub type Entry = (&'static str, &'static str, &'static [u8]);
 
 /// The embedded models. Add one with
 /// `("name", include_str!("../models/name/model.json"), include_bytes!("../models/name/model.safetensors")),`.
-pub const REGISTRY: &[Entry] = &[];
+pub const REGISTRY: &[Entry] = &[
+    (
+        "plug-in-gait",
+        include_str!("../models/plug-in-gait/model.json"),
+        include_bytes!("../models/plug-in-gait/model.safetensors"),
+    ),
+    (
+        "ior-full",
+        include_str!("../models/ior-full/model.json"),
+        include_bytes!("../models/ior-full/model.safetensors"),
+    ),
+    (
+        "ior-lower",
+        include_str!("../models/ior-lower/model.json"),
+        include_bytes!("../models/ior-lower/model.safetensors"),
+    ),
+];
 
 /// Names of the built-in models.
 pub fn names() -> Vec<&'static str> {
