@@ -12,8 +12,8 @@ use super::CmdResult;
 /// export feature windows, run the PyTorch trainer, and check the model loads.
 #[derive(clap::Args)]
 #[command(
-    after_help = "Steps (each can be resumed): OUT/work/synth (synthetic trials), \
-OUT/work/windows (training set), then `python -m mocap_train train` writes OUT/model.json and \
+    after_help = "Steps (each can be resumed): OUT/data/synth (synthetic trials), \
+OUT/data/windows (training set), then `python -m mocap_train train` writes OUT/model.json and \
 OUT/model.safetensors, with checkpoints and logs in OUT.\n\n\
 The trainer is the Python package in the repository's training/ folder (or $MOCAP_TRAINING_DIR). \
 Python is $MOCAP_PYTHON, else training/.venv, else .venv at the repository root; when none \
@@ -154,7 +154,7 @@ pub fn run(args: Args) -> CmdResult {
         "the training package (training/mocap_train) was not found; run from the repository or set MOCAP_TRAINING_DIR",
     )?;
     let exe = std::env::current_exe()?;
-    let work = args.out.join("work");
+    let work = args.out.join("data");
     let synth = work.join("synth");
     let windows = work.join("windows");
     std::fs::create_dir_all(&work).map_err(|e| format!("{}: {e}", work.display()))?;
