@@ -3,37 +3,11 @@
 // Expected values are written as the source files' decimal text.
 #![allow(clippy::excessive_precision)]
 
-use std::path::PathBuf;
-
 use mocap_io::tdf::{self, TdfInfo};
 use mocap_io::{Error, FormatExtra, Trial};
 
-fn realdata() -> PathBuf {
-    std::env::var("MOCAP_REALDATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/realdata"
-            ))
-        })
-}
-
-fn real_file(rel: &str) -> Option<Vec<u8>> {
-    let p = realdata().join(rel);
-    match std::fs::read(&p) {
-        Ok(b) => Some(b),
-        Err(_) => {
-            eprintln!("SKIP: {} not found", p.display());
-            None
-        }
-    }
-}
-
-fn fixture(name: &str) -> Vec<u8> {
-    std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/").to_string() + name)
-        .expect("committed fixture")
-}
+mod common;
+use common::{fixture, real_file};
 
 fn info(t: &Trial) -> &TdfInfo {
     match &t.extra {

@@ -1,4 +1,4 @@
-//! Helpers shared by the C3D integration tests.
+//! Helpers shared by the mocap-io integration tests.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
@@ -22,6 +22,29 @@ pub fn realdata_dir() -> Option<PathBuf> {
 /// The committed small files.
 pub fn committed_dir() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data"))
+}
+
+/// The bytes of a real-data file (path relative to the real-data folder), or `None` with a
+/// printed `SKIP` line when the folder or the file is absent.
+pub fn real_file(rel: &str) -> Option<Vec<u8>> {
+    let p = realdata_dir()
+        .unwrap_or_else(|| PathBuf::from("../shared/realdata"))
+        .join(rel);
+    match std::fs::read(&p) {
+        Ok(b) => Some(b),
+        Err(_) => {
+            eprintln!("SKIP: {} not found", p.display());
+            None
+        }
+    }
+}
+
+/// The bytes of a committed file of `tests/data`.
+///
+/// # Panics
+/// Panics when the file is missing (it is part of the repository).
+pub fn fixture(name: &str) -> Vec<u8> {
+    std::fs::read(committed_dir().join(name)).expect("committed fixture")
 }
 
 /// Every `.c3d` file under `dir` (any case), sorted.
