@@ -387,8 +387,13 @@ impl Body {
     /// and the whole body turned by `heading` about the vertical. No allocation.
     pub fn forward(&self, pose: &Pose, out: &mut [Frame; N_SEG]) {
         let p = &pose.0;
-        let rh = math::rot_y(p[q::HEADING]);
-        let rp = math::zxy(p[q::PELVIS_TILT], p[q::PELVIS_LIST], p[q::PELVIS_ROT]);
+        // Every coordinate's sine and cosine at once (vectorised); a sign flip of an
+        // angle flips its sine only.
+        let (sn, cs) = math::sin_cos_all(p);
+        let sc = |i: usize| (sn[i], cs[i]);
+        let scs = |side: f64, i: usize| (side * sn[i], cs[i]);
+        let rh = math::rot_y_sc(sc(q::HEADING));
+        let rp = math::zxy_sc(sc(q::PELVIS_TILT), sc(q::PELVIS_LIST), sc(q::PELVIS_ROT));
         out[seg::PELVIS] = Frame {
             rot: math::mul_m(&rh, &rp),
             pos: [p[q::PELVIS_TX], p[q::PELVIS_TY], p[q::PELVIS_TZ]],
@@ -411,25 +416,25 @@ impl Body {
                     seg::TOES_L,
                 )
             };
-            let hip = math::zxy(
-                p[q::HIP_FLEX_R + base],
-                side * p[q::HIP_ADD_R + base],
-                side * p[q::HIP_ROT_R + base],
+            let hip = math::zxy_sc(
+                sc(q::HIP_FLEX_R + base),
+                scs(side, q::HIP_ADD_R + base),
+                scs(side, q::HIP_ROT_R + base),
             );
             self.child(out, femur, &hip);
-            let knee = math::axis_angle([0.0, 0.0, 1.0], p[q::KNEE_R + base]);
+            let knee = math::axis_angle_sc([0.0, 0.0, 1.0], sc(q::KNEE_R + base));
             self.child(out, tibia, &knee);
             let ax = |a: V3| if side > 0.0 { a } else { mirror_axis(a) };
-            let ankle = math::axis_angle(ax(ANKLE_AXIS_R), p[q::ANKLE_R + base]);
+            let ankle = math::axis_angle_sc(ax(ANKLE_AXIS_R), sc(q::ANKLE_R + base));
             self.child(out, talus, &ankle);
-            let sub = math::axis_angle(ax(SUBTALAR_AXIS_R), p[q::SUBTALAR_R + base]);
+            let sub = math::axis_angle_sc(ax(SUBTALAR_AXIS_R), sc(q::SUBTALAR_R + base));
             self.child(out, calcn, &sub);
-            let mtp = math::axis_angle(ax(MTP_AXIS_R), p[q::MTP_R + base]);
+            let mtp = math::axis_angle_sc(ax(MTP_AXIS_R), sc(q::MTP_R + base));
             self.child(out, toes, &mtp);
         }
-        let back = math::zxy(p[q::LUMBAR_EXT], p[q::LUMBAR_BEND], p[q::LUMBAR_ROT]);
+        let back = math::zxy_sc(sc(q::LUMBAR_EXT), sc(q::LUMBAR_BEND), sc(q::LUMBAR_ROT));
         self.child(out, seg::TORSO, &back);
-        let neck = math::zxy(p[q::NECK_FLEX], p[q::NECK_BEND], p[q::NECK_ROT]);
+        let neck = math::zxy_sc(sc(q::NECK_FLEX), sc(q::NECK_BEND), sc(q::NECK_ROT));
         self.child(out, seg::HEAD, &neck);
         for (side, base) in [(1.0f64, 0usize), (-1.0, q::ARM_L)] {
             let (hum, ulna, radius, hand) = if side > 0.0 {
@@ -438,20 +443,20 @@ impl Body {
                 (seg::HUMERUS_L, seg::ULNA_L, seg::RADIUS_L, seg::HAND_L)
             };
             let ax = |a: V3| if side > 0.0 { a } else { mirror_axis(a) };
-            let sh = math::zxy(
-                p[q::ARM_FLEX_R + base],
-                side * p[q::ARM_ADD_R + base],
-                side * p[q::ARM_ROT_R + base],
+            let sh = math::zxy_sc(
+                sc(q::ARM_FLEX_R + base),
+                scs(side, q::ARM_ADD_R + base),
+                scs(side, q::ARM_ROT_R + base),
             );
             self.child(out, hum, &sh);
-            let el = math::axis_angle(ax(ELBOW_AXIS_R), p[q::ELBOW_R + base]);
+            let el = math::axis_angle_sc(ax(ELBOW_AXIS_R), sc(q::ELBOW_R + base));
             self.child(out, ulna, &el);
-            let ps = math::axis_angle(ax(PRO_SUP_AXIS_R), p[q::PRO_SUP_R + base]);
+            let ps = math::axis_angle_sc(ax(PRO_SUP_AXIS_R), sc(q::PRO_SUP_R + base));
             self.child(out, radius, &ps);
-            let wr = math::zxy(
-                p[q::WRIST_FLEX_R + base],
-                side * p[q::WRIST_DEV_R + base],
-                0.0,
+            let wr = math::zxy_sc(
+                sc(q::WRIST_FLEX_R + base),
+                scs(side, q::WRIST_DEV_R + base),
+                (0.0, 1.0),
             );
             self.child(out, hand, &wr);
         }

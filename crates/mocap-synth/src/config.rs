@@ -310,7 +310,11 @@ pub struct SynthConfig {
     /// Lab vertical axis.
     pub vertical: Vertical,
     /// Rate at which the body model is evaluated (markers between key frames are
-    /// interpolated with Catmull-Rom splines); the trial rate when lower.
+    /// interpolated with Catmull-Rom splines); the trial rate when lower. Spins (axel,
+    /// pirouette) use twice this rate. Measured against evaluating every frame of a
+    /// 200 Hz trial, the marker shape (positions about the centroid) differs at the
+    /// default 25 Hz by 0.07 mm RMS for gait and drop, 0.29 mm for jump and 0.38 mm for
+    /// run, and by 0.51 mm for the axel at 50 Hz: below the measurement noise (0.2-2 mm).
     pub kinematic_rate: f64,
     /// Capture-volume half extents (x, horizontal y), metres: start positions are drawn in it.
     pub volume: [f64; 2],
@@ -342,7 +346,7 @@ impl Default for SynthConfig {
             rate: 100.0,
             rate_choices: Vec::new(),
             vertical: Vertical::Random,
-            kinematic_rate: 40.0,
+            kinematic_rate: 25.0,
             volume: [2.0, 1.0],
             subject: SubjectConfig::default(),
             noise: NoiseConfig::default(),

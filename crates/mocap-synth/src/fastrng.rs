@@ -34,6 +34,52 @@ impl Fast {
         let s = (x & 0xffff) + ((x >> 16) & 0xffff) + ((x >> 32) & 0xffff) + (x >> 48);
         (s as f64 * (1.0 / 65536.0) - 2.0) * 1.732_050_807_568_877_2
     }
+
+    /// Eight xorshift32 lanes seeded from this generator, for [`Lanes::add_noise`].
+    pub fn lanes(&mut self) -> Lanes {
+        let mut l = [0u32; 8];
+        for pair in l.chunks_exact_mut(2) {
+            let x = self.next_u64();
+            // xorshift32 needs a non-zero state.
+            pair[0] = (x as u32) | 1;
+            pair[1] = ((x >> 32) as u32) | 1;
+        }
+        Lanes(l)
+    }
+}
+
+/// Eight xorshift32 generators run side by side so that the noise loop vectorises.
+#[derive(Debug, Clone)]
+pub struct Lanes([u32; 8]);
+
+impl Lanes {
+    /// Adds `sd` times approximately standard normal noise to every value: each draw is
+    /// the Irwin-Hall sum of the four bytes of a lane's word, rescaled to unit variance
+    /// (tails bounded at +-3.45 sigma, resolution 0.007 sigma).
+    #[inline]
+    pub fn add_noise(&mut self, values: &mut [f32], sd: f32) {
+        // Byte sum: mean 4 x 127.5 = 510, variance 4 x (256^2 - 1) / 12.
+        let k = sd * 1.732_050_8 / 256.0;
+        let step = |v: &mut f32, st: &mut u32| {
+            let mut x = *st;
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            *st = x;
+            let h = (x & 0x00ff_00ff) + ((x >> 8) & 0x00ff_00ff);
+            let sum = (h & 0xffff) + (h >> 16);
+            *v += k * (sum as f32 - 510.0);
+        };
+        let mut chunks = values.chunks_exact_mut(8);
+        for c in &mut chunks {
+            for (v, st) in c.iter_mut().zip(self.0.iter_mut()) {
+                step(v, st);
+            }
+        }
+        for (v, st) in chunks.into_remainder().iter_mut().zip(self.0.iter_mut()) {
+            step(v, st);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -55,5 +101,22 @@ mod tests {
         let v = s2 / n as f64 - m * m;
         assert!(m.abs() < 0.01 && (v - 1.0).abs() < 0.02, "{m} {v}");
         assert!((u / n as f64 - 0.5).abs() < 0.01);
+    }
+
+    #[test]
+    fn add_noise_moments() {
+        let mut r = Fast::new(3).lanes();
+        let mut v = vec![0f32; 200_001];
+        for c in v.chunks_mut(123) {
+            r.add_noise(c, 2.0);
+        }
+        let n = v.len() as f64;
+        let m = v.iter().map(|&x| x as f64).sum::<f64>() / n;
+        let var = v.iter().map(|&x| (x as f64 - m).powi(2)).sum::<f64>() / n;
+        assert!(
+            m.abs() < 0.02 && (var / 4.0 - 1.0).abs() < 0.02,
+            "{m} {var}"
+        );
+        assert!(v.iter().all(|x| x.abs() <= 2.0 * 3.47));
     }
 }

@@ -92,8 +92,14 @@ pub fn generate_with_motion(
     let m = placed.len();
     // --- kinematics at key frames
     let duration = (frames - 1) as f64 / rate;
-    let exact = cfg.kinematic_rate >= rate;
-    let kr = if exact { rate } else { cfg.kinematic_rate };
+    // Spins change marker directions fastest: twice the key rate.
+    let key_rate = if matches!(task, Task::Axel | Task::Pirouette) {
+        2.0 * cfg.kinematic_rate
+    } else {
+        cfg.kinematic_rate
+    };
+    let exact = key_rate >= rate;
+    let kr = if exact { rate } else { key_rate };
     let nkeys = if exact {
         frames
     } else {
@@ -105,212 +111,294 @@ pub fn generate_with_motion(
     kinematics(
         &body, &motion, &placed, start, z_up, t_first, kr, &mut keys, &mut low,
     );
-    // --- interpolation to the trial rate
-    let mut trial = Trial::new(frames, m, rate);
-    {
-        let pts = trial
-            .points
-            .as_slice_mut()
-            .ok_or_else(|| Error::Config("internal: non-contiguous points".into()))?;
-        if exact {
-            pts.copy_from_slice(&keys);
-        } else {
-            let row = m * 3;
-            for f in 0..frames {
-                let kf = (f as f64 / rate - t_first) * kr;
-                let i = (kf.floor() as usize).clamp(1, nkeys - 3);
-                let a = (kf - i as f64) as f32;
-                let (a2, a3) = (a * a, a * a * a);
-                let w = [
-                    0.5 * (-a3 + 2.0 * a2 - a),
-                    0.5 * (3.0 * a3 - 5.0 * a2 + 2.0),
-                    0.5 * (-3.0 * a3 + 4.0 * a2 + a),
-                    0.5 * (a3 - a2),
-                ];
-                let out = &mut pts[f * row..(f + 1) * row];
-                let k0 = &keys[(i - 1) * row..i * row];
-                let k1 = &keys[i * row..(i + 1) * row];
-                let k2 = &keys[(i + 1) * row..(i + 2) * row];
-                let k3 = &keys[(i + 2) * row..(i + 3) * row];
-                for ((((o, a), b), c), d) in out.iter_mut().zip(k0).zip(k1).zip(k2).zip(k3) {
-                    *o = w[0] * a + w[1] * b + w[2] * c + w[3] * d;
-                }
-            }
-        }
-    }
-    let key_of = |f: usize| -> usize {
-        let k = ((f as f64 / rate - t_first) * kr).round() as usize;
-        k.min(nkeys - 1)
-    };
+    // --- plan every extra column before anything is allocated (all their random draws
+    // of shape happen here), so that the trial's arrays are allocated once
     let mut fast = Fast::new(rng.random());
-    // --- second person (copied before corruption)
-    let mut extras: Vec<(ExtraKind, Option<String>, Vec<f32>)> = Vec::new();
+    let mut extras: Vec<ExtraSpec> = Vec::new();
     if cfg.extraneous.enabled {
-        second_person(cfg, &trial, &placed, z_up, &mut rng, &mut extras);
-        static_and_reflections(cfg, frames, rate, z_up, &mut rng, &mut fast, &mut extras);
+        plan_second_person(cfg, &placed, &mut rng, &mut extras);
+        plan_static_and_reflections(cfg, rate, z_up, &mut rng, &mut extras);
     }
-    // --- noise and occlusion on the markers
     let noise_sd = if cfg.noise.enabled {
         uniform(&mut rng, cfg.noise.sigma_mm)
     } else {
         0.0
     };
-    {
-        let pts = trial.points.as_slice_mut().unwrap_or(&mut []);
-        let res = trial.residuals.as_slice_mut().unwrap_or(&mut []);
-        let nsd = noise_sd as f32;
-        let resid = (noise_sd as f32).max(0.1);
-        if nsd > 0.0 {
-            for v in pts.iter_mut() {
-                *v += nsd * fast.normal() as f32;
-            }
-        }
-        res.fill(resid);
-        if cfg.occlusion.enabled {
-            occlude(
-                cfg, &placed, frames, rate, &low, m, &key_of, &mut rng, &mut fast, pts, res,
-            );
-        }
-    }
-    // Noise and occlusion of extraneous points (low occlusion: they are in the open).
-    for (_, _, data) in extras.iter_mut() {
-        for v in data.iter_mut() {
-            if v.is_finite() {
-                *v += noise_sd as f32 * fast.normal() as f32;
-            }
-        }
-    }
-    // --- ghosts
-    let ghosts = if cfg.ghosts.enabled {
-        make_ghosts(cfg, &trial, &placed, &mut rng, &mut fast)
+    let shadow = if cfg.occlusion.enabled {
+        Some(Shadow::draw(&mut rng))
+    } else {
+        None
+    };
+    let ghost_events = if cfg.ghosts.enabled {
+        draw_ghosts(cfg, frames, rate, m, &mut rng)
     } else {
         Vec::new()
     };
-    // --- assemble the labelled layout
-    let mut points_truth = Vec::with_capacity(m + ghosts.len() + extras.len());
+    let n_pools = ghost_events.iter().map(|e| e.pool + 1).max().unwrap_or(0);
+    let (g0, e0) = (m, m + n_pools);
+    let n_total = e0 + extras.len();
+    // --- the output arrays, built row by row in one frame-major pass
+    let row = n_total * 3;
+    let mut pools: Vec<Vec<(usize, usize, usize)>> = vec![Vec::new(); n_pools];
+    let mut data: Vec<f32> = Vec::with_capacity(frames * row);
+    let mut resid_data: Vec<f32> = Vec::with_capacity(frames * n_total);
+    // Visible runs (inclusive) of every column.
+    let mut spans_of: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n_total];
+    {
+        // Occlusion gaps, planned from the key postures alone: (first, end, marker).
+        let key_of = |f: usize| -> usize {
+            let k = ((f as f64 / rate - t_first) * kr).round() as usize;
+            k.min(nkeys.saturating_sub(1))
+        };
+        let gaps = match &shadow {
+            Some(sh) => plan_occlusion(cfg, &placed, frames, rate, &low, sh, &key_of, &mut fast),
+            None => Vec::new(),
+        };
+        let interp = Interp {
+            keys: &keys,
+            kw: m * 3,
+            exact,
+            t_first,
+            kr,
+            rate,
+        };
+        let nsd = noise_sd as f32;
+        let resid = nsd.max(0.1);
+        let mut lanes = fast.lanes();
+        let mut on: Vec<bool> = extras
+            .iter()
+            .map(|x| {
+                !matches!(
+                    x.fill,
+                    ExtraFill::Fixed {
+                        reflection: true,
+                        ..
+                    }
+                )
+            })
+            .collect();
+        let (mut next_gap, mut next_ghost) = (0, 0);
+        let mut open: Vec<(usize, usize)> = Vec::new(); // (end, marker)
+        let mut ghosts_open: Vec<usize> = Vec::new(); // indices into ghost_events
+        let mut seen: Vec<(usize, usize)> = vec![(usize::MAX, 0); ghost_events.len()];
+        let (h1, h2, v) = if z_up { (0, 1, 2) } else { (2, 0, 1) };
+        let mut r = vec![f32::NAN; row];
+        let words = n_total.div_ceil(64);
+        let (mut vis_now, mut vis_prev) = (vec![0u64; words], vec![0u64; words]);
+        let mut run_start = vec![0usize; n_total];
+        for f in 0..frames {
+            // Markers interpolated from the keys; ghost columns empty.
+            interp.row(f, &mut r[..m * 3]);
+            r[g0 * 3..e0 * 3].fill(f32::NAN);
+            // Extraneous points (the second person is a clean copy).
+            for ((x, o), on) in extras
+                .iter()
+                .zip(r[e0 * 3..].chunks_exact_mut(3))
+                .zip(on.iter_mut())
+            {
+                match x.fill {
+                    ExtraFill::Person { sin, cos, shift } => {
+                        let p = interp.point(frames - 1 - f, x.source.unwrap_or(0));
+                        let (a, b) = (p[h1] as f64, p[h2] as f64);
+                        o[h1] = (cos * a - sin * b + shift[0]) as f32;
+                        o[h2] = (sin * a + cos * b + shift[1]) as f32;
+                        o[v] = p[v];
+                    }
+                    ExtraFill::Fixed {
+                        pos, p_on, p_off, ..
+                    } => {
+                        o.fill(f32::NAN);
+                        if *on {
+                            o.copy_from_slice(&[pos[0] as f32, pos[1] as f32, pos[2] as f32]);
+                            if fast.unit() < p_off {
+                                *on = false;
+                            }
+                        } else if fast.unit() < p_on.min(1.0) {
+                            *on = true;
+                        }
+                    }
+                }
+            }
+            // Noise: markers everywhere, extraneous points where present.
+            if nsd > 0.0 {
+                lanes.add_noise(&mut r[..m * 3], nsd);
+                for x in r[e0 * 3..].iter_mut() {
+                    if x.is_finite() {
+                        *x += nsd * fast.normal() as f32;
+                    }
+                }
+            }
+            // Occlusion.
+            while next_gap < gaps.len() && gaps[next_gap].0 == f {
+                open.push((gaps[next_gap].1, gaps[next_gap].2));
+                next_gap += 1;
+            }
+            open.retain(|&(end, _)| end > f);
+            for &(_, j) in &open {
+                r[j * 3..j * 3 + 3].fill(f32::NAN);
+            }
+            // Ghosts of the (noisy, occluded) markers.
+            while next_ghost < ghost_events.len() && ghost_events[next_ghost].first == f {
+                ghosts_open.push(next_ghost);
+                next_ghost += 1;
+            }
+            ghosts_open.retain(|&i| ghost_events[i].last >= f);
+            for &i in &ghosts_open {
+                let e = &ghost_events[i];
+                let (si, gi) = (e.src * 3, (g0 + e.pool) * 3);
+                if r[si].is_finite() {
+                    for c in 0..3 {
+                        r[gi + c] = r[si + c] + e.off[c] + 0.3 * fast.normal() as f32;
+                    }
+                    seen[i] = (seen[i].0.min(f), f);
+                }
+            }
+            // Residuals follow presence; visible runs are tracked on the way (presence
+            // packed in 64-bit words, only the points that changed are visited).
+            resid_data.extend(
+                r.chunks_exact(3)
+                    .map(|p| if p[0].is_finite() { resid } else { -1.0 }),
+            );
+            for (w, (now, before)) in vis_now.iter_mut().zip(vis_prev.iter_mut()).enumerate() {
+                let mut bits = 0u64;
+                for (i, p) in r[w * 192..row.min((w + 1) * 192)].chunks_exact(3).enumerate() {
+                    bits |= (p[0].is_finite() as u64) << i;
+                }
+                *now = bits;
+                let mut changed = bits ^ *before;
+                while changed != 0 {
+                    let i = changed.trailing_zeros() as usize;
+                    changed &= changed - 1;
+                    let j = w * 64 + i;
+                    if bits >> i & 1 == 1 {
+                        run_start[j] = f;
+                    } else {
+                        spans_of[j].push((run_start[j], f - 1));
+                    }
+                }
+                *before = bits;
+            }
+            data.extend_from_slice(&r);
+        }
+        for (w, &bits) in vis_prev.iter().enumerate() {
+            let mut open = bits;
+            while open != 0 {
+                let i = open.trailing_zeros() as usize;
+                open &= open - 1;
+                let j = w * 64 + i;
+                spans_of[j].push((run_start[j], frames - 1));
+            }
+        }
+        for (e, &(a, b)) in ghost_events.iter().zip(&seen) {
+            if a != usize::MAX {
+                pools[e.pool].push((a, b, e.src));
+            }
+        }
+    }
+    let mut trial = Trial::new(0, n_total, rate);
+    trial.points = Array3::from_shape_vec((frames, n_total, 3), data)
+        .map_err(|e| Error::Config(format!("internal: {e}")))?;
+    trial.residuals = Array2::from_shape_vec((frames, n_total), resid_data)
+        .map_err(|e| Error::Config(format!("internal: {e}")))?;
+    trial.camera_masks = Array2::zeros((frames, n_total));
+    // A pool whose events all fell in occlusions is empty: drop its column (rare).
+    if pools.iter().any(|p| p.is_empty()) {
+        let keep: Vec<bool> = (0..n_total)
+            .map(|j| j < g0 || j >= e0 || !pools[j - g0].is_empty())
+            .collect();
+        trial = keep_columns(&trial, &keep);
+        pools.retain(|p| !p.is_empty());
+        let mut k = keep.iter();
+        spans_of.retain(|_| *k.next().unwrap_or(&true));
+    }
+    let e0 = g0 + pools.len();
+    // --- labels and truth
+    let mut points_truth = Vec::with_capacity(trial.n_points());
     for (j, p) in placed.iter().enumerate() {
         trial.labels[j] = p.label.clone();
         trial.descriptions[j] = p.description.clone();
-        let spans = runs(&trial, j)
-            .into_iter()
-            .map(|(a, b)| Span {
-                first: a,
-                last: b,
-                kind: Kind::Marker,
-                label: Some(p.label.clone()),
-                source: None,
-                extra: None,
-            })
-            .collect();
         points_truth.push(PointTruth {
             index: j,
             label: p.label.clone(),
             kind: Kind::Marker,
-            spans,
+            spans: spans_of[j]
+                .iter()
+                .map(|&(a, b)| Span {
+                    first: a,
+                    last: b,
+                    kind: Kind::Marker,
+                    label: Some(p.label.clone()),
+                    source: None,
+                    extra: None,
+                })
+                .collect(),
         });
     }
-    let n_total = m + ghosts.len() + extras.len();
-    if n_total > m {
-        let mut pts = Array3::from_elem((frames, n_total, 3), f32::NAN);
-        let mut res = Array2::from_elem((frames, n_total), -1.0f32);
-        let resid = (noise_sd as f32).max(0.1);
-        {
-            let dst = pts.as_slice_mut().unwrap_or(&mut []);
-            let dres = res.as_slice_mut().unwrap_or(&mut []);
-            let src = trial.points.as_slice().unwrap_or(&[]);
-            let sres = trial.residuals.as_slice().unwrap_or(&[]);
-            let put = |dst: &mut [f32], dres: &mut [f32], j: usize, data: &[f32]| {
-                for (f, v) in data.chunks_exact(3).enumerate() {
-                    if v[0].is_finite() {
-                        let o = (f * n_total + j) * 3;
-                        dst[o..o + 3].copy_from_slice(v);
-                        dres[f * n_total + j] = resid;
-                    }
-                }
-            };
-            for f in 0..frames {
-                dst[f * n_total * 3..f * n_total * 3 + m * 3]
-                    .copy_from_slice(&src[f * m * 3..(f + 1) * m * 3]);
-                dres[f * n_total..f * n_total + m].copy_from_slice(&sres[f * m..(f + 1) * m]);
-            }
-            for (gi, g) in ghosts.iter().enumerate() {
-                put(dst, dres, m + gi, &g.data);
-            }
-            for (ei, (_, _, data)) in extras.iter().enumerate() {
-                put(dst, dres, m + ghosts.len() + ei, data);
-            }
-        }
-        for (gi, g) in ghosts.iter().enumerate() {
-            let j = m + gi;
-            let label = format!("GHOST_{}", gi + 1);
-            let mut sources: Vec<&str> = g.events.iter().map(|e| e.2.as_str()).collect();
-            sources.sort_unstable();
-            sources.dedup();
-            let desc = if sources.len() == 1 {
-                format!("ghost of {}", sources[0])
-            } else {
-                cut(&format!("ghosts of {}", sources.join(", ")), 120)
-            };
-            trial.labels.push(label.clone());
-            trial.descriptions.push(desc);
-            points_truth.push(PointTruth {
-                index: j,
-                label,
-                kind: Kind::Ghost,
-                spans: g
-                    .events
-                    .iter()
-                    .map(|(a, b, s)| Span {
-                        first: *a,
-                        last: *b,
-                        kind: Kind::Ghost,
-                        label: None,
-                        source: Some(s.clone()),
-                        extra: None,
-                    })
-                    .collect(),
-            });
-        }
-        for (ei, (kind, source, _)) in extras.iter().enumerate() {
-            let j = m + ghosts.len() + ei;
-            let label = format!("EXTRA_{}", ei + 1);
-            let desc = match kind {
-                ExtraKind::Static => "extraneous: static object".to_string(),
-                ExtraKind::Reflection => "extraneous: reflection".to_string(),
-                ExtraKind::SecondPerson => format!(
-                    "extraneous: second person ({})",
-                    source.clone().unwrap_or_default()
-                ),
-            };
-            trial.labels.push(label.clone());
-            trial.descriptions.push(desc);
-            points_truth.push(PointTruth {
-                index: j,
-                label,
-                kind: Kind::Extraneous,
-                spans: Vec::new(),
-            });
-        }
-        trial.points = pts;
-        trial.residuals = res;
-        trial.camera_masks = Array2::zeros((frames, n_total));
-        for (j, pt) in points_truth.iter_mut().enumerate().skip(m + ghosts.len()) {
-            let (kind, source, _) = &extras[j - m - ghosts.len()];
-            pt.spans = runs(&trial, j)
-                .into_iter()
-                .map(|(a, b)| Span {
+    for (gi, events) in pools.iter().enumerate() {
+        let j = g0 + gi;
+        let label = format!("GHOST_{}", gi + 1);
+        let mut sources: Vec<&str> = events.iter().map(|e| placed[e.2].label.as_str()).collect();
+        sources.sort_unstable();
+        sources.dedup();
+        trial.descriptions[j] = if sources.len() == 1 {
+            format!("ghost of {}", sources[0])
+        } else {
+            cut(&format!("ghosts of {}", sources.join(", ")), 120)
+        };
+        trial.labels[j] = label.clone();
+        points_truth.push(PointTruth {
+            index: j,
+            label,
+            kind: Kind::Ghost,
+            spans: events
+                .iter()
+                .map(|&(a, b, s)| Span {
+                    first: a,
+                    last: b,
+                    kind: Kind::Ghost,
+                    label: None,
+                    source: Some(placed[s].label.clone()),
+                    extra: None,
+                })
+                .collect(),
+        });
+    }
+    for (ei, x) in extras.iter().enumerate() {
+        let j = e0 + ei;
+        let label = format!("EXTRA_{}", ei + 1);
+        let source = x.source.map(|s| placed[s].label.clone());
+        trial.descriptions[j] = match x.kind {
+            ExtraKind::Static => "extraneous: static object".to_string(),
+            ExtraKind::Reflection => "extraneous: reflection".to_string(),
+            ExtraKind::SecondPerson => format!(
+                "extraneous: second person ({})",
+                source.clone().unwrap_or_default()
+            ),
+        };
+        trial.labels[j] = label.clone();
+        points_truth.push(PointTruth {
+            index: j,
+            label,
+            kind: Kind::Extraneous,
+            spans: spans_of[j]
+                .iter()
+                .map(|&(a, b)| Span {
                     first: a,
                     last: b,
                     kind: Kind::Extraneous,
                     label: None,
                     source: source.clone(),
-                    extra: Some(*kind),
+                    extra: Some(x.kind),
                 })
-                .collect();
-        }
+                .collect(),
+        });
     }
     // --- tracker view
-    let pieces = fragment(cfg, &trial, &points_truth, m, rate, &mut rng);
+    let key_frame = |k: usize| -> usize {
+        let t = t_first + k as f64 / kr;
+        ((t * rate).round().max(0.0) as usize).min(frames.saturating_sub(1))
+    };
+    let pieces = fragment(cfg, &keys, kr, &key_frame, &points_truth, m, rate, &mut rng);
     let tracker = if matches!(cfg.layout, Layout::Tracker | Layout::Both) {
         Some(tracker_trial(&trial, &pieces))
     } else {
@@ -372,9 +460,36 @@ fn pick_task<R: Rng>(cfg: &SynthConfig, have_mot: bool, rng: &mut R) -> Task {
     cfg.tasks[cfg.tasks.len() - 1].task
 }
 
+/// What the anchoring pass needs of one key posture evaluated at the origin.
+#[derive(Clone, Copy, Default)]
+struct KeyContact {
+    /// Foot contact points (heel, ball, toe tip; right then left), pelvis at the origin.
+    cp: [V3; 6],
+    floor: [f64; 2],
+    lift: f64,
+    anchor: f64,
+    vel: [f64; 2],
+}
+
+/// Lab axes of an OpenSim-frame vector (metres in, mm out).
+#[inline]
+fn to_lab(g: V3, z_up: bool) -> [f32; 3] {
+    let lab = if z_up { [g[0], -g[2], g[1]] } else { g };
+    [
+        (lab[0] * 1000.0) as f32,
+        (lab[1] * 1000.0) as f32,
+        (lab[2] * 1000.0) as f32,
+    ]
+}
+
 /// Runs the body model at every key frame: contact, no-slip anchoring, markers with skin
 /// motion, lab axes. Writes `keys` (key x marker x 3, mm) and `low` (foot marker near the
-/// floor, for occlusion). No allocation.
+/// floor, for occlusion).
+///
+/// The postures are independent of each other once the pelvis is put at the origin, so
+/// they are evaluated in parallel (rayon); the anchoring that places the body on the
+/// floor is a translation per key, found in a sequential pass and then added. The result
+/// does not depend on the number of threads.
 #[allow(clippy::too_many_arguments)]
 fn kinematics(
     body: &body::Body,
@@ -387,15 +502,10 @@ fn kinematics(
     keys: &mut [f32],
     low: &mut [bool],
 ) {
+    use rayon::prelude::*;
     let m = placed.len();
-    let nkeys = keys.len() / (3 * m).max(1);
+    let nkeys = if m == 0 { 0 } else { keys.len() / (3 * m) };
     let dt = 1.0 / kr;
-    let mut pose = Pose::default();
-    let mut fr = [Frame::default(); N_SEG];
-    let mut pos = start; // pelvis x, z (OpenSim ground)
-    let mut prev: Option<[V3; 6]> = None;
-    let mut vel = [0.0f64; 2];
-    let mut prev_dy: Option<f64> = None;
     let feet = [
         (seg::CALCN_R, HEEL),
         (seg::CALCN_R, BALL),
@@ -404,35 +514,69 @@ fn kinematics(
         (seg::CALCN_L, mirror(BALL)),
         (seg::TOES_L, TIP),
     ];
-    for k in 0..nkeys {
-        let t = t_first + k as f64 * dt;
-        motion.pose(t, &mut pose);
-        let p = &mut pose.0;
-        p[q::PELVIS_TX] = pos[0];
-        p[q::PELVIS_TY] = 0.0;
-        p[q::PELVIS_TZ] = pos[1];
-        body.forward(&pose, &mut fr);
-        let p = &pose.0;
-        let mut cp = [[0.0; 3]; 6];
-        for (c, (s, loc)) in cp.iter_mut().zip(feet.iter()) {
-            *c = fr[*s].apply([
-                loc[0] * body.scale[*s][0],
-                loc[1] * body.scale[*s][1],
-                loc[2],
-            ]);
+    // Phase 1 (parallel): postures with the pelvis at the origin.
+    let mut contact = vec![KeyContact::default(); nkeys];
+    keys.par_chunks_mut(3 * m.max(1))
+        .zip(contact.par_iter_mut())
+        .enumerate()
+        .with_min_len(32)
+        .for_each(|(k, (out, kc))| {
+            let mut pose = Pose::default();
+            let mut fr = [Frame::default(); N_SEG];
+            motion.pose(t_first + k as f64 * dt, &mut pose);
+            let p = &mut pose.0;
+            p[q::PELVIS_TX] = 0.0;
+            p[q::PELVIS_TY] = 0.0;
+            p[q::PELVIS_TZ] = 0.0;
+            body.forward(&pose, &mut fr);
+            let p = &pose.0;
+            for (c, (s, loc)) in kc.cp.iter_mut().zip(feet.iter()) {
+                *c = fr[*s].apply([
+                    loc[0] * body.scale[*s][0],
+                    loc[1] * body.scale[*s][1],
+                    loc[2],
+                ]);
+            }
+            kc.floor = [p[q::FLOOR_R], p[q::FLOOR_L]];
+            kc.lift = p[q::LIFT];
+            kc.anchor = p[q::ANCHOR];
+            kc.vel = [p[q::VEL_X], p[q::VEL_Z]];
+            let breath = p[q::BREATH];
+            for (mk, o) in placed.iter().zip(out.chunks_exact_mut(3)) {
+                let qv = p[mk.sta_coord];
+                let mut l = mk.local;
+                for (c, lc) in l.iter_mut().enumerate() {
+                    *lc += mk.sta_lin[c] * qv + mk.sta_quad[c] * qv * qv + mk.breath[c] * breath;
+                }
+                o.copy_from_slice(&to_lab(fr[mk.segment].apply(l), z_up));
+            }
+        });
+    // Phase 2 (sequential): contact, no-slip anchoring and rate limits give each key's
+    // translation; markers are moved by it.
+    let mut pos = start; // pelvis x, z (OpenSim ground)
+    let mut prev: Option<[V3; 6]> = None;
+    let mut vel = [0.0f64; 2];
+    let mut prev_dy: Option<f64> = None;
+    let up = if z_up { 2 } else { 1 };
+    // Per key: right heel, right ball, left heel, left ball on the floor.
+    let mut flat = vec![[false; 4]; nkeys];
+    for (k, kc) in contact.iter().enumerate() {
+        let mut cp = kc.cp;
+        for c in cp.iter_mut() {
+            c[0] += pos[0];
+            c[2] += pos[1];
         }
         // Lowest point of each foot relative to its floor.
         let mut best = (f64::INFINITY, 0usize);
         for (i, c) in cp.iter().enumerate() {
-            let floor = if i < 3 { p[q::FLOOR_R] } else { p[q::FLOOR_L] };
-            let r = c[1] - floor;
+            let r = c[1] - kc.floor[i / 3];
             if r < best.0 {
                 best = (r, i);
             }
         }
-        let dy = p[q::LIFT] - best.0;
+        let dy = kc.lift - best.0;
         let mut dxz = [0.0, 0.0];
-        let anchored = p[q::ANCHOR] > 0.5 && p[q::LIFT] <= 1e-4;
+        let anchored = kc.anchor > 0.5 && kc.lift <= 1e-4;
         if let Some(pr) = prev {
             if anchored {
                 // The supporting point: low, and still on the ground (small displacement
@@ -441,10 +585,9 @@ fn kinematics(
                 let mut a = best.1;
                 let mut score = f64::INFINITY;
                 for (i, c) in cp.iter().enumerate() {
-                    let floor = if i < 3 { p[q::FLOOR_R] } else { p[q::FLOOR_L] };
                     let gx = c[0] + vel[0] * dt - pr[i][0];
                     let gz = c[2] + vel[1] * dt - pr[i][2];
-                    let sc = (c[1] - floor - best.0) + 0.5 * (gx * gx + gz * gz).sqrt();
+                    let sc = (c[1] - kc.floor[i / 3] - best.0) + 0.5 * (gx * gx + gz * gz).sqrt();
                     if sc < score {
                         score = sc;
                         a = i;
@@ -459,8 +602,8 @@ fn kinematics(
                     vel[1] + w * (inst[1] - vel[1]),
                 ];
             } else {
-                let v = if p[q::VEL_X] != 0.0 || p[q::VEL_Z] != 0.0 {
-                    [p[q::VEL_X], p[q::VEL_Z]]
+                let v = if kc.vel[0] != 0.0 || kc.vel[1] != 0.0 {
+                    kc.vel
                 } else {
                     vel
                 };
@@ -482,29 +625,80 @@ fn kinematics(
             let f = 7.0 * dt / hl;
             dxz = [dxz[0] * f, dxz[1] * f];
         }
-        pos = [pos[0] + dxz[0], pos[1] + dxz[1]];
         let shift = [dxz[0], dy, dxz[1]];
-        for f in fr.iter_mut() {
-            f.pos = math::add(f.pos, shift);
-        }
         for c in cp.iter_mut() {
             *c = math::add(*c, shift);
         }
         prev = Some(cp);
-        let breath = p[q::BREATH];
+        pos = [pos[0] + dxz[0], pos[1] + dxz[1]];
+        for (i, fl) in flat[k].iter_mut().enumerate() {
+            let (side, point) = (i / 2, i % 2);
+            *fl = anchored && cp[side * 3 + point][1] - kc.floor[side] < FLAT_MM * 1e-3;
+        }
+        let t = to_lab([pos[0], dy, pos[1]], z_up);
         let out = &mut keys[k * m * 3..(k + 1) * m * 3];
-        for (j, mk) in placed.iter().enumerate() {
-            let qv = p[mk.sta_coord];
-            let mut l = mk.local;
-            for (c, lc) in l.iter_mut().enumerate() {
-                *lc += mk.sta_lin[c] * qv + mk.sta_quad[c] * qv * qv + mk.breath[c] * breath;
+        for ((o, mk), lw) in out
+            .chunks_exact_mut(3)
+            .zip(placed)
+            .zip(&mut low[k * m..(k + 1) * m])
+        {
+            o[0] += t[0];
+            o[1] += t[1];
+            o[2] += t[2];
+            *lw = mk.region == Region::Foot && o[up] < 80.0;
+        }
+    }
+    lock_flat_feet(placed, &flat, keys);
+}
+
+/// Height (mm) under which a foot contact point counts as on the floor.
+const FLAT_MM: f64 = 30.0;
+
+/// Stance locking. The joint-angle templates do not keep a foot on the floor exactly
+/// still, so while a foot's heel (or ball) is on the floor for at least 3 keys, the
+/// markers of that foot near it (calcaneus markers behind mid-foot follow the heel, the
+/// other calcaneus and all toe markers the ball) are pulled to their position at the
+/// middle of that contact, with smooth ramps at both ends (a third of it, at most 3
+/// keys): a real stance foot is still to within the measurement noise.
+fn lock_flat_feet(placed: &[Placed], flat: &[[bool; 4]], keys: &mut [f32]) {
+    let m = placed.len();
+    let nk = flat.len();
+    for (j, mk) in placed.iter().enumerate() {
+        let side = match mk.segment {
+            s if s == seg::CALCN_R || s == seg::TOES_R => 0,
+            s if s == seg::CALCN_L || s == seg::TOES_L => 1,
+            _ => continue,
+        };
+        let heel = (mk.segment == seg::CALCN_R || mk.segment == seg::CALCN_L) && mk.local[0] < 0.09;
+        let flag = side * 2 + if heel { 0 } else { 1 };
+        let o = j * 3;
+        let mut k = 0;
+        while k < nk {
+            if !flat[k][flag] {
+                k += 1;
+                continue;
             }
-            let g = fr[mk.segment].apply(l);
-            let lab = if z_up { [g[0], -g[2], g[1]] } else { g };
-            out[j * 3] = (lab[0] * 1000.0) as f32;
-            out[j * 3 + 1] = (lab[1] * 1000.0) as f32;
-            out[j * 3 + 2] = (lab[2] * 1000.0) as f32;
-            low[k * m + j] = mk.region == Region::Foot && g[1] < 0.08;
+            let k0 = k;
+            while k < nk && flat[k][flag] {
+                k += 1;
+            }
+            let k1 = k; // exclusive
+            let len = k1 - k0;
+            if len < 3 {
+                continue;
+            }
+            let mid = (k0 + len / 2) * m * 3 + o;
+            let target = [keys[mid], keys[mid + 1], keys[mid + 2]];
+            let ramp = (len / 3).clamp(1, 3) as f32;
+            for kk in k0..k1 {
+                let edge = ((kk - k0 + 1) as f32).min((k1 - kk) as f32);
+                let x = (edge / (ramp + 1.0)).min(1.0);
+                let w = x * x * (3.0 - 2.0 * x);
+                let at = kk * m * 3 + o;
+                for c in 0..3 {
+                    keys[at + c] += w * (target[c] - keys[at + c]);
+                }
+            }
         }
     }
 }
@@ -513,27 +707,84 @@ fn mirror(p: V3) -> V3 {
     body::mirror_point(p)
 }
 
-/// Visible runs of point `j`, inclusive.
-fn runs(trial: &Trial, j: usize) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    let mut start = None;
-    let np = trial.n_points();
-    let pts = trial.points.as_slice().unwrap_or(&[]);
-    for f in 0..trial.frames() {
-        let vis = pts.get((f * np + j) * 3).is_some_and(|v| v.is_finite());
-        match (vis, start) {
-            (true, None) => start = Some(f),
-            (false, Some(s)) => {
-                out.push((s, f - 1));
-                start = None;
-            }
-            _ => {}
+/// Catmull-Rom interpolation of the key postures (`keys`, key x marker x 3, `kw` values
+/// per key) at the trial's frames, or a straight copy when the key rate is the trial rate.
+struct Interp<'a> {
+    keys: &'a [f32],
+    kw: usize,
+    exact: bool,
+    t_first: f64,
+    kr: f64,
+    rate: f64,
+}
+
+impl Interp<'_> {
+    /// The first of the four keys around frame `f` and their weights.
+    #[inline]
+    fn weights(&self, f: usize) -> (usize, [f32; 4]) {
+        let nkeys = self.keys.len() / self.kw.max(1);
+        let kf = (f as f64 / self.rate - self.t_first) * self.kr;
+        let i = (kf.floor() as usize).clamp(1, nkeys.saturating_sub(3).max(1));
+        let a = (kf - i as f64) as f32;
+        let (a2, a3) = (a * a, a * a * a);
+        (
+            i - 1,
+            [
+                0.5 * (-a3 + 2.0 * a2 - a),
+                0.5 * (3.0 * a3 - 5.0 * a2 + 2.0),
+                0.5 * (-3.0 * a3 + 4.0 * a2 + a),
+                0.5 * (a3 - a2),
+            ],
+        )
+    }
+
+    /// Every marker at frame `f` into `out` (`kw` values).
+    #[inline]
+    fn row(&self, f: usize, out: &mut [f32]) {
+        let kw = self.kw;
+        if self.exact {
+            out.copy_from_slice(&self.keys[f * kw..(f + 1) * kw]);
+            return;
+        }
+        let (i, w) = self.weights(f);
+        let k = &self.keys[i * kw..(i + 4) * kw];
+        let (k0, k1, k2, k3) = (&k[..kw], &k[kw..2 * kw], &k[2 * kw..3 * kw], &k[3 * kw..]);
+        for ((((o, a), b), c), d) in out.iter_mut().zip(k0).zip(k1).zip(k2).zip(k3) {
+            *o = w[0] * a + w[1] * b + w[2] * c + w[3] * d;
         }
     }
-    if let Some(s) = start {
-        out.push((s, trial.frames() - 1));
+
+    /// Marker `j` at frame `f`.
+    #[inline]
+    fn point(&self, f: usize, j: usize) -> [f32; 3] {
+        let kw = self.kw;
+        if self.exact {
+            let o = f * kw + j * 3;
+            return [self.keys[o], self.keys[o + 1], self.keys[o + 2]];
+        }
+        let (i, w) = self.weights(f);
+        let mut p = [0f32; 3];
+        for (c, pc) in p.iter_mut().enumerate() {
+            let at = |n: usize| self.keys[(i + n) * kw + j * 3 + c];
+            *pc = w[0] * at(0) + w[1] * at(1) + w[2] * at(2) + w[3] * at(3);
+        }
+        p
     }
-    out
+}
+
+/// A copy of `trial` with only the columns where `keep` is true.
+fn keep_columns(trial: &Trial, keep: &[bool]) -> Trial {
+    let cols: Vec<usize> = (0..trial.n_points()).filter(|&j| keep[j]).collect();
+    let mut t = Trial::new(trial.frames(), cols.len(), trial.rate);
+    for (k, &j) in cols.iter().enumerate() {
+        t.points
+            .slice_mut(ndarray::s![.., k, ..])
+            .assign(&trial.points.slice(ndarray::s![.., j, ..]));
+        t.residuals.column_mut(k).assign(&trial.residuals.column(j));
+        t.labels[k] = trial.labels[j].clone();
+        t.descriptions[k] = trial.descriptions[j].clone();
+    }
+    t
 }
 
 fn cut(s: &str, n: usize) -> String {
@@ -546,98 +797,135 @@ fn cut(s: &str, n: usize) -> String {
     }
 }
 
+/// The slowly varying occlusion shadow of each body side: frequency (Hz) and phase.
+struct Shadow {
+    freq: [f64; 2],
+    phase: [f64; 2],
+}
+
+impl Shadow {
+    fn draw(rng: &mut ChaCha8Rng) -> Shadow {
+        Shadow {
+            freq: [rng.random_range(0.08..0.3), rng.random_range(0.08..0.3)],
+            phase: [
+                rng.random_range(0.0..std::f64::consts::TAU),
+                rng.random_range(0.0..std::f64::consts::TAU),
+            ],
+        }
+    }
+}
+
 /// Occlusion: per marker a gap process. Gap onsets have a hazard `rate_per_s` times the
 /// marker's exposure: foot markers near the floor (`foot_factor`), medial markers
 /// (`medial_factor`), and a slowly varying shadow shared by the markers of each body
 /// side (`side_correlation`); gap lengths are log-normal (many short, a few long).
+/// Returns the gaps as `(first, end, marker)` (end exclusive) sorted by first frame; a
+/// marker's gaps never overlap.
 #[allow(clippy::too_many_arguments)]
-fn occlude(
+fn plan_occlusion(
     cfg: &SynthConfig,
     placed: &[Placed],
     frames: usize,
     rate: f64,
     low: &[bool],
-    m: usize,
+    shadow: &Shadow,
     key_of: &dyn Fn(usize) -> usize,
-    rng: &mut ChaCha8Rng,
     fast: &mut Fast,
-    pts: &mut [f32],
-    res: &mut [f32],
-) {
+) -> Vec<(usize, usize, usize)> {
     let o = &cfg.occlusion;
+    let m = placed.len();
     let base = o.rate_per_s / rate;
     let ln_med = o.median_s.max(1e-4).ln();
     let max_len = ((o.max_s * rate).round() as usize).max(1);
-    let f_side = [rng.random_range(0.08..0.3), rng.random_range(0.08..0.3)];
-    let ph = [
-        rng.random_range(0.0..std::f64::consts::TAU),
-        rng.random_range(0.0..std::f64::consts::TAU),
-    ];
-    let factors: Vec<f64> = placed
+    // Per marker: base hazard, and which shadow applies (0, 1, or none).
+    let hazard: Vec<(f64, usize)> = placed
         .iter()
-        .map(|p| if p.medial { o.medial_factor } else { 1.0 })
+        .map(|p| {
+            let h = base * if p.medial { o.medial_factor } else { 1.0 };
+            let s = match p.side {
+                1 => 0,
+                -1 => 1,
+                _ => 2,
+            };
+            (h, s)
+        })
         .collect();
-    let mut remaining = vec![0usize; m];
-    for f in 0..frames {
-        let t = f as f64 / rate;
-        let shadow = [
-            1.0 + 3.0
-                * o.side_correlation
-                * (std::f64::consts::TAU * f_side[0] * t + ph[0])
-                    .sin()
-                    .max(0.0),
-            1.0 + 3.0
-                * o.side_correlation
-                * (std::f64::consts::TAU * f_side[1] * t + ph[1])
-                    .sin()
-                    .max(0.0),
-        ];
-        let k = key_of(f);
-        for j in 0..m {
-            if remaining[j] == 0 {
-                let mut h = base * factors[j];
-                if low[k * m + j] {
-                    h *= o.foot_factor;
+    // Thinning: candidate onsets at the largest hazard any frame can have (geometric
+    // gaps between candidates), each kept with probability hazard / bound. The cost is
+    // per candidate, not per frame.
+    let shadow_max = 1.0 + 3.0 * o.side_correlation.max(0.0);
+    let tau = std::f64::consts::TAU;
+    let mut gaps = Vec::new();
+    for (j, &(h0, s)) in hazard.iter().enumerate() {
+        let foot = placed[j].region == Region::Foot;
+        let bound = h0
+            * if s < 2 { shadow_max } else { 1.0 }
+            * if foot { o.foot_factor.max(1.0) } else { 1.0 };
+        if bound.is_nan() || bound <= 0.0 {
+            continue;
+        }
+        let ln_keep = (1.0 - bound.min(1.0)).ln(); // -inf when bound >= 1: every frame
+        let mut f = 0usize;
+        loop {
+            if ln_keep.is_finite() {
+                let u = 1.0 - fast.unit(); // (0, 1]
+                let skip = (u.ln() / ln_keep).floor();
+                if skip.is_nan() || skip >= frames as f64 {
+                    break;
                 }
-                match placed[j].side {
-                    1 => h *= shadow[0],
-                    -1 => h *= shadow[1],
-                    _ => {}
-                }
-                if fast.unit() < h {
-                    let len = (ln_med + o.log_sigma * fast.normal()).exp() * rate;
-                    remaining[j] = (len.round() as usize).clamp(1, max_len);
-                }
+                f += skip as usize;
             }
-            if remaining[j] > 0 {
-                remaining[j] -= 1;
-                let i = (f * m + j) * 3;
-                pts[i] = f32::NAN;
-                pts[i + 1] = f32::NAN;
-                pts[i + 2] = f32::NAN;
-                res[f * m + j] = -1.0;
+            if f >= frames {
+                break;
+            }
+            let mut h = h0;
+            if s < 2 {
+                let t = f as f64 / rate;
+                let (sin, _) = math::sin_cos(tau * shadow.freq[s] * t + shadow.phase[s]);
+                h *= 1.0 + 3.0 * o.side_correlation * sin.max(0.0);
+            }
+            if foot && low[key_of(f) * m + j] {
+                h *= o.foot_factor;
+            }
+            if fast.unit() * bound.max(h) < h {
+                let len = (ln_med + o.log_sigma * fast.normal()).exp() * rate;
+                let len = (len.round() as usize).clamp(1, max_len);
+                let end = (f + len).min(frames);
+                gaps.push((f, end, j));
+                f = end;
+            } else {
+                f += 1;
             }
         }
     }
+    gaps.sort_unstable();
+    gaps
 }
 
-/// A pool of non-overlapping ghost events: frames x 3 data and (first, last, source).
-struct GhostPool {
-    data: Vec<f32>,
-    events: Vec<(usize, usize, String)>,
-    end: usize,
+/// One ghost event: a short-lived duplicate of marker `src` at offset `off` (mm), in
+/// frames `first..=last`, written to ghost column `pool` (events of one pool never
+/// overlap in time).
+struct GhostEvent {
+    src: usize,
+    first: usize,
+    last: usize,
+    off: [f32; 3],
+    pool: usize,
 }
 
-fn make_ghosts(
+/// Draws the ghost events of a trial (Poisson count, exponential lengths, random
+/// direction and distance) and packs them into pools by time, sorted by first frame.
+fn draw_ghosts(
     cfg: &SynthConfig,
-    trial: &Trial,
-    placed: &[Placed],
+    frames: usize,
+    rate: f64,
+    m: usize,
     rng: &mut ChaCha8Rng,
-    fast: &mut Fast,
-) -> Vec<GhostPool> {
-    let frames = trial.frames();
-    let rate = trial.rate;
+) -> Vec<GhostEvent> {
     let g = &cfg.ghosts;
+    if m == 0 || frames == 0 {
+        return Vec::new();
+    }
     let lambda = g.per_min * frames as f64 / rate / 60.0;
     let n = if lambda > 0.0 {
         Poisson::new(lambda)
@@ -648,79 +936,76 @@ fn make_ghosts(
         0
     };
     let max_len = ((g.max_s * rate).round() as usize).max(1);
-    let mut events: Vec<(usize, usize, usize, [f32; 3])> = (0..n)
+    let mut events: Vec<GhostEvent> = (0..n)
         .map(|_| {
-            let src = rng.random_range(0..placed.len());
+            let src = rng.random_range(0..m);
             let first = rng.random_range(0..frames);
             let mean = (max_len as f64 / 3.0).max(1.0);
             let len = ((-mean * (1.0 - rng.random_range(0.0..1.0f64)).ln()).ceil() as usize)
                 .clamp(1, max_len);
             let dir: [f64; 3] = rand_distr::UnitSphere.sample(rng);
             let dist = uniform(rng, g.distance_mm);
-            (
+            GhostEvent {
                 src,
                 first,
-                (first + len - 1).min(frames - 1),
-                [
+                last: (first + len - 1).min(frames - 1),
+                off: [
                     (dir[0] * dist) as f32,
                     (dir[1] * dist) as f32,
                     (dir[2] * dist) as f32,
                 ],
-            )
+                pool: 0,
+            }
         })
         .collect();
-    events.sort_by_key(|e| e.1);
-    let mut pools: Vec<GhostPool> = Vec::new();
-    for (src, first, last, off) in events {
-        let idx = match pools.iter().position(|p| p.end + 1 < first) {
+    events.sort_by_key(|e| e.first);
+    // First-fit packing: a pool is free once its last event ended a frame earlier.
+    let mut ends: Vec<usize> = Vec::new();
+    for e in events.iter_mut() {
+        e.pool = match ends.iter().position(|&end| end + 1 < e.first) {
             Some(i) => i,
             None => {
-                pools.push(GhostPool {
-                    data: vec![f32::NAN; frames * 3],
-                    events: Vec::new(),
-                    end: 0,
-                });
-                pools.len() - 1
+                ends.push(0);
+                ends.len() - 1
             }
         };
-        let pool = &mut pools[idx];
-        let (mut a, mut b) = (usize::MAX, 0);
-        for f in first..=last {
-            if let Some(v) = trial.point(f, src) {
-                for c in 0..3 {
-                    pool.data[f * 3 + c] = v[c] + off[c] + 0.3 * fast.normal() as f32;
-                }
-                a = a.min(f);
-                b = f;
-            }
-        }
-        if a != usize::MAX {
-            pool.events.push((a, b, placed[src].label.clone()));
-            pool.end = b.max(pool.end);
-        }
-        if pool.events.is_empty() {
-            pool.end = 0;
-        }
+        ends[e.pool] = e.last;
     }
-    pools.retain(|p| !p.events.is_empty());
-    pools
+    events
 }
 
-/// A second person: a subset of this subject's marker trajectories played backwards in
-/// time, turned about the vertical and moved 2-4 m away.
-fn second_person(
+/// What fills one extraneous column.
+struct ExtraSpec {
+    kind: ExtraKind,
+    /// For a second person, the marker copied.
+    source: Option<usize>,
+    fill: ExtraFill,
+}
+
+enum ExtraFill {
+    /// A marker's trajectory played backwards in time, turned by the angle (sin, cos)
+    /// about the vertical and moved by the horizontal shift (mm).
+    Person { sin: f64, cos: f64, shift: [f64; 2] },
+    /// A fixed point (mm, lab axes) with on/off switching probabilities per frame.
+    Fixed {
+        pos: [f64; 3],
+        reflection: bool,
+        p_on: f64,
+        p_off: f64,
+    },
+}
+
+/// A second person: a subset of this subject's markers, each an [`ExtraFill::Person`].
+fn plan_second_person(
     cfg: &SynthConfig,
-    trial: &Trial,
     placed: &[Placed],
-    z_up: bool,
     rng: &mut ChaCha8Rng,
-    out: &mut Vec<(ExtraKind, Option<String>, Vec<f32>)>,
+    out: &mut Vec<ExtraSpec>,
 ) {
     let e = &cfg.extraneous;
     if placed.is_empty() || !rng.random_bool(e.second_person_prob.clamp(0.0, 1.0)) {
         return;
     }
-    let frames = trial.frames();
     let n = rng
         .random_range(e.second_person_markers[0]..=e.second_person_markers[1])
         .min(placed.len());
@@ -731,32 +1016,25 @@ fn second_person(
     }
     let ang = rng.random_range(0.0..std::f64::consts::TAU);
     let dist = rng.random_range(2000.0..4000.0);
-    let dir = rng.random_range(0.0..std::f64::consts::TAU);
-    let (s, c) = ang.sin_cos();
-    let (h1, h2, v) = if z_up { (0, 1, 2) } else { (2, 0, 1) };
+    let dir: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+    let (sin, cos) = ang.sin_cos();
+    let shift = [dist * dir.cos(), dist * dir.sin()];
     for &j in &idx[..n] {
-        let mut d = vec![f32::NAN; frames * 3];
-        for f in 0..frames {
-            if let Some(p) = trial.point(frames - 1 - f, j) {
-                let (x, y) = (p[h1] as f64, p[h2] as f64);
-                d[f * 3 + h1] = (c * x - s * y + dist * dir.cos()) as f32;
-                d[f * 3 + h2] = (s * x + c * y + dist * dir.sin()) as f32;
-                d[f * 3 + v] = p[v];
-            }
-        }
-        out.push((ExtraKind::SecondPerson, Some(placed[j].label.clone()), d));
+        out.push(ExtraSpec {
+            kind: ExtraKind::SecondPerson,
+            source: Some(j),
+            fill: ExtraFill::Person { sin, cos, shift },
+        });
     }
 }
 
 /// Static objects (always visible but for rare drop-outs) and reflections (bursts).
-fn static_and_reflections(
+fn plan_static_and_reflections(
     cfg: &SynthConfig,
-    frames: usize,
     rate: f64,
     z_up: bool,
     rng: &mut ChaCha8Rng,
-    fast: &mut Fast,
-    out: &mut Vec<(ExtraKind, Option<String>, Vec<f32>)>,
+    out: &mut Vec<ExtraSpec>,
 ) {
     let e = &cfg.extraneous;
     let ns = rng.random_range(0..=e.static_max);
@@ -777,43 +1055,39 @@ fn static_and_reflections(
         } else {
             [h[0], height, h[1]]
         };
-        let mut d = vec![f32::NAN; frames * 3];
         let (p_on, p_off) = if reflection {
             (
                 1.0 / (rng.random_range(0.5..3.0) * rate),
                 1.0 / (rng.random_range(0.05..0.5) * rate),
             )
         } else {
-            (1.0, 1.0 / (rng.random_range(0.1..1.0) * rate))
+            (1.0, 0.05 / rate)
         };
-        let mut on = !reflection;
-        for f in 0..frames {
-            if on {
-                for c in 0..3 {
-                    d[f * 3 + c] = pos[c] as f32;
-                }
-                let p_drop = if reflection { p_off } else { 0.05 / rate };
-                if fast.unit() < p_drop {
-                    on = false;
-                }
-            } else if fast.unit() < p_on.min(1.0) {
-                on = true;
-            }
-        }
-        let kind = if reflection {
-            ExtraKind::Reflection
-        } else {
-            ExtraKind::Static
-        };
-        out.push((kind, None, d));
+        out.push(ExtraSpec {
+            kind: if reflection {
+                ExtraKind::Reflection
+            } else {
+                ExtraKind::Static
+            },
+            source: None,
+            fill: ExtraFill::Fixed {
+                pos,
+                reflection,
+                p_on,
+                p_off,
+            },
+        });
     }
 }
 
 /// The tracker view: per track, its fragments as (source point, span). Fragments break
 /// at gaps, at random extra breaks, and at swaps of close markers.
+#[allow(clippy::too_many_arguments)]
 fn fragment(
     cfg: &SynthConfig,
-    trial: &Trial,
+    keys: &[f32],
+    kr: f64,
+    key_frame: &dyn Fn(usize) -> usize,
     points: &[PointTruth],
     m: usize,
     rate: f64,
@@ -862,44 +1136,88 @@ fn fragment(
             ));
         }
     }
+    let mut pieces = Pieces::new(pieces, m);
     if fr.enabled && fr.swap_prob > 0.0 && m > 1 {
-        // Candidate pairs: closer than 150 mm at some 200 ms check; their encounters
-        // (closer than `swap_distance_mm`) are then checked every ~20 ms.
-        let pts = trial.points.as_slice().unwrap_or(&[]);
-        let np = trial.n_points();
-        let d2 = |f: usize, a: usize, b: usize| -> f32 {
-            let (i, j) = ((f * np + a) * 3, (f * np + b) * 3);
-            (pts[i] - pts[j]).powi(2)
-                + (pts[i + 1] - pts[j + 1]).powi(2)
-                + (pts[i + 2] - pts[j + 2]).powi(2)
-        };
-        let coarse = ((rate / 5.0).round() as usize).max(1);
-        let mut cand = Vec::new();
-        for a in 0..m {
-            for b in a + 1..m {
-                if (0..trial.frames())
-                    .step_by(coarse)
-                    .any(|f| d2(f, a, b) < 150.0 * 150.0)
-                {
-                    cand.push((a, b, false));
+        // Encounters are looked for in the clean key postures (the motion model's own
+        // resolution, 25 Hz and up; 4 times less data than the frames): a coarse scan
+        // every ~200 ms finds the pairs closer than 150 mm, then every key of the
+        // intervals next to such a sample is checked for distance < `swap_distance_mm`.
+        // A swap at a frame where either marker is occluded does not happen.
+        let kw = m * 3;
+        let nk = keys.len() / kw.max(1);
+        let coarse = ((kr / 5.0).round() as usize).max(1);
+        let n_coarse = nk.div_ceil(coarse);
+        // Per coarse sample, the pairs (a << 16 | b, ascending) closer than 150 mm, by a
+        // sweep over the markers sorted along the first lab axis.
+        let mut close: Vec<Vec<u32>> = vec![Vec::new(); n_coarse];
+        let mut order: Vec<usize> = (0..m).collect();
+        const NEAR: f32 = 150.0;
+        for (ci, list) in close.iter_mut().enumerate() {
+            let r = &keys[ci * coarse * kw..(ci * coarse + 1) * kw];
+            // Nearly sorted from the previous sample: insertion sort is linear.
+            for i in 1..m {
+                let mut j = i;
+                while j > 0 && r[order[j - 1] * 3] > r[order[j] * 3] {
+                    order.swap(j - 1, j);
+                    j -= 1;
                 }
             }
+            for (i, &a) in order.iter().enumerate() {
+                let pa = &r[a * 3..a * 3 + 3];
+                for &b in &order[i + 1..] {
+                    let pb = &r[b * 3..b * 3 + 3];
+                    if pb[0] - pa[0] >= NEAR {
+                        break;
+                    }
+                    let d =
+                        (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2);
+                    if d < NEAR * NEAR {
+                        let (x, y) = (a.min(b), a.max(b));
+                        list.push(((x as u32) << 16) | y as u32);
+                    }
+                }
+            }
+            list.sort_unstable();
         }
-        let stride = ((rate / 50.0).round() as usize).max(1);
         let lim = (fr.swap_distance_mm * fr.swap_distance_mm) as f32;
-        let mut f = 1;
-        while f < trial.frames() {
-            for (a, b, was) in cand.iter_mut() {
-                // NaN (either missing) compares false: not close.
-                let now = d2(f, *a, *b) < lim;
-                if now && !*was && rng.random_bool(fr.swap_prob.clamp(0.0, 1.0)) {
-                    swap(&mut pieces, *a, *b, f);
+        let p = fr.swap_prob.clamp(0.0, 1.0);
+        // Onset = close at this key and not at the previous one.
+        let mut last_close = vec![usize::MAX; m * m];
+        let mut active: Vec<u32> = Vec::new();
+        let mut k = 1;
+        while k < nk {
+            let ci = k / coarse;
+            let (lo, hi) = (&close[ci], close.get(ci + 1).map_or(&[][..], |v| &v[..]));
+            active.clear();
+            active.extend_from_slice(lo);
+            active.extend_from_slice(hi);
+            active.sort_unstable();
+            active.dedup();
+            let interval_end = ((ci + 1) * coarse).min(nk);
+            while k < interval_end {
+                let r = &keys[k * kw..(k + 1) * kw];
+                for &ab in &active {
+                    let (a, b) = ((ab >> 16) as usize, (ab & 0xffff) as usize);
+                    let pair = a * m + b;
+                    let (pa, pb) = (&r[a * 3..a * 3 + 3], &r[b * 3..b * 3 + 3]);
+                    let d =
+                        (pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2) + (pa[2] - pb[2]).powi(2);
+                    if d < lim {
+                        let onset = last_close[pair] != k - 1;
+                        last_close[pair] = k;
+                        if onset && rng.random_bool(p) {
+                            let f = key_frame(k);
+                            if f > 0 {
+                                pieces.swap(a, b, f);
+                            }
+                        }
+                    }
                 }
-                *was = now;
+                k += 1;
             }
-            f += stride;
         }
     }
+    let pieces = pieces.all;
     let ntr = pieces.iter().map(|p| p.2).max().map_or(0, |x| x + 1);
     let mut tracks: Vec<Vec<(usize, Span)>> = vec![Vec::new(); ntr];
     for (j, s, t) in pieces {
@@ -913,40 +1231,66 @@ fn fragment(
     tracks
 }
 
-/// Two markers swap tracks at frame `f` (both visible there).
-fn swap(pieces: &mut Vec<(usize, Span, usize)>, a: usize, b: usize, f: usize) {
-    let find = |pieces: &Vec<(usize, Span, usize)>, j: usize| {
-        pieces
-            .iter()
-            .position(|(p, s, _)| *p == j && s.first < f && s.last >= f)
-    };
-    let (Some(ia), Some(ib)) = (find(pieces, a), find(pieces, b)) else {
-        return;
-    };
-    let (ta, tb) = (pieces[ia].2, pieces[ib].2);
-    let mut tail_a = pieces[ia].1.clone();
-    tail_a.first = f;
-    pieces[ia].1.last = f - 1;
-    let mut tail_b = pieces[ib].1.clone();
-    tail_b.first = f;
-    pieces[ib].1.last = f - 1;
-    // Later pieces of the same tracks follow the swap too.
-    for p in pieces.iter_mut() {
-        if p.1.first > f {
-            if p.2 == ta {
-                p.2 = usize::MAX;
-            } else if p.2 == tb {
-                p.2 = ta;
+/// The pieces of the tracker view being built: (source point, span, track), with each
+/// marker's pieces in time order so that a swap finds its pieces in O(1) amortised.
+struct Pieces {
+    all: Vec<(usize, Span, usize)>,
+    /// Per marker, indices into `all` in time order, and a cursor into that list.
+    by_marker: Vec<Vec<usize>>,
+    cursor: Vec<usize>,
+}
+
+impl Pieces {
+    fn new(all: Vec<(usize, Span, usize)>, m: usize) -> Pieces {
+        let mut by_marker = vec![Vec::new(); m];
+        for (i, (j, _, _)) in all.iter().enumerate() {
+            if *j < m {
+                by_marker[*j].push(i);
             }
         }
-    }
-    for p in pieces.iter_mut() {
-        if p.2 == usize::MAX {
-            p.2 = tb;
+        for l in by_marker.iter_mut() {
+            l.sort_by_key(|&i| all[i].1.first);
+        }
+        Pieces {
+            all,
+            by_marker,
+            cursor: vec![0; m],
         }
     }
-    pieces.push((a, tail_a, tb));
-    pieces.push((b, tail_b, ta));
+
+    /// The position in `by_marker[j]` of the piece of marker `j` that contains `f` and
+    /// starts before it. Calls must come in non-decreasing `f`.
+    fn find(&mut self, j: usize, f: usize) -> Option<usize> {
+        let l = &self.by_marker[j];
+        let mut c = self.cursor[j];
+        while c + 1 < l.len() && self.all[l[c + 1]].1.first <= f {
+            c += 1;
+        }
+        self.cursor[j] = c;
+        let s = &self.all[*l.get(c)?].1;
+        (s.first < f && s.last >= f).then_some(c)
+    }
+
+    /// Markers `a` and `b` swap tracks at frame `f` (both visible there): each one's
+    /// piece is cut at `f` and its tail continues the other's track. Swaps must come in
+    /// non-decreasing `f` (then no later piece of either track exists yet).
+    fn swap(&mut self, a: usize, b: usize, f: usize) {
+        let (Some(ca), Some(cb)) = (self.find(a, f), self.find(b, f)) else {
+            return;
+        };
+        let (ia, ib) = (self.by_marker[a][ca], self.by_marker[b][cb]);
+        let (ta, tb) = (self.all[ia].2, self.all[ib].2);
+        let mut tail_a = self.all[ia].1.clone();
+        tail_a.first = f;
+        self.all[ia].1.last = f - 1;
+        let mut tail_b = self.all[ib].1.clone();
+        tail_b.first = f;
+        self.all[ib].1.last = f - 1;
+        self.all.push((a, tail_a, tb));
+        self.by_marker[a].insert(ca + 1, self.all.len() - 1);
+        self.all.push((b, tail_b, ta));
+        self.by_marker[b].insert(cb + 1, self.all.len() - 1);
+    }
 }
 
 fn tracker_trial(trial: &Trial, tracks: &[Vec<(usize, Span)>]) -> Trial {
