@@ -27,13 +27,16 @@ from torch import nn
 from .data import Split, WindowSet, batches, load_windows, split_by_trial
 from .model import Architecture, LabelNet
 
-#: The presets. ``thesis`` is chapter 5.3.9/6 of the thesis verbatim; ``fast`` is the default,
-#: chosen from the measurements in training/README.md.
+#: The presets. ``thesis`` is chapter 5.3.9/6 of the thesis verbatim (3 x 256 LSTM, FC 256);
+#: ``fast`` is the default, chosen from the measurements in training/README.md: Adam with a
+#: one-cycle schedule, batch 128, and a 3 x 128 LSTM with FC 128 (on the 100-trial ior-full
+#: set it reached the test accuracy of 3 x 256, 0.897, in 873 s instead of 3095 s; labelling
+#: is about 3.5 times faster too).
 PRESETS: dict[str, dict] = {
     "thesis": dict(optimizer="sgd", lr=1e-4, momentum=0.9, weight_decay=0.0, batch=5, epochs=10,
-                   schedule="none", grad_clip=0.0),
-    "fast": dict(optimizer="adam", lr=3e-3, momentum=0.9, weight_decay=0.0, batch=128, epochs=10,
-                 schedule="onecycle", grad_clip=1.0),
+                   schedule="none", grad_clip=0.0, hidden=256, fc=256),
+    "fast": dict(optimizer="adam", lr=3e-3, momentum=0.9, weight_decay=0.0, batch=128, epochs=7,
+                 schedule="onecycle", grad_clip=1.0, hidden=128, fc=128),
 }
 DEFAULT_PRESET = "fast"
 

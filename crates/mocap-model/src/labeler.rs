@@ -221,7 +221,10 @@ impl Labeler {
             return Err(ModelError::Setting("batch must be at least 1".into()));
         }
         let meta = model.meta();
-        let cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
+        let mut cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
+        // Training sets may use a sparse step (one window per trajectory piece or so);
+        // labelling covers every frame: at most one window length between window starts.
+        cfg.step = cfg.step.min(cfg.window).max(1);
         cfg.validate()
             .map_err(|e| ModelError::Features(e.to_string()))?;
         if cfg.n_features() != meta.architecture.input_size {

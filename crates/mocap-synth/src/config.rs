@@ -182,6 +182,10 @@ pub struct OcclusionConfig {
     pub medial_factor: f64,
     /// Weight of the shared per-side shadow process (0 = independent markers).
     pub side_correlation: f64,
+    /// Probability that a trial follows a reduced protocol, as labs often do with a full
+    /// marker set: lower body only, lower body and trunk, or no arms (one of the three at
+    /// random). The markers left out are absent for the whole trial. 0 = never.
+    pub reduced_protocol_prob: f64,
 }
 
 impl Default for OcclusionConfig {
@@ -195,6 +199,7 @@ impl Default for OcclusionConfig {
             foot_factor: 2.5,
             medial_factor: 2.5,
             side_correlation: 0.6,
+            reduced_protocol_prob: 0.25,
         }
     }
 }

@@ -261,7 +261,10 @@ pub fn generate_with_motion(
             );
             for (w, (now, before)) in vis_now.iter_mut().zip(vis_prev.iter_mut()).enumerate() {
                 let mut bits = 0u64;
-                for (i, p) in r[w * 192..row.min((w + 1) * 192)].chunks_exact(3).enumerate() {
+                for (i, p) in r[w * 192..row.min((w + 1) * 192)]
+                    .chunks_exact(3)
+                    .enumerate()
+                {
                     bits |= (p[0].is_finite() as u64) << i;
                 }
                 *now = bits;
@@ -819,8 +822,9 @@ impl Shadow {
 /// marker's exposure: foot markers near the floor (`foot_factor`), medial markers
 /// (`medial_factor`), and a slowly varying shadow shared by the markers of each body
 /// side (`side_correlation`); gap lengths are log-normal (many short, a few long).
-/// Returns the gaps as `(first, end, marker)` (end exclusive) sorted by first frame; a
-/// marker's gaps never overlap.
+/// With probability `reduced_protocol_prob` whole regions are left out (one gap over the
+/// trial). Returns the gaps as `(first, end, marker)` (end exclusive) sorted by first
+/// frame; a marker's gaps never overlap.
 #[allow(clippy::too_many_arguments)]
 fn plan_occlusion(
     cfg: &SynthConfig,
@@ -856,7 +860,30 @@ fn plan_occlusion(
     let shadow_max = 1.0 + 3.0 * o.side_correlation.max(0.0);
     let tau = std::f64::consts::TAU;
     let mut gaps = Vec::new();
+    // A reduced protocol: whole regions absent (never all the markers).
+    let dropped: Vec<bool> = if fast.unit() < o.reduced_protocol_prob {
+        let kind = (fast.unit() * 3.0) as usize;
+        let drop: Vec<bool> = placed
+            .iter()
+            .map(|p| match kind {
+                0 => matches!(p.region, Region::Trunk | Region::Head | Region::Arm),
+                1 => matches!(p.region, Region::Head | Region::Arm),
+                _ => p.region == Region::Arm,
+            })
+            .collect();
+        if drop.iter().all(|&d| d) {
+            vec![false; placed.len()]
+        } else {
+            drop
+        }
+    } else {
+        vec![false; placed.len()]
+    };
     for (j, &(h0, s)) in hazard.iter().enumerate() {
+        if dropped[j] {
+            gaps.push((0, frames, j));
+            continue;
+        }
         let foot = placed[j].region == Region::Foot;
         let bound = h0
             * if s < 2 { shadow_max } else { 1.0 }

@@ -114,6 +114,7 @@ fn corruption_is_marked_in_labels_and_truth() {
     c.ghosts.per_min = 60.0;
     c.extraneous.static_max = 3;
     c.extraneous.second_person_prob = 1.0;
+    c.occlusion.reduced_protocol_prob = 0.0; // tested on its own below
     let s = generate(&c, 11).unwrap();
     let t = &s.trial;
     let set = &c.markerset;
@@ -209,6 +210,33 @@ fn corruption_is_marked_in_labels_and_truth() {
         }
     }
     assert!(m == 39);
+}
+
+#[test]
+fn reduced_protocols_leave_whole_regions_out() {
+    let mut c = cfg(Task::Gait, 300);
+    c.occlusion.reduced_protocol_prob = 1.0;
+    let (mut lower_only, mut no_arms) = (0, 0);
+    for seed in 0..12 {
+        let t = generate(&c, seed).unwrap().trial;
+        let never = |l: &str| (0..t.frames()).all(|f| !t.is_visible(f, idx(&t, l)));
+        // Legs and pelvis always stay (visible most of the time).
+        for l in ["LASI", "RKNE", "LTHI", "RTIB"] {
+            assert!(!never(l), "seed {seed}: {l} left out");
+        }
+        assert!(never("LWRA") && never("RELB"), "seed {seed}: arms present");
+        if never("C7") && never("STRN") {
+            lower_only += 1;
+        } else {
+            no_arms += 1;
+        }
+    }
+    assert!(lower_only > 0 && no_arms > 0, "{lower_only} {no_arms}");
+    // Off: every marker appears.
+    c.occlusion.reduced_protocol_prob = 0.0;
+    let t = generate(&c, 1).unwrap().trial;
+    let m = c.markerset.len();
+    assert!((0..m).all(|j| (0..t.frames()).any(|f| t.is_visible(f, j))));
 }
 
 #[test]

@@ -150,6 +150,8 @@ fn synthetic(task: Task, n: u64) -> Vec<Trial> {
             // The real trials are Vicon-processed (filtered): compare at the low end of
             // the noise range, which dominates the speed of a still marker.
             cfg.noise.sigma_mm = [0.2, 0.4];
+            // Distributions are compared marker by marker: every marker present.
+            cfg.occlusion.reduced_protocol_prob = 0.0;
             generate(&cfg, 1000 + s).expect("generation").trial
         })
         .collect()

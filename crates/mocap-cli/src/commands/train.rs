@@ -33,7 +33,7 @@ pub struct Args {
     #[arg(long)]
     trials: Option<PathBuf>,
     /// Number of synthetic trials to generate.
-    #[arg(long, default_value_t = 120)]
+    #[arg(long, default_value_t = 3000)]
     synthetic: usize,
     /// Task mix for the synthetic trials (see `mocap-label synth --help`).
     #[arg(
@@ -42,7 +42,7 @@ pub struct Args {
     )]
     tasks: String,
     /// Frames per synthetic trial (drawn up to twice this).
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, default_value_t = 250)]
     frames: usize,
     /// Training epochs (default: the preset's).
     #[arg(long)]
@@ -50,8 +50,10 @@ pub struct Args {
     /// Trainer preset: fast (default) or thesis.
     #[arg(long, default_value = "fast")]
     preset: String,
-    /// Step between window starts for the training set.
-    #[arg(long, default_value_t = 5)]
+    /// Step between window starts for the training set (the default, about one window per
+    /// trajectory piece, trades windows of one trial for more trials; labelling always
+    /// covers every frame).
+    #[arg(long, default_value_t = 250)]
     step: usize,
     /// Seed of the synthetic data and of training.
     #[arg(long, default_value_t = 1)]
