@@ -1,6 +1,7 @@
 //! Whole-pipeline benchmarks through the facade crate: reading the shipped sample trial,
 //! and labelling it end to end (read excluded) with the built-in Plug-in Gait model on one
-//! thread. When the build has no built-in model, a random-weight model of the same
+//! thread; and labelling a generated 40-marker x 1,000-frame trial (Plug-in Gait + SACR,
+//! 100 Hz, all corruptions on: ghosts and extraneous points come on top) on one thread. When the build has no built-in model, a random-weight model of the same
 //! architecture stands in (same cost, meaningless labels). The stage timings of one run
 //! are printed first, so the share of each stage can be read off.
 
@@ -23,13 +24,32 @@ fn model() -> Model {
     let cfg = FeatureConfig::default();
     let arch = Architecture {
         input_size: cfg.n_features(),
-        hidden: 256,
+        hidden: 128,
         layers: 3,
-        fc: 256,
+        fc: 128,
         classes: 40,
         dropout: 0.0,
     };
     random_model(arch, serde_json::to_value(&cfg).expect("config"), 1).expect("model")
+}
+
+fn synthetic_40x1000() -> mocap_label::io::Trial {
+    use mocap_label::synth::{generate, SynthConfig, Task, TaskWeight};
+    let mut set = mocap_label::io::markerset::MarkerSet::builtin("plug-in-gait").expect("set");
+    set.markers
+        .push(mocap_label::io::markerset::MarkerDef::new("SACR", "sacrum"));
+    let mut cfg = SynthConfig {
+        markerset: set,
+        tasks: vec![TaskWeight {
+            task: Task::Gait,
+            weight: 1.0,
+        }],
+        frames: 1000,
+        rate: 100.0,
+        ..SynthConfig::default()
+    };
+    cfg.occlusion.reduced_protocol_prob = 0.0; // all 40 markers
+    generate(&cfg, 7).expect("synthetic trial").trial
 }
 
 fn bench(c: &mut Criterion) {
@@ -61,6 +81,20 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("label_sample_1thread", |b| {
         b.iter(|| labeler.label(&trial).expect("label"))
+    });
+    let big = synthetic_40x1000();
+    let once = labeler.label(&big).expect("label");
+    eprintln!(
+        "synthetic: {} points x {} frames, {} pieces, {} windows; timings {:?}",
+        big.n_points(),
+        big.frames(),
+        once.pieces.len(),
+        once.windows,
+        once.timings
+    );
+    g.throughput(Throughput::Elements(big.frames() as u64));
+    g.bench_function("label_synthetic_40x1000_1thread", |b| {
+        b.iter(|| labeler.label(&big).expect("label"))
     });
     g.finish();
 }

@@ -38,8 +38,10 @@ pub struct Args {
     /// Number of neighbours K.
     #[arg(long)]
     neighbours: Option<usize>,
-    /// Feature variant.
-    #[arg(long, value_parser = ["relative", "absolute", "body"])]
+    /// Feature variant. `upright` is `body` without the heading: the detected vertical
+    /// becomes the third coordinate, the horizontal axes stay the lab's (stored as
+    /// `body` with a heading speed threshold of 1e9 m/s).
+    #[arg(long, value_parser = ["relative", "absolute", "body", "upright"])]
     variant: Option<String>,
     /// Give extraneous trajectories (labels not in the set) the class "unlabelled".
     #[arg(long)]
@@ -100,9 +102,12 @@ pub fn run(args: Args) -> CmdResult {
     if let Some(v) = &args.variant {
         cfg.variant = match v.as_str() {
             "absolute" => Variant::Absolute,
-            "body" => Variant::Body,
+            "body" | "upright" => Variant::Body,
             _ => Variant::Relative,
         };
+        if v == "upright" {
+            cfg.heading_min_speed = 1e9;
+        }
     }
     if args.unlabelled_class {
         cfg.unlabelled_class = true;
