@@ -184,7 +184,8 @@ pub struct OcclusionConfig {
     pub side_correlation: f64,
     /// Probability that a trial follows a reduced protocol, as labs often do with a full
     /// marker set: lower body only, lower body and trunk, or no arms (one of the three at
-    /// random). The markers left out are absent for the whole trial. 0 = never.
+    /// random). The markers left out are absent for the whole trial. 0 = never; off with
+    /// the rest of the occlusion (`enabled = false`, `--no-occlusion`).
     pub reduced_protocol_prob: f64,
 }
 
