@@ -33,7 +33,7 @@ pub struct Args {
     #[arg(long)]
     trials: Option<PathBuf>,
     /// Number of synthetic trials to generate.
-    #[arg(long, default_value_t = 3000)]
+    #[arg(long, default_value_t = 1000)]
     synthetic: usize,
     /// Task mix for the synthetic trials (see `mocap-label synth --help`).
     #[arg(
@@ -50,10 +50,9 @@ pub struct Args {
     /// Trainer preset: fast (default) or thesis.
     #[arg(long, default_value = "fast")]
     preset: String,
-    /// Step between window starts for the training set (the default, about one window per
-    /// trajectory piece, trades windows of one trial for more trials; labelling always
-    /// covers every frame).
-    #[arg(long, default_value_t = 250)]
+    /// Step between window starts for the training set (the default trades windows of one
+    /// trial for more trials; labelling always covers every frame).
+    #[arg(long, default_value_t = 80)]
     step: usize,
     /// Seed of the synthetic data and of training.
     #[arg(long, default_value_t = 1)]
