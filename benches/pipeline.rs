@@ -52,6 +52,19 @@ fn synthetic_40x1000() -> mocap_label::io::Trial {
     generate(&cfg, 7).expect("synthetic trial").trial
 }
 
+/// Labels `trial` once and prints its size and the stage timings.
+fn describe(name: &str, labeler: &Labeler, trial: &mocap_label::io::Trial) {
+    let once = labeler.label(trial).expect("label");
+    eprintln!(
+        "{name}: {} points x {} frames, {} pieces, {} windows; timings {:?}",
+        trial.n_points(),
+        trial.frames(),
+        once.pieces.len(),
+        once.windows,
+        once.timings
+    );
+}
+
 fn bench(c: &mut Criterion) {
     let bytes = std::fs::read(sample()).expect("sample trial");
     let trial = read_trial(sample()).expect("sample trial reads");
@@ -63,15 +76,7 @@ fn bench(c: &mut Criterion) {
         },
     )
     .expect("labeler");
-    let once = labeler.label(&trial).expect("label");
-    eprintln!(
-        "sample: {} points x {} frames, {} pieces, {} windows; timings {:?}",
-        trial.n_points(),
-        trial.frames(),
-        once.pieces.len(),
-        once.windows,
-        once.timings
-    );
+    describe("sample", &labeler, &trial);
     let mut g = c.benchmark_group("pipeline");
     g.throughput(Throughput::Bytes(bytes.len() as u64));
     g.bench_function("read_sample_c3d", |b| {
@@ -83,15 +88,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| labeler.label(&trial).expect("label"))
     });
     let big = synthetic_40x1000();
-    let once = labeler.label(&big).expect("label");
-    eprintln!(
-        "synthetic: {} points x {} frames, {} pieces, {} windows; timings {:?}",
-        big.n_points(),
-        big.frames(),
-        once.pieces.len(),
-        once.windows,
-        once.timings
-    );
+    describe("synthetic", &labeler, &big);
     g.throughput(Throughput::Elements(big.frames() as u64));
     g.bench_function("label_synthetic_40x1000_1thread", |b| {
         b.iter(|| labeler.label(&big).expect("label"))

@@ -47,19 +47,23 @@ fn synthetic(set: &MarkerSet, task: Task, seed: u64) -> mocap_label::io::Trial {
     generate(&cfg, seed).expect("generate").trial
 }
 
-#[test]
-fn builtin_plug_in_gait_labels_a_held_out_synthetic_walk() {
-    let model = Model::builtin("plug-in-gait").expect("the plug-in-gait model is built in");
-    let set = model.meta().markerset.clone();
-    let labeler = Labeler::new(
+fn one_thread(model: Model) -> Labeler {
+    Labeler::new(
         model,
         LabelSettings {
             threads: 1,
             ..LabelSettings::default()
         },
     )
-    .unwrap();
-    // Seeds far from the training seeds (1..=100).
+    .unwrap()
+}
+
+#[test]
+fn builtin_plug_in_gait_labels_a_held_out_synthetic_walk() {
+    let model = Model::builtin("plug-in-gait").expect("the plug-in-gait model is built in");
+    let set = model.meta().markerset.clone();
+    let labeler = one_thread(model);
+    // A seed outside the training seeds (1000001 and up).
     let walk = synthetic(&set, Task::Gait, 777_001);
     let s = label_and_score(
         &labeler,
@@ -86,15 +90,7 @@ fn builtin_plug_in_gait_labels_a_held_out_synthetic_walk() {
 fn builtin_plug_in_gait_labels_the_real_sample() {
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/samples/nexgen-walk.c3d");
     let trial = mocap_label::io::read_trial(&sample).unwrap();
-    let model = Model::builtin("plug-in-gait").expect("built in");
-    let labeler = Labeler::new(
-        model,
-        LabelSettings {
-            threads: 1,
-            ..LabelSettings::default()
-        },
-    )
-    .unwrap();
+    let labeler = one_thread(Model::builtin("plug-in-gait").expect("built in"));
     let s = label_and_score(
         &labeler,
         &trial,

@@ -28,6 +28,14 @@ fn run(args: &[&str]) -> Output {
     bin().args(args).output().expect("the binary runs")
 }
 
+/// The sample copied into `d` as walk.c3d, and its bytes (to check it is never changed).
+fn copy_sample(d: &tempfile::TempDir) -> (std::path::PathBuf, Vec<u8>) {
+    let input = d.path().join("walk.c3d");
+    std::fs::copy(sample(), &input).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    (input, before)
+}
+
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
@@ -35,9 +43,7 @@ fn text(b: &[u8]) -> String {
 #[test]
 fn label_writes_trial_and_sidecar_and_json() {
     let d = tempfile::tempdir().unwrap();
-    let input = d.path().join("walk.c3d");
-    std::fs::copy(sample(), &input).unwrap();
-    let before = std::fs::read(&input).unwrap();
+    let (input, before) = copy_sample(&d);
     let m = model();
     let o = run(&[
         "label",
@@ -115,9 +121,7 @@ fn label_writes_trial_and_sidecar_and_json() {
 #[test]
 fn label_refuses_to_overwrite_its_input() {
     let d = tempfile::tempdir().unwrap();
-    let input = d.path().join("walk.c3d");
-    std::fs::copy(sample(), &input).unwrap();
-    let before = std::fs::read(&input).unwrap();
+    let (input, before) = copy_sample(&d);
     let m = model();
     let o = run(&[
         "label",

@@ -197,8 +197,13 @@ pub fn generate_with_motion(
                 .zip(on.iter_mut())
             {
                 match x.fill {
-                    ExtraFill::Person { sin, cos, shift } => {
-                        let p = interp.point(frames - 1 - f, x.source.unwrap_or(0));
+                    ExtraFill::Person {
+                        src,
+                        sin,
+                        cos,
+                        shift,
+                    } => {
+                        let p = interp.point(frames - 1 - f, src);
                         let (a, b) = (p[h1] as f64, p[h2] as f64);
                         o[h1] = (cos * a - sin * b + shift[0]) as f32;
                         o[h2] = (sin * a + cos * b + shift[1]) as f32;
@@ -369,7 +374,7 @@ pub fn generate_with_motion(
     for (ei, x) in extras.iter().enumerate() {
         let j = e0 + ei;
         let label = format!("EXTRA_{}", ei + 1);
-        let source = x.source.map(|s| placed[s].label.clone());
+        let source = x.source().map(|s| placed[s].label.clone());
         trial.descriptions[j] = match x.kind {
             ExtraKind::Static => "extraneous: static object".to_string(),
             ExtraKind::Reflection => "extraneous: reflection".to_string(),
@@ -1004,15 +1009,28 @@ fn draw_ghosts(
 /// What fills one extraneous column.
 struct ExtraSpec {
     kind: ExtraKind,
-    /// For a second person, the marker copied.
-    source: Option<usize>,
     fill: ExtraFill,
 }
 
+impl ExtraSpec {
+    /// For a second person, the marker copied.
+    fn source(&self) -> Option<usize> {
+        match self.fill {
+            ExtraFill::Person { src, .. } => Some(src),
+            ExtraFill::Fixed { .. } => None,
+        }
+    }
+}
+
 enum ExtraFill {
-    /// A marker's trajectory played backwards in time, turned by the angle (sin, cos)
+    /// Marker `src`'s trajectory played backwards in time, turned by the angle (sin, cos)
     /// about the vertical and moved by the horizontal shift (mm).
-    Person { sin: f64, cos: f64, shift: [f64; 2] },
+    Person {
+        src: usize,
+        sin: f64,
+        cos: f64,
+        shift: [f64; 2],
+    },
     /// A fixed point (mm, lab axes) with on/off switching probabilities per frame.
     Fixed {
         pos: [f64; 3],
@@ -1049,8 +1067,12 @@ fn plan_second_person(
     for &j in &idx[..n] {
         out.push(ExtraSpec {
             kind: ExtraKind::SecondPerson,
-            source: Some(j),
-            fill: ExtraFill::Person { sin, cos, shift },
+            fill: ExtraFill::Person {
+                src: j,
+                sin,
+                cos,
+                shift,
+            },
         });
     }
 }
@@ -1096,7 +1118,6 @@ fn plan_static_and_reflections(
             } else {
                 ExtraKind::Static
             },
-            source: None,
             fill: ExtraFill::Fixed {
                 pos,
                 reflection,
