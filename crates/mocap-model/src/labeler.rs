@@ -11,7 +11,9 @@ use mocap_io::Trial;
 use ndarray::Array3;
 use serde::{Deserialize, Serialize};
 
-use crate::assign::{self, AssignSettings, Assignment, Classes, GhostPolicy, Span, WindowRef};
+use crate::assign::{
+    self, AssignSettings, Assignment, Classes, GhostPolicy, Sides, Span, WindowRef,
+};
 use crate::error::{ModelError, Result};
 use crate::fused::Output;
 use crate::model::{Backend, Model};
@@ -76,7 +78,7 @@ pub struct Timings {
     pub features_ms: f64,
     /// The network over all windows.
     pub network_ms: f64,
-    /// Assignment (steps 1-6).
+    /// Assignment (steps 1-6 of [`crate::assign`]).
     pub assignment_ms: f64,
 }
 
@@ -363,7 +365,27 @@ impl Labeler {
             0.001
         };
         s.ghost_distance = self.settings.assign.ghost_distance * 0.001 / unit_scale;
-        let assignment = assign::assign(split.points.view(), &spans, &wrefs, &probs, classes, &s);
+        // Bilateral pairs by name; each pair's direction averaged over +-0.5 s; a lone
+        // piece must be 30 mm off the midline to count.
+        let rate = if trial.rate.is_finite() && trial.rate > 0.0 {
+            trial.rate
+        } else {
+            100.0
+        };
+        let sides = Sides::from_labels(
+            &meta.classes[..meta.n_markers()],
+            (0.5 * rate).round() as usize,
+        )
+        .with_margin(0.030 / unit_scale);
+        let assignment = assign::assign_with_sides(
+            split.points.view(),
+            &spans,
+            &wrefs,
+            &probs,
+            classes,
+            &sides,
+            &s,
+        );
         tm.assignment_ms = ms(ta);
 
         let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();

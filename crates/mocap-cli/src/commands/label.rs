@@ -54,6 +54,10 @@ pub struct LabelOptions {
     /// becomes unlabelled.
     #[arg(long)]
     pub ghost_distance: Option<f64>,
+    /// Turn off the bilateral check (left/right pairs found on the wrong side of the body
+    /// are exchanged; on by default).
+    #[arg(long)]
+    pub no_side_check: bool,
 }
 
 impl LabelOptions {
@@ -66,6 +70,7 @@ impl LabelOptions {
         if let Some(d) = self.ghost_distance {
             s.assign.ghost_distance = d;
         }
+        s.assign.side_check = !self.no_side_check;
         s
     }
 }

@@ -1,4 +1,4 @@
-//! Step 6: the pieces of each label joined into one trajectory.
+//! Step 7: the pieces of each label joined into one trajectory.
 
 use ndarray::{Array2, Array3, ArrayView3};
 

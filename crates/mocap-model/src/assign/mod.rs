@@ -10,18 +10,22 @@
 //! 5. Duplicates (overlapping pieces with one label): ghosts (near-identical paths) are kept
 //!    or merged ([`GhostPolicy`]); otherwise the less confident piece is banned from the
 //!    label and its segments re-solved, for up to `max_rounds` rounds.
-//! 6. [`join`]: the pieces of each label become one trajectory.
+//! 6. The bilateral check ([`sides`]): pieces on the wrong side of the body for their label
+//!    get their left/right probabilities exchanged and steps 3-5 run again for them.
+//! 7. [`join`]: the pieces of each label become one trajectory.
 
 mod coverage;
 mod join;
 mod segments;
 mod settings;
+pub mod sides;
 pub mod solve;
 
 pub use coverage::Coverage;
 pub use join::{join, Joined};
 pub use segments::Segments;
 pub use settings::{AssignSettings, GhostPolicy};
+pub use sides::Sides;
 pub use solve::Choice;
 
 use ndarray::ArrayView3;
@@ -234,7 +238,8 @@ fn duplicates(
     (ghosts, conflicts)
 }
 
-/// Runs steps 1-5 for the pieces of one trial.
+/// Runs steps 1-5 for the pieces of one trial, without the bilateral check (see
+/// [`assign_with_sides`]).
 ///
 /// `points` is frames x pieces x 3 (the split trial, one point per piece, NaN = missing),
 /// `spans[p]` piece `p`'s frames, `windows` and `probs` (windows x `classes.width()`) the
@@ -248,11 +253,36 @@ pub fn assign(
     classes: Classes,
     s: &AssignSettings,
 ) -> Assignment {
+    assign_with_sides(points, spans, windows, probs, classes, &Sides::none(), s)
+}
+
+/// Runs steps 1-5 and, when `s.side_check` is on and `sides` has at least two pairs, the
+/// bilateral check ([`sides`]): pieces found on the wrong side of the body, whose mirrored
+/// label has a mean probability of at least [`sides::MIN_MIRROR_PROB`], get their
+/// left/right probabilities exchanged and their segments solved again, then the vote and
+/// duplicate check run again (at most two such passes; a piece is mirrored at most once).
+/// Arguments as for [`assign`].
+pub fn assign_with_sides(
+    points: ArrayView3<f32>,
+    spans: &[Span],
+    windows: &[WindowRef],
+    probs: &[f32],
+    classes: Classes,
+    sides: &Sides,
+    s: &AssignSettings,
+) -> Assignment {
     let width = classes.width();
     let n = spans.len();
     let cov = Coverage::new(n, windows, probs, width);
     let segments = Segments::new(spans, &cov);
-    let mut banned: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut st = State {
+        banned: vec![Vec::new(); n],
+        label: vec![None; n],
+        conf: vec![0f32; n],
+        demoted: Vec::new(),
+        rounds: 0,
+        buf: Vec::new(),
+    };
     let mut fa = FrameAssignment {
         choices: vec![
             Choice {
@@ -263,74 +293,159 @@ pub fn assign(
         ],
         segments,
     };
-    let mut buf = Vec::new();
-    let solve_segment =
-        |fa: &mut FrameAssignment, si: usize, banned: &[Vec<usize>], buf: &mut Vec<Choice>| {
-            let (a, b) = fa.segments.range[si];
-            let pieces = &fa.segments.piece[a..b];
-            solve::solve(
-                &fa.segments.probs[a * width..b * width],
-                b - a,
-                width,
-                classes.labels,
-                classes.unlabelled_class,
-                |r, l| banned[pieces[r]].contains(&l),
-                s,
-                buf,
-            );
-            fa.choices[a..b].copy_from_slice(buf);
-        };
     for si in 0..fa.segments.len() {
-        solve_segment(&mut fa, si, &banned, &mut buf);
+        st.solve_segment(&mut fa, si, classes, s);
     }
-    let mut label = vec![None; n];
-    let mut conf = vec![0f32; n];
-    let mut demoted = Vec::new();
-    let mut rounds = 0;
-    let ghosts = loop {
-        vote(&fa, n, spans, &mut label, &mut conf);
-        let (ghosts, conflicts) = duplicates(&points, spans, &label, &conf, classes.labels, s);
-        if conflicts.is_empty() {
-            break ghosts;
-        }
-        if rounds >= s.max_rounds {
-            // Out of rounds: the less confident of each remaining pair becomes unlabelled.
-            let mut losers: Vec<usize> = conflicts.iter().map(|c| c.1).collect();
-            losers.sort_unstable();
-            losers.dedup();
-            for p in losers {
-                label[p] = None;
-                conf[p] = 0.0;
-                demoted.push(p);
+    let mut ghosts = st.settle(&mut fa, &points, spans, classes, s);
+    if s.side_check && sides.pairs.len() >= 2 {
+        let mirror = sides.mirror_map(classes.labels);
+        let mut mirrored = vec![false; n];
+        for _ in 0..2 {
+            let mut wrong = sides::wrong_side(&points, spans, &st.label, sides, &mirrored);
+            // Only where the network itself gave the mirrored label some weight.
+            wrong.retain(|&p| {
+                let Some(l) = st.label[p] else {
+                    return false;
+                };
+                let m = mirror[l];
+                let (mut sum, mut frames) = (0f64, 0usize);
+                for &si in &fa.segments.of_piece[p] {
+                    let (a, b) = fa.segments.range[si];
+                    if let Some(e) = (a..b).find(|&e| fa.segments.piece[e] == p) {
+                        let n = fa.segments.frames(si);
+                        sum += fa.segments.probs[e * width + m] as f64 * n as f64;
+                        frames += n;
+                    }
+                }
+                frames > 0 && sum / frames as f64 >= sides::MIN_MIRROR_PROB
+            });
+            if wrong.is_empty() {
+                break;
             }
-            break duplicates(&points, spans, &label, &conf, classes.labels, s).0;
-        }
-        rounds += 1;
-        let mut dirty = Vec::new();
-        for &(_, loser) in &conflicts {
-            if let Some(l) = label[loser] {
-                if !banned[loser].contains(&l) {
-                    banned[loser].push(l);
-                    demoted.push(loser);
-                    dirty.extend_from_slice(&fa.segments.of_piece[loser]);
+            let mut dirty = Vec::new();
+            let mut row = vec![0f32; width];
+            for &p in &wrong {
+                mirrored[p] = true;
+                for b in st.banned[p].iter_mut() {
+                    *b = mirror[*b];
+                }
+                for &si in &fa.segments.of_piece[p] {
+                    let (a, b) = fa.segments.range[si];
+                    if let Some(e) = (a..b).find(|&e| fa.segments.piece[e] == p) {
+                        let probs = &mut fa.segments.probs[e * width..(e + 1) * width];
+                        row.copy_from_slice(probs);
+                        for (l, &m) in mirror.iter().enumerate() {
+                            probs[l] = row[m];
+                        }
+                    }
+                    dirty.push(si);
                 }
             }
+            dirty.sort_unstable();
+            dirty.dedup();
+            for si in dirty {
+                st.solve_segment(&mut fa, si, classes, s);
+            }
+            ghosts = st.settle(&mut fa, &points, spans, classes, s);
         }
-        dirty.sort_unstable();
-        dirty.dedup();
-        for si in dirty {
-            solve_segment(&mut fa, si, &banned, &mut buf);
-        }
-    };
-    demoted.sort_unstable();
-    demoted.dedup();
+    }
+    st.demoted.sort_unstable();
+    st.demoted.dedup();
     Assignment {
-        label,
-        confidence: conf,
+        label: st.label,
+        confidence: st.conf,
         frames: fa,
         ghosts,
-        demoted,
-        rounds,
+        demoted: st.demoted,
+        rounds: st.rounds,
+    }
+}
+
+/// The mutable state of the assignment loop.
+struct State {
+    banned: Vec<Vec<usize>>,
+    label: Vec<Option<usize>>,
+    conf: Vec<f32>,
+    demoted: Vec<usize>,
+    rounds: usize,
+    buf: Vec<Choice>,
+}
+
+impl State {
+    /// Solves segment `si` again with the current bans.
+    fn solve_segment(
+        &mut self,
+        fa: &mut FrameAssignment,
+        si: usize,
+        classes: Classes,
+        s: &AssignSettings,
+    ) {
+        let width = classes.width();
+        let (a, b) = fa.segments.range[si];
+        let pieces = &fa.segments.piece[a..b];
+        let banned = &self.banned;
+        solve::solve(
+            &fa.segments.probs[a * width..b * width],
+            b - a,
+            width,
+            classes.labels,
+            classes.unlabelled_class,
+            |r, l| banned[pieces[r]].contains(&l),
+            s,
+            &mut self.buf,
+        );
+        fa.choices[a..b].copy_from_slice(&self.buf);
+    }
+
+    /// Steps 4-5: vote, then demote duplicates and re-solve until none is left (or the
+    /// rounds run out). Returns the ghost pairs.
+    fn settle(
+        &mut self,
+        fa: &mut FrameAssignment,
+        points: &ArrayView3<f32>,
+        spans: &[Span],
+        classes: Classes,
+        s: &AssignSettings,
+    ) -> Pairs {
+        let n = spans.len();
+        let mut rounds = 0;
+        loop {
+            vote(fa, n, spans, &mut self.label, &mut self.conf);
+            let (ghosts, conflicts) =
+                duplicates(points, spans, &self.label, &self.conf, classes.labels, s);
+            if conflicts.is_empty() {
+                return ghosts;
+            }
+            if rounds >= s.max_rounds {
+                // Out of rounds: the less confident of each remaining pair becomes unlabelled.
+                let mut losers: Vec<usize> = conflicts.iter().map(|c| c.1).collect();
+                losers.sort_unstable();
+                losers.dedup();
+                for p in losers {
+                    self.label[p] = None;
+                    self.conf[p] = 0.0;
+                    self.demoted.push(p);
+                }
+                return duplicates(points, spans, &self.label, &self.conf, classes.labels, s).0;
+            }
+            rounds += 1;
+            self.rounds += 1;
+            let mut dirty = Vec::new();
+            for &(_, loser) in &conflicts {
+                if let Some(l) = self.label[loser] {
+                    if !self.banned[loser].contains(&l) {
+                        self.banned[loser].push(l);
+                        self.demoted.push(loser);
+                        dirty.extend_from_slice(&fa.segments.of_piece[loser]);
+                    }
+                }
+            }
+            dirty.sort_unstable();
+            dirty.dedup();
+            for si in dirty {
+                self.solve_segment(fa, si, classes, s);
+            }
+        }
     }
 }
 

@@ -41,6 +41,10 @@ pub struct AssignSettings {
     /// Rounds of "demote the less confident duplicate, re-solve its segments" before the
     /// remaining duplicates are simply made unlabelled (default 8).
     pub max_rounds: usize,
+    /// Whether the bilateral check runs (default true; see [`crate::assign::sides`]). It
+    /// needs the marker set's left/right pairs ([`crate::assign::Sides`]) and does nothing
+    /// without them.
+    pub side_check: bool,
 }
 
 impl Default for AssignSettings {
@@ -52,6 +56,7 @@ impl Default for AssignSettings {
             ghost_distance: 10.0,
             ghost_policy: GhostPolicy::KeepBoth,
             max_rounds: 8,
+            side_check: true,
         }
     }
 }

@@ -268,3 +268,68 @@ fn settings_are_checked() {
     };
     assert!(bad.check().is_err());
 }
+
+/// Three left/right pairs (labels 2k left, 2k+1 right) standing 0.2-0.3 m apart along +Y;
+/// the network swaps pair 2 (0.6 on the mirrored label, 0.3 on the right one).
+fn three_pairs(frames: usize) -> (Array3<f32>, Vec<Span>) {
+    let mut pts = Array3::from_elem((frames, 6, 3), f32::NAN);
+    for f in 0..frames {
+        for k in 0..3 {
+            let half = 0.1 + 0.05 * k as f32;
+            for (p, y) in [(2 * k, half), (2 * k + 1, -half)] {
+                pts[[f, p, 0]] = 0.01 * f as f32;
+                pts[[f, p, 1]] = y;
+                pts[[f, p, 2]] = 0.4 * k as f32;
+            }
+        }
+    }
+    (pts, vec![sp(0, frames - 1); 6])
+}
+
+#[test]
+fn bilateral_check_unswaps_a_mirrored_pair() {
+    let c6 = Classes {
+        labels: 6,
+        unlabelled_class: false,
+    };
+    let (pts, spans) = three_pairs(60);
+    let swapped = |i: usize| if i >= 4 { i ^ 1 } else { i };
+    let (ws, pr) = tables(&spans, 6, |i, _| {
+        if i >= 4 {
+            row(6, &[(swapped(i), 0.6), (i, 0.3)])
+        } else {
+            row(6, &[(i, 0.9)])
+        }
+    });
+    let sides = Sides {
+        pairs: vec![(0, 1), (2, 3), (4, 5)],
+        half_window: 5,
+        margin: 0.03,
+    };
+    let s = AssignSettings::default();
+    let fixed = assign_with_sides(pts.view(), &spans, &ws, &pr, c6, &sides, &s);
+    assert_eq!(fixed.label, (0..6).map(Some).collect::<Vec<_>>());
+    // Without the check (or the pairs) the network's swap stands.
+    let off = AssignSettings {
+        side_check: false,
+        ..s
+    };
+    let kept = assign_with_sides(pts.view(), &spans, &ws, &pr, c6, &sides, &off);
+    assert_eq!(
+        kept.label,
+        (0..6).map(|i| Some(swapped(i))).collect::<Vec<_>>()
+    );
+    let plain = assign(pts.view(), &spans, &ws, &pr, c6, &s);
+    assert_eq!(plain.label, kept.label);
+    // A network sure of its (wrong) labels is not overruled: mirrored label below
+    // MIN_MIRROR_PROB.
+    let (ws, pr) = tables(&spans, 6, |i, _| {
+        if i >= 4 {
+            row(6, &[(swapped(i), 0.97), (i, 0.01)])
+        } else {
+            row(6, &[(i, 0.9)])
+        }
+    });
+    let sure = assign_with_sides(pts.view(), &spans, &ws, &pr, c6, &sides, &s);
+    assert_eq!(sure.label, kept.label);
+}
