@@ -2,9 +2,11 @@
 //! the trial, heading from the marker cloud's horizontal motion.
 //!
 //! - Up: with [`Vertical::Auto`], the lab axis along which the marker cloud is most
-//!   spread out within a frame (mean over frames of the per-frame standard deviation;
-//!   a body is taller than it is wide or deep), signed towards the side of the cloud's
-//!   mean coordinate (markers are above a floor at 0). Z-up and Y-up labs both work.
+//!   spread out within a frame (mean over frames of the per-frame median absolute
+//!   deviation from the median, which a minority of far-away extraneous points does not
+//!   move; a body is taller than it is wide or deep), signed towards the side of the
+//!   cloud's mean coordinate (markers are above a floor at 0). Z-up and Y-up labs both
+//!   work.
 //! - Heading: the cloud's horizontal velocity per frame (mean displacement of the points
 //!   visible in both frames, so points appearing or vanishing do not move it), averaged
 //!   over ±0.5 s; where its speed is at least `heading_min_speed` m/s, forward is its
@@ -48,33 +50,31 @@ impl BodyFrame {
             Vertical::Y => (1, 1.0),
             Vertical::Z => (2, 1.0),
             Vertical::Auto => {
+                // Per frame and axis, the median absolute deviation of the visible points
+                // from their median: robust to a minority of far-away points (extraneous
+                // markers, a second person's few markers), which made the standard
+                // deviation pick a horizontal axis in a quarter of the synthetic trials.
                 let mut spread = [0.0f64; 3];
                 let mut mean = [0.0f64; 3];
                 let mut nmean = 0usize;
+                let mut col: Vec<f64> = Vec::with_capacity(np);
                 for f in 0..nf {
-                    let mut s = [0.0f64; 3];
-                    let mut s2 = [0.0f64; 3];
-                    let mut n = 0usize;
-                    for p in 0..np {
-                        if vis(f, p) {
-                            for c in 0..3 {
-                                let v = pts[[f, p, c]];
-                                s[c] += v;
-                                s2[c] += v * v;
-                            }
-                            n += 1;
+                    for (c, sp) in spread.iter_mut().enumerate() {
+                        col.clear();
+                        col.extend((0..np).filter(|&p| vis(f, p)).map(|p| pts[[f, p, c]]));
+                        if col.len() < 2 {
+                            break;
                         }
-                    }
-                    if n >= 2 {
-                        for c in 0..3 {
-                            let m = s[c] / n as f64;
-                            spread[c] += (s2[c] / n as f64 - m * m).max(0.0).sqrt();
+                        mean[c] += col.iter().sum::<f64>();
+                        if c == 0 {
+                            nmean += col.len();
                         }
+                        let med = median(&mut col);
+                        for v in col.iter_mut() {
+                            *v = (*v - med).abs();
+                        }
+                        *sp += median(&mut col);
                     }
-                    for c in 0..3 {
-                        mean[c] += s[c];
-                    }
-                    nmean += n;
                 }
                 let mut axis = 2;
                 for c in [1usize, 0] {
@@ -193,6 +193,18 @@ impl BodyFrame {
     }
 }
 
+/// The median of `v` (mean of the middle two for an even length); reorders `v`.
+fn median(v: &mut [f64]) -> f64 {
+    let n = v.len();
+    let (_, m, _) = v.select_nth_unstable_by(n / 2, |a, b| a.total_cmp(b));
+    let hi = *m;
+    if n % 2 == 1 {
+        return hi;
+    }
+    let lo = v[..n / 2].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    0.5 * (lo + hi)
+}
+
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -239,6 +251,35 @@ mod tests {
             let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
             assert!(dot(l, f).abs() < 1e-12 && dot(l, u).abs() < 1e-12);
         }
+    }
+
+    /// Ten body points from 0 to 1.8 m on a Z-up body walking along X, with three far
+    /// extraneous points 4-6 m away along Y (a second person's markers, objects): the
+    /// standard deviation across points would call Y up; the median deviation does not.
+    #[test]
+    fn far_extraneous_points_do_not_tilt_the_vertical() {
+        let nf = 100;
+        let mut a = Array3::from_elem((nf, 13, 3), f64::NAN);
+        for f in 0..nf {
+            for p in 0..10 {
+                a[[f, p, 0]] = 0.012 * f as f64 + 0.02 * (p % 3) as f64;
+                a[[f, p, 1]] = 0.1 * ((p % 2) as f64 - 0.5);
+                a[[f, p, 2]] = 0.2 * p as f64;
+            }
+            for (k, p) in (10..13).enumerate() {
+                a[[f, p, 0]] = 1.0;
+                a[[f, p, 1]] = 4.0 + k as f64;
+                a[[f, p, 2]] = 1.0;
+            }
+        }
+        let b = BodyFrame::detect(&a, 100.0, &FeatureConfig::default());
+        assert_eq!((b.up_axis, b.up_sign), (2, 1.0));
+    }
+
+    #[test]
+    fn median_of_odd_and_even() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
     }
 
     #[test]

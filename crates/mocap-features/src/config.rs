@@ -25,7 +25,8 @@ pub enum Variant {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Vertical {
-    /// Detected from the trial: the axis with the largest mean within-frame spread of the
+    /// Detected from the trial: the axis with the largest mean within-frame spread (median
+    /// absolute deviation) of the
     /// marker cloud (a standing or walking body is taller than wide), pointing to the side
     /// where the cloud's mean coordinate lies (markers are above a floor at 0).
     #[default]
