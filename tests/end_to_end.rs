@@ -112,5 +112,5 @@ fn builtin_plug_in_gait_labels_the_real_sample() {
 
 /// Floors set below the figures measured when the models were shipped (README, "Models"),
 /// so that a regression in features, network or assignment fails these tests.
-const ACCURACY_FLOOR: f64 = 0.88;
-const REAL_FLOOR: f64 = 0.5;
+const ACCURACY_FLOOR: f64 = 0.95;
+const REAL_FLOOR: f64 = 0.6;

@@ -54,6 +54,10 @@ pub struct Args {
     /// trial for more trials; labelling always covers every frame).
     #[arg(long, default_value_t = 80)]
     step: usize,
+    /// Feature variant of the training windows (see `mocap-label windows --help`); the
+    /// default, upright, labelled held-out trials best (README, "Built-in models").
+    #[arg(long, default_value = "upright", value_parser = ["relative", "absolute", "body", "upright"])]
+    variant: String,
     /// Seed of the synthetic data and of training.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -198,6 +202,7 @@ pub fn run(args: Args) -> CmdResult {
             "--skip-unreadable",
         ])
         .args(["--step", &args.step.to_string()])
+        .args(["--variant", &args.variant])
         .arg("--out")
         .arg(&windows);
         if args.synthetic > 0 {
