@@ -176,30 +176,32 @@ pub(crate) fn wrong_side(
         ];
         v.iter().all(|x| x.is_finite()).then_some(v)
     };
-    // Per pair and frame: unit right-to-left vector (zero when a member is absent), and
-    // prefix sums of it and of presence for the window averages.
-    let mut unit = vec![[0f64; 3]; n_pairs * frames];
+    // Per pair and frame: the unit right-to-left vector (zero when a member is absent).
+    let unit = |k: usize, f: usize| -> [f64; 3] {
+        let (a, b) = (occ[2 * k * frames + f], occ[(2 * k + 1) * frames + f]);
+        if a == NONE || b == NONE {
+            return [0.0; 3];
+        }
+        let (Some(pa), Some(pb)) = (pos(f, a), pos(f, b)) else {
+            return [0.0; 3];
+        };
+        let d = [pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]];
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if n > 0.0 {
+            [d[0] / n, d[1] / n, d[2] / n]
+        } else {
+            [0.0; 3]
+        }
+    };
+    // Prefix sums of the unit vectors and of their presence, for the window averages.
     let mut sum = vec![[0f64; 3]; n_pairs * (frames + 1)];
     let mut cnt = vec![0u32; n_pairs * (frames + 1)];
     for k in 0..n_pairs {
         for f in 0..frames {
-            let (a, b) = (occ[2 * k * frames + f], occ[(2 * k + 1) * frames + f]);
-            let mut u = [0f64; 3];
-            let mut present = 0;
-            if a != NONE && b != NONE {
-                if let (Some(pa), Some(pb)) = (pos(f, a), pos(f, b)) {
-                    let d = [pa[0] - pb[0], pa[1] - pb[1], pa[2] - pb[2]];
-                    let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                    if n > 0.0 {
-                        u = [d[0] / n, d[1] / n, d[2] / n];
-                        present = 1;
-                    }
-                }
-            }
-            unit[k * frames + f] = u;
+            let u = unit(k, f);
             let (i, j) = (k * (frames + 1) + f, k * (frames + 1) + f + 1);
             sum[j] = [sum[i][0] + u[0], sum[i][1] + u[1], sum[i][2] + u[2]];
-            cnt[j] = cnt[i] + present;
+            cnt[j] = cnt[i] + u32::from(u != [0.0; 3]);
         }
     }
     let w = sides.half_window.max(1);
@@ -237,11 +239,9 @@ pub(crate) fn wrong_side(
     }
     // The summed averaged directions of all pairs, per frame.
     let mut left = vec![[0f64; 3]; frames];
-    let mut avg = vec![[0f64; 3]; n_pairs * frames];
     for k in 0..n_pairs {
         for (f, l) in left.iter_mut().enumerate() {
             let v = averaged(k, f);
-            avg[k * frames + f] = v;
             for c in 0..3 {
                 l[c] += v[c];
             }
@@ -259,7 +259,7 @@ pub(crate) fn wrong_side(
         let (mut agree, mut disagree) = (0usize, 0usize);
         let s = spans[p];
         for f in s.first..=s.last.min(frames - 1) {
-            let u = unit[k * frames + f];
+            let u = unit(k, f);
             if u == [0.0; 3] {
                 // Partner absent: the piece's side of the midline made by the other pairs.
                 if sides.margin <= 0.0 || mid[f][3] < 2.0 {
@@ -286,7 +286,7 @@ pub(crate) fn wrong_side(
                 }
                 continue;
             }
-            let mine = avg[k * frames + f];
+            let mine = averaged(k, f);
             let o = [
                 left[f][0] - mine[0],
                 left[f][1] - mine[1],
