@@ -304,42 +304,21 @@ pub fn assign_with_sides(
             let mut wrong = sides::wrong_side(&points, spans, &st.label, sides, &mirrored);
             // Only where the network itself gave the mirrored label some weight.
             wrong.retain(|&p| {
-                let Some(l) = st.label[p] else {
-                    return false;
-                };
-                let m = mirror[l];
-                let (mut sum, mut frames) = (0f64, 0usize);
-                for &si in &fa.segments.of_piece[p] {
-                    let (a, b) = fa.segments.range[si];
-                    if let Some(e) = (a..b).find(|&e| fa.segments.piece[e] == p) {
-                        let n = fa.segments.frames(si);
-                        sum += fa.segments.probs[e * width + m] as f64 * n as f64;
-                        frames += n;
-                    }
-                }
-                frames > 0 && sum / frames as f64 >= sides::MIN_MIRROR_PROB
+                st.label[p].is_some_and(|l| {
+                    fa.segments.mean_prob(p, mirror[l], width) >= sides::MIN_MIRROR_PROB
+                })
             });
             if wrong.is_empty() {
                 break;
             }
             let mut dirty = Vec::new();
-            let mut row = vec![0f32; width];
             for &p in &wrong {
                 mirrored[p] = true;
                 for b in st.banned[p].iter_mut() {
                     *b = mirror[*b];
                 }
-                for &si in &fa.segments.of_piece[p] {
-                    let (a, b) = fa.segments.range[si];
-                    if let Some(e) = (a..b).find(|&e| fa.segments.piece[e] == p) {
-                        let probs = &mut fa.segments.probs[e * width..(e + 1) * width];
-                        row.copy_from_slice(probs);
-                        for (l, &m) in mirror.iter().enumerate() {
-                            probs[l] = row[m];
-                        }
-                    }
-                    dirty.push(si);
-                }
+                fa.segments.mirror_piece(p, &mirror, width);
+                dirty.extend_from_slice(&fa.segments.of_piece[p]);
             }
             dirty.sort_unstable();
             dirty.dedup();

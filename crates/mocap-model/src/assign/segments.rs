@@ -89,4 +89,44 @@ impl Segments {
     pub fn frames(&self, s: usize) -> usize {
         self.last[s] + 1 - self.first[s]
     }
+
+    /// The entry of `piece` in segment `s`, if it is visible there.
+    fn entry(&self, s: usize, piece: usize) -> Option<usize> {
+        let (a, b) = self.range[s];
+        (a..b).find(|&e| self.piece[e] == piece)
+    }
+
+    /// Mean probability of class `class` for `piece` over its segments, weighted by their
+    /// frames (0 when the piece has no segment). `width` is the classes per entry.
+    pub fn mean_prob(&self, piece: usize, class: usize, width: usize) -> f64 {
+        let (mut sum, mut frames) = (0f64, 0usize);
+        for &s in &self.of_piece[piece] {
+            if let Some(e) = self.entry(s, piece) {
+                let n = self.frames(s);
+                sum += self.probs[e * width + class] as f64 * n as f64;
+                frames += n;
+            }
+        }
+        if frames > 0 {
+            sum / frames as f64
+        } else {
+            0.0
+        }
+    }
+
+    /// Exchanges `piece`'s probabilities by `map` (class `c` takes the probability of class
+    /// `map[c]`) in every segment it is visible in.
+    pub fn mirror_piece(&mut self, piece: usize, map: &[usize], width: usize) {
+        let mut row = vec![0f32; width];
+        for i in 0..self.of_piece[piece].len() {
+            let s = self.of_piece[piece][i];
+            if let Some(e) = self.entry(s, piece) {
+                let probs = &mut self.probs[e * width..(e + 1) * width];
+                row.copy_from_slice(probs);
+                for (c, &m) in map.iter().enumerate().take(width) {
+                    probs[c] = row[m];
+                }
+            }
+        }
+    }
 }
