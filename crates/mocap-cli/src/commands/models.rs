@@ -104,7 +104,7 @@ pub fn run(args: Args) -> CmdResult {
         );
         outln!(
             "  features    {} variant, {} neighbours, window {} step {}, gaps <= {} filled, {} Hz low-pass",
-            f.get("variant").and_then(|v| v.as_str()).unwrap_or("?"),
+            variant_name(f),
             f.get("neighbours").and_then(|v| v.as_u64()).unwrap_or(0),
             f.get("window").and_then(|v| v.as_u64()).unwrap_or(0),
             f.get("step").and_then(|v| v.as_u64()).unwrap_or(0),
@@ -120,4 +120,22 @@ pub fn run(args: Args) -> CmdResult {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The variant as `mocap-label windows --variant` names it: `body` without a heading (a
+/// heading speed threshold of 1e9 m/s or more) is `upright`.
+fn variant_name(features: &serde_json::Value) -> &str {
+    let v = features
+        .get("variant")
+        .and_then(|v| v.as_str())
+        .unwrap_or("?");
+    let no_heading = features
+        .get("heading_min_speed")
+        .and_then(|v| v.as_f64())
+        .is_some_and(|s| s >= 1e9);
+    if v == "body" && no_heading {
+        "upright"
+    } else {
+        v
+    }
 }
