@@ -155,6 +155,10 @@ impl Default for FeatureConfig {
     }
 }
 
+/// The `heading_min_speed` (m/s) that no marker cloud reaches: [`Variant::Body`] with it
+/// keeps the lab's horizontal axes (the "upright" variant of `mocap-label windows`).
+pub const UPRIGHT_HEADING_SPEED: f64 = 1e9;
+
 /// Values per neighbour in a frame's feature vector: 3 coordinates, speed, acceleration,
 /// visibility flag.
 pub const PER_NEIGHBOUR: usize = 6;
@@ -166,6 +170,18 @@ impl FeatureConfig {
         match self.variant {
             Variant::Absolute => 5,
             Variant::Relative | Variant::Body => 2,
+        }
+    }
+
+    /// The variant's name as `mocap-label windows --variant` takes it: `relative`,
+    /// `absolute`, `body`, or `upright` for [`Variant::Body`] without a heading
+    /// (`heading_min_speed` at least [`UPRIGHT_HEADING_SPEED`]).
+    pub fn variant_name(&self) -> &'static str {
+        match self.variant {
+            Variant::Relative => "relative",
+            Variant::Absolute => "absolute",
+            Variant::Body if self.heading_min_speed >= UPRIGHT_HEADING_SPEED => "upright",
+            Variant::Body => "body",
         }
     }
 
@@ -240,6 +256,13 @@ mod tests {
             serde_json::from_str(r#"{"variant":"absolute","neighbours":3}"#).unwrap();
         assert_eq!(part.n_features(), 5 + 18);
         assert_eq!(part.window, 10);
+        assert_eq!(part.variant_name(), "absolute");
+        let upright = FeatureConfig {
+            variant: Variant::Body,
+            heading_min_speed: UPRIGHT_HEADING_SPEED,
+            ..FeatureConfig::default()
+        };
+        assert_eq!(upright.variant_name(), "upright");
         let mut bad = c.clone();
         bad.step = 0;
         assert!(bad.validate().is_err());

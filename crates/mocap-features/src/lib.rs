@@ -74,7 +74,7 @@ pub mod preprocess;
 pub mod reorder;
 pub mod windows;
 
-pub use config::{FeatureConfig, FilterConfig, Scales, Variant, Vertical};
+pub use config::{FeatureConfig, FilterConfig, Scales, Variant, Vertical, UPRIGHT_HEADING_SPEED};
 pub use export::{export, ExportOptions, ExportSummary, FileSource, MemorySource, TrialSource};
 pub use features::{compute_array, FeatureExtractor, ScaleAccumulator};
 pub use pieces::{split_pieces, split_pieces_with_gap, Piece};

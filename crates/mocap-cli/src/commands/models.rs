@@ -122,20 +122,10 @@ pub fn run(args: Args) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The variant as `mocap-label windows --variant` names it: `body` without a heading (a
-/// heading speed threshold of 1e9 m/s or more) is `upright`.
-fn variant_name(features: &serde_json::Value) -> &str {
-    let v = features
-        .get("variant")
-        .and_then(|v| v.as_str())
-        .unwrap_or("?");
-    let no_heading = features
-        .get("heading_min_speed")
-        .and_then(|v| v.as_f64())
-        .is_some_and(|s| s >= 1e9);
-    if v == "body" && no_heading {
-        "upright"
-    } else {
-        v
-    }
+/// The variant's name (`FeatureConfig::variant_name`), or `?` when the model's feature
+/// configuration does not parse.
+fn variant_name(features: &serde_json::Value) -> &'static str {
+    serde_json::from_value::<mocap_features::FeatureConfig>(features.clone())
+        .map(|c| c.variant_name())
+        .unwrap_or("?")
 }

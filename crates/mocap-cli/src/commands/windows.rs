@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use mocap_features::{export, ExportOptions, FeatureConfig, FileSource, Variant};
+use mocap_features::{
+    export, ExportOptions, FeatureConfig, FileSource, Variant, UPRIGHT_HEADING_SPEED,
+};
 use mocap_io::markerset::MarkerSet;
 
 use super::CmdResult;
@@ -106,7 +108,7 @@ pub fn run(args: Args) -> CmdResult {
             _ => Variant::Relative,
         };
         if v == "upright" {
-            cfg.heading_min_speed = 1e9;
+            cfg.heading_min_speed = UPRIGHT_HEADING_SPEED;
         }
     }
     if args.unlabelled_class {
