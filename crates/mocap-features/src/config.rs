@@ -133,6 +133,13 @@ pub struct FeatureConfig {
     /// anything else, so that they are neither classes, "unlabelled" windows nor
     /// neighbours.
     pub exclude_model_outputs: bool,
+    /// With [`Variant::Body`]: each window's forward axis is the horizontal direction from
+    /// the window's marker to the centroid of its neighbours (mean offsets over the
+    /// window) instead of the body frame's heading, so the features do not change when
+    /// the subject turns about the vertical and need no motion (static trials, treadmill).
+    /// Left = up x forward keeps the handedness: a left marker's features are not a right
+    /// marker's. The "local" variant of `mocap-label windows`. False in older models.
+    pub local_heading: bool,
 }
 
 impl Default for FeatureConfig {
@@ -151,6 +158,7 @@ impl Default for FeatureConfig {
             vertical: Vertical::Auto,
             heading_min_speed: 0.2,
             exclude_model_outputs: true,
+            local_heading: false,
         }
     }
 }
@@ -174,12 +182,14 @@ impl FeatureConfig {
     }
 
     /// The variant's name as `mocap-label windows --variant` takes it: `relative`,
-    /// `absolute`, `body`, or `upright` for [`Variant::Body`] without a heading
-    /// (`heading_min_speed` at least [`UPRIGHT_HEADING_SPEED`]).
+    /// `absolute`, `body`, `local` for [`Variant::Body`] with
+    /// [`FeatureConfig::local_heading`], or `upright` for [`Variant::Body`] without a
+    /// heading (`heading_min_speed` at least [`UPRIGHT_HEADING_SPEED`]).
     pub fn variant_name(&self) -> &'static str {
         match self.variant {
             Variant::Relative => "relative",
             Variant::Absolute => "absolute",
+            Variant::Body if self.local_heading => "local",
             Variant::Body if self.heading_min_speed >= UPRIGHT_HEADING_SPEED => "upright",
             Variant::Body => "body",
         }
@@ -263,6 +273,14 @@ mod tests {
             ..FeatureConfig::default()
         };
         assert_eq!(upright.variant_name(), "upright");
+        let local = FeatureConfig {
+            local_heading: true,
+            ..upright.clone()
+        };
+        assert_eq!(local.variant_name(), "local");
+        // Older configs (no local_heading key) keep the body frame's heading.
+        let old: FeatureConfig = serde_json::from_str(r#"{"variant":"body"}"#).unwrap();
+        assert!(!old.local_heading);
         let mut bad = c.clone();
         bad.step = 0;
         assert!(bad.validate().is_err());

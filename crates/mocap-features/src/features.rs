@@ -150,6 +150,71 @@ impl FeatureExtractor {
         Ok(())
     }
 
+    /// The window's axes for [`FeatureConfig::local_heading`]: forward is the horizontal
+    /// part of the mean over the first `k` candidates (the chosen neighbours) of their mean
+    /// offset from `m` over the frames both are visible; when that is shorter than
+    /// [`LOCAL_HEADING_MIN`], the first neighbour whose horizontal mean offset is not;
+    /// when none is, the body frame's `axes` unchanged.
+    #[allow(clippy::too_many_arguments)]
+    fn local_axes(
+        &self,
+        data: &[f64],
+        np: usize,
+        m: usize,
+        a: usize,
+        len: usize,
+        k: usize,
+        axes: [[f64; 3]; 3],
+    ) -> [[f64; 3]; 3] {
+        let up = axes[2];
+        let horizontal = |d: [f64; 3]| {
+            let u = dot(d, up);
+            [d[0] - u * up[0], d[1] - u * up[1], d[2] - u * up[2]]
+        };
+        let norm = |d: [f64; 3]| dot(d, d).sqrt();
+        let mut centroid = [0.0f64; 3];
+        let mut first_long: Option<[f64; 3]> = None;
+        for cand in &self.cands[..k] {
+            let q = cand.q as usize;
+            let (mut s, mut n) = ([0.0f64; 3], 0usize);
+            for t in 0..len {
+                let i = ((a + t) * np + m) * 3;
+                let j = ((a + t) * np + q) * 3;
+                if data[i].is_finite() && data[j].is_finite() {
+                    for c in 0..3 {
+                        s[c] += data[j + c] - data[i + c];
+                    }
+                    n += 1;
+                }
+            }
+            if n == 0 {
+                continue;
+            }
+            let h = horizontal([s[0] / n as f64, s[1] / n as f64, s[2] / n as f64]);
+            for c in 0..3 {
+                centroid[c] += h[c] / k as f64;
+            }
+            if first_long.is_none() && norm(h) >= LOCAL_HEADING_MIN {
+                first_long = Some(h);
+            }
+        }
+        let fwd = if norm(centroid) >= LOCAL_HEADING_MIN {
+            centroid
+        } else if let Some(h) = first_long {
+            h
+        } else {
+            return axes;
+        };
+        let n = norm(fwd);
+        let f = [fwd[0] / n, fwd[1] / n, fwd[2] / n];
+        let left = [
+            up[1] * f[2] - up[2] * f[1],
+            up[2] * f[0] - up[0] * f[2],
+            up[0] * f[1] - up[1] * f[0],
+        ];
+        [f, left, up]
+    }
+
     /// Computes one window into `o` (T x F).
     #[allow(clippy::too_many_arguments)]
     fn one(
@@ -241,6 +306,10 @@ impl FeatureExtractor {
             self.cands.select_nth_unstable_by(k - 1, cand_order);
         }
         self.cands[..k].sort_unstable_by(cand_order);
+        let axes = match axes {
+            Some(ax) if self.cfg.local_heading => Some(self.local_axes(data, np, m, a, len, k, ax)),
+            other => other,
+        };
         for slot in 0..k {
             let q = self.cands[slot].q as usize;
             // The neighbour's series replaces `c` (own positions are re-read from data).
@@ -298,6 +367,10 @@ impl FeatureExtractor {
         }
     }
 }
+
+/// Shortest horizontal offset (metres) that may define a window's forward axis with
+/// [`FeatureConfig::local_heading`] (5 mm: shorter ones turn with marker noise).
+pub const LOCAL_HEADING_MIN: f64 = 0.005;
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]

@@ -436,3 +436,87 @@ fn windows_counts() {
         5
     );
 }
+
+/// The local heading: a static scene (no motion, so no body heading) gives the same
+/// features however it is turned about the vertical, and its mirror image gives the
+/// features with every neighbour's left coordinate negated (handedness is kept).
+#[test]
+fn local_heading_is_turn_invariant_and_keeps_handedness() {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    let (nf, np) = (60, 12);
+    let mut base = Trial::new(nf, np, 100.0);
+    for p in 0..np {
+        let o: [f64; 3] = [
+            rng.random_range(-300.0..300.0),
+            rng.random_range(-300.0..300.0),
+            rng.random_range(0.0..1700.0),
+        ];
+        for f in 0..nf {
+            // A slow sway so that speeds are not all zero.
+            let s = 5.0 * (f as f64 * 0.1 + p as f64).sin();
+            base.set_point(
+                f,
+                p,
+                Some([(o[0] + s) as f32, o[1] as f32, (o[2] + s) as f32]),
+            );
+        }
+    }
+    let transform = |m: &dyn Fn([f64; 3]) -> [f64; 3]| {
+        let mut u = Trial::new(nf, np, 100.0);
+        for f in 0..nf {
+            for p in 0..np {
+                let v = base.point(f, p).map(|v| {
+                    let w = m([v[0] as f64, v[1] as f64, v[2] as f64]);
+                    [w[0] as f32, w[1] as f32, w[2] as f32]
+                });
+                u.set_point(f, p, v);
+            }
+        }
+        u
+    };
+    let turn = |ang: f64| {
+        let (c, s) = (ang.cos(), ang.sin());
+        move |v: [f64; 3]| [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
+    };
+    let mut cfg = FeatureConfig {
+        variant: Variant::Body,
+        neighbours: 5,
+        heading_min_speed: mocap_features::UPRIGHT_HEADING_SPEED,
+        local_heading: true,
+        ..FeatureConfig::default()
+    };
+    let feats = |t: &Trial, cfg: &FeatureConfig| {
+        let p = prepare(t, cfg);
+        let w = windows(&p, 0, cfg);
+        compute_array(&p, &w, cfg).unwrap()
+    };
+    let worst = |a: &ndarray::Array3<f32>, b: &ndarray::Array3<f32>| {
+        assert_eq!(a.shape(), b.shape());
+        a.iter()
+            .zip(b.iter())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0f32, f32::max)
+    };
+    let a = feats(&base, &cfg);
+    assert!(a.shape()[0] > 50);
+    for ang in [0.4, 1.9, 3.0] {
+        let b = feats(&transform(&turn(ang)), &cfg);
+        let w = worst(&a, &b);
+        assert!(w < 1e-3, "turned by {ang}: worst difference {w}");
+    }
+    // Mirror image (y -> -y): the left coordinate of every neighbour changes sign.
+    let mut m = feats(&transform(&|v| [v[0], -v[1], v[2]]), &cfg);
+    let own = cfg.own_features();
+    for mut row in m.rows_mut() {
+        for k in 0..cfg.neighbours {
+            row[own + k * PER_NEIGHBOUR + 1] *= -1.0;
+        }
+    }
+    let w = worst(&a, &m);
+    assert!(w < 1e-3, "mirror: worst difference {w}");
+    // Without the local heading, turning changes the features (the test can fail).
+    cfg.local_heading = false;
+    let a = feats(&base, &cfg);
+    let b = feats(&transform(&turn(1.9)), &cfg);
+    assert!(worst(&a, &b) > 0.01);
+}

@@ -56,7 +56,7 @@ pub struct Args {
     step: usize,
     /// Feature variant of the training windows (see `mocap-label windows --help`); the
     /// default, upright, labelled held-out trials best (README, "Built-in models").
-    #[arg(long, default_value = "upright", value_parser = ["relative", "absolute", "body", "upright"])]
+    #[arg(long, default_value = "upright", value_parser = ["relative", "absolute", "body", "upright", "local"])]
     variant: String,
     /// Seed of the synthetic data and of training.
     #[arg(long, default_value_t = 1)]

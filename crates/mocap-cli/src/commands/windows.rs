@@ -42,8 +42,10 @@ pub struct Args {
     neighbours: Option<usize>,
     /// Feature variant. `upright` is `body` without the heading: the detected vertical
     /// becomes the third coordinate, the horizontal axes stay the lab's (stored as
-    /// `body` with a heading speed threshold of 1e9 m/s).
-    #[arg(long, value_parser = ["relative", "absolute", "body", "upright"])]
+    /// `body` with a heading speed threshold of 1e9 m/s). `local` is `upright` with each
+    /// window turned about the vertical so that its neighbours' centroid lies ahead
+    /// (`local_heading`): the features no longer depend on where the subject faces.
+    #[arg(long, value_parser = ["relative", "absolute", "body", "upright", "local"])]
     variant: Option<String>,
     /// Give extraneous trajectories (labels not in the set) the class "unlabelled".
     #[arg(long)]
@@ -104,12 +106,13 @@ pub fn run(args: Args) -> CmdResult {
     if let Some(v) = &args.variant {
         cfg.variant = match v.as_str() {
             "absolute" => Variant::Absolute,
-            "body" | "upright" => Variant::Body,
+            "body" | "upright" | "local" => Variant::Body,
             _ => Variant::Relative,
         };
-        if v == "upright" {
+        if v == "upright" || v == "local" {
             cfg.heading_min_speed = UPRIGHT_HEADING_SPEED;
         }
+        cfg.local_heading = v == "local";
     }
     if args.unlabelled_class {
         cfg.unlabelled_class = true;
