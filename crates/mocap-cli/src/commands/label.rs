@@ -50,8 +50,8 @@ pub struct LabelOptions {
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Two pieces with the same label closer than this (mean distance, mm) are one marker
-    /// seen twice (a ghost) and both keep the label; farther apart, the less confident one
-    /// becomes unlabelled.
+    /// seen twice (a ghost) and both keep the label; farther apart, the one with less
+    /// evidence for it (confidence x frames) becomes unlabelled.
     #[arg(long)]
     pub ghost_distance: Option<f64>,
     /// Turn off the bilateral check (left/right pairs found on the wrong side of the body

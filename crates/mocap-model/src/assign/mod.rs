@@ -8,8 +8,9 @@
 //!    log-probability, with an "unlabelled" option per piece; no label twice in a segment.
 //! 4. A confidence-weighted vote over each piece's frames gives one label per piece.
 //! 5. Duplicates (overlapping pieces with one label): ghosts (near-identical paths) are kept
-//!    or merged ([`GhostPolicy`]); otherwise the less confident piece is banned from the
-//!    label and its segments re-solved, for up to `max_rounds` rounds.
+//!    or merged ([`GhostPolicy`]); otherwise the piece with less evidence for the label
+//!    (vote weight: confidence x frames) is banned from the label and its segments
+//!    re-solved, for up to `max_rounds` rounds.
 //! 6. The bilateral check ([`sides`]): pieces on the wrong side of the body for their label
 //!    get their left/right probabilities exchanged and steps 3-5 run again for them.
 //! 7. [`join`]: the pieces of each label become one trajectory.
@@ -225,9 +226,17 @@ fn duplicates(
                 let hi = spans[a].last.min(spans[b].last);
                 let ghost =
                     mean_distance(points, a, b, lo, hi).is_some_and(|d| d < s.ghost_distance);
+                // The evidence for the label is its vote weight, confidence x frames: a
+                // short ghost that the network is sure of does not take the label from the
+                // long trajectory it shadows (with mean confidence it did, and the real
+                // marker became unlabelled: 8 % of the marker frames with `--ghosts 3`).
+                let (wa, wb) = (
+                    conf[a] as f64 * spans[a].len() as f64,
+                    conf[b] as f64 * spans[b].len() as f64,
+                );
                 if ghost {
                     ghosts.push((a.min(b), a.max(b)));
-                } else if conf[a] > conf[b] || (conf[a] == conf[b] && a < b) {
+                } else if wa > wb || (wa == wb && a < b) {
                     conflicts.push((a, b));
                 } else {
                     conflicts.push((b, a));
@@ -396,7 +405,7 @@ impl State {
                 return ghosts;
             }
             if rounds >= s.max_rounds {
-                // Out of rounds: the less confident of each remaining pair becomes unlabelled.
+                // Out of rounds: the weaker of each remaining pair becomes unlabelled.
                 let mut losers: Vec<usize> = conflicts.iter().map(|c| c.1).collect();
                 losers.sort_unstable();
                 losers.dedup();

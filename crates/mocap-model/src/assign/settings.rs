@@ -38,7 +38,7 @@ pub struct AssignSettings {
     pub ghost_distance: f64,
     /// What to do with ghost pairs.
     pub ghost_policy: GhostPolicy,
-    /// Rounds of "demote the less confident duplicate, re-solve its segments" before the
+    /// Rounds of "demote the weaker duplicate (less confidence x frames), re-solve its segments" before the
     /// remaining duplicates are simply made unlabelled (default 8).
     pub max_rounds: usize,
     /// Whether the bilateral check runs (default true; see [`crate::assign::sides`]). It

@@ -223,13 +223,39 @@ fn ghosts_are_kept_or_merged() {
     assert_eq!(merge[[30, 0, 0]], 1.0);
     assert!(keep[[30, 0, 0]] == 0.0 || keep[[30, 0, 0]] == 2.0);
     assert_eq!(keep[[60, 0, 0]], 2.0);
-    // The same pieces far apart are a real duplicate: the less confident loses label 0.
+    // The same pieces far apart are a real duplicate: the weaker one loses label 0.
     let far = points(80, &spans);
     let b = assign(far.view(), &spans, &ws, &pr, C4, &AssignSettings::default());
     assert!(b.ghosts.is_empty());
     assert_eq!(b.label[0], Some(0));
     assert_ne!(b.label[1], Some(0));
     assert_eq!(b.demoted, vec![1]);
+}
+
+#[test]
+fn a_short_sure_duplicate_does_not_take_a_long_trajectory_label() {
+    // A (0..=199) is label 0 at 0.7; B (50..=69), 20 mm away (not a ghost by distance),
+    // is label 0 at 0.95. A has the evidence (0.7 x 200 frames against 0.95 x 20): B
+    // loses the label, A keeps it over all its frames.
+    let spans = [sp(0, 199), sp(50, 69)];
+    let (ws, pr) = tables(&spans, 4, |i, _| {
+        if i == 0 {
+            row(4, &[(0, 0.7), (1, 0.1)])
+        } else {
+            row(4, &[(0, 0.95), (2, 0.02)])
+        }
+    });
+    let mut pts = points(200, &spans);
+    for f in 50..=69 {
+        pts[[f, 1, 0]] = pts[[f, 0, 0]] + 20.0;
+        pts[[f, 1, 1]] = pts[[f, 0, 1]];
+        pts[[f, 1, 2]] = pts[[f, 0, 2]];
+    }
+    let a = assign(pts.view(), &spans, &ws, &pr, C4, &AssignSettings::default());
+    assert!(a.ghosts.is_empty());
+    assert_eq!(a.label[0], Some(0));
+    assert_ne!(a.label[1], Some(0));
+    assert_eq!(a.demoted, vec![1]);
 }
 
 #[test]
