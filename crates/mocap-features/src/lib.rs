@@ -24,6 +24,9 @@
 //! has F = 62. Neighbour k's `c` is:
 //! - relative: `p_k - p_m` in lab axes;
 //! - body: `p_k - p_m` in the window's body frame (forward, left, up; see [`body`]);
+//!   with `local_heading` ("local" variant) forward is instead the horizontal direction
+//!   from m to its K neighbours' centroid over the window (`FeatureConfig::local_heading`),
+//!   so the window does not depend on where the subject faces;
 //! - absolute: `p_k` in lab axes.
 //!
 //! Units: positions in metres (converted from the trial's units), `|v|` and `|a|` are the
