@@ -101,3 +101,35 @@ fn windows_errors_exit_1() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("window"));
 }
+
+/// `--variant upright` and `--variant local` are stored as the body variant with the lab's
+/// horizontal axes or the per-window local heading, as models and `models` read them.
+#[test]
+fn variants_are_stored_in_the_config() {
+    let d = tempfile::tempdir().unwrap();
+    let s = sample();
+    for (v, local) in [("upright", false), ("local", true), ("body", false)] {
+        let out = d.path().join(v);
+        let o = run(&[
+            "windows",
+            "--markerset",
+            "plug-in-gait",
+            "--variant",
+            v,
+            "--step",
+            "50",
+            "--out",
+            out.to_str().unwrap(),
+            s.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let c = &manifest(&out)["config"];
+        assert_eq!(c["variant"], "body", "{v}");
+        assert_eq!(c["local_heading"], local, "{v}");
+        assert_eq!(
+            c["heading_min_speed"].as_f64().unwrap() >= 1e9,
+            v != "body",
+            "{v}"
+        );
+    }
+}
