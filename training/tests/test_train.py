@@ -142,3 +142,20 @@ def test_convert_pt_to_safetensors(tiny_windows, tmp_path):
     assert cli(["convert", str(tmp_path / "x" / "model.pt")]) == 0
     again = load_file(str(tmp_path / "x" / "model.safetensors"))
     assert set(ref) == set(again) and all(torch.equal(ref[k], again[k]) for k in ref)
+
+
+def test_tune_search_with_ray(tiny_windows, tmp_path):
+    """A real (tiny) Ray Tune search when ray is installed: 2 samples x 1 epoch, best.json
+    holds a configuration from the search space. Skipped without ray (CI installs only the
+    pinned requirements)."""
+    pytest.importorskip("ray")
+    from mocap_train.tune import SPACE, tune
+
+    best = tune(tiny_windows, tmp_path / "t", samples=2, max_epochs=1, cpus_per_trial=1)
+    saved = json.loads((tmp_path / "t" / "best.json").read_text())
+    assert saved == best
+    cfg = best["best_config"]
+    assert set(cfg) == set(SPACE)
+    assert cfg["layers"] in SPACE["layers"][1] and cfg["batch"] in SPACE["batch"][1]
+    assert 0.15 <= cfg["dropout"] <= 0.19 and 1e-5 <= cfg["lr"] <= 1e-2
+    assert 0.0 <= best["val_acc"] <= 1.0
