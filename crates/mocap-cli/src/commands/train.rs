@@ -54,8 +54,9 @@ pub struct Args {
     /// trial for more trials; labelling always covers every frame).
     #[arg(long, default_value_t = 80)]
     step: usize,
-    /// Feature variant of the training windows (see `mocap-label windows --help`); the
-    /// default, upright, labelled held-out trials best (README, "Built-in models").
+    /// Feature variant of the training windows (see `mocap-label windows --help`). The
+    /// default, upright, labelled the real Plug-in Gait trials best; `local` gives the
+    /// higher accuracy on held-out synthetic trials (README, "Built-in models").
     #[arg(long, default_value = "upright", value_parser = ["relative", "absolute", "body", "upright", "local"])]
     variant: String,
     /// Seed of the synthetic data and of training.
