@@ -114,3 +114,67 @@ fn builtin_plug_in_gait_labels_the_real_sample() {
 /// so that a regression in features, network or assignment fails these tests.
 const ACCURACY_FLOOR: f64 = 0.95;
 const REAL_FLOOR: f64 = 0.6;
+
+/// The built-in ior-full model (local features) on a held-out synthetic squat: accurate
+/// with occlusions and ghosts, and the same labels when the whole trial is turned about
+/// the vertical (the local heading makes the features independent of where the subject
+/// faces).
+#[test]
+fn builtin_ior_full_labels_a_held_out_trial_however_it_is_turned() {
+    let model = Model::builtin("ior-full").expect("the ior-full model is built in");
+    let set = model.meta().markerset.clone();
+    let labeler = one_thread(model);
+    let cfg = SynthConfig {
+        markerset: set.clone(),
+        tasks: vec![TaskWeight {
+            task: Task::Squat,
+            weight: 1.0,
+        }],
+        frames: 400,
+        frames_max: None,
+        rate: 100.0,
+        vertical: mocap_label::synth::Vertical::Z,
+        ..SynthConfig::default()
+    };
+    // A seed outside the training seeds (2000001 and up).
+    let trial = generate(&cfg, 777_101).expect("generate").trial;
+    let hard = Corruption {
+        occlusions: 5.0,
+        ghosts: 3.0,
+        seed: 5,
+        ..Corruption::default()
+    };
+    let s = label_and_score(&labeler, &trial, &hard);
+    eprintln!("ior-full squat, occluded + ghosts: accuracy {:.4}", s.accuracy);
+    assert!(s.accuracy >= 0.9, "accuracy {} below 0.9", s.accuracy);
+    // Turned by 2 rad about Z: the same pieces (same shuffle seed) get the same labels.
+    let mut turned = trial.clone();
+    let (c, sn) = (2.0f32.cos(), 2.0f32.sin());
+    for f in 0..trial.frames() {
+        for p in 0..trial.n_points() {
+            if let Some(v) = trial.point(f, p) {
+                turned.set_point(f, p, Some([c * v[0] - sn * v[1], sn * v[0] + c * v[1], v[2]]));
+            }
+        }
+    }
+    let clean = Corruption {
+        seed: 9,
+        ..Corruption::default()
+    };
+    let a = prepare(&trial, &set, &clean);
+    let b = prepare(&turned, &set, &clean);
+    let la = labeler.label(&a.trial).expect("label");
+    let lb = labeler.label(&b.trial).expect("label");
+    assert_eq!(la.pieces.len(), lb.pieces.len());
+    let same = la
+        .pieces
+        .iter()
+        .zip(&lb.pieces)
+        .filter(|(x, y)| x.label == y.label)
+        .count();
+    assert!(
+        same + 1 >= la.pieces.len(),
+        "{same} of {} pieces kept their label when the trial was turned",
+        la.pieces.len()
+    );
+}

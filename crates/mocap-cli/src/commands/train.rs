@@ -8,6 +8,11 @@ use mocap_io::markerset::MarkerSet;
 
 use super::CmdResult;
 
+/// Epochs of the fast preset when `--epochs` is not given: with the other defaults (3,000
+/// synthetic trials, step 150, local features) ior-full reached 0.984 held-out window
+/// accuracy in 24 minutes on 2 cores (training/README.md).
+const FAST_EPOCHS: usize = 8;
+
 /// Train a model for a marker set: generate synthetic trials, add your own labelled trials,
 /// export feature windows, run the PyTorch trainer, and check the model loads.
 #[derive(clap::Args)]
@@ -33,7 +38,7 @@ pub struct Args {
     #[arg(long)]
     trials: Option<PathBuf>,
     /// Number of synthetic trials to generate.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 3000)]
     synthetic: usize,
     /// Task mix for the synthetic trials (see `mocap-label synth --help`).
     #[arg(
@@ -44,7 +49,8 @@ pub struct Args {
     /// Frames per synthetic trial (drawn up to twice this).
     #[arg(long, default_value_t = 250)]
     frames: usize,
-    /// Training epochs (default: the preset's).
+    /// Training epochs (default: 8 with the fast preset, as measured in
+    /// training/README.md; the preset's own otherwise).
     #[arg(long)]
     epochs: Option<usize>,
     /// Trainer preset: fast (default) or thesis.
@@ -52,12 +58,12 @@ pub struct Args {
     preset: String,
     /// Step between window starts for the training set (the default trades windows of one
     /// trial for more trials; labelling always covers every frame).
-    #[arg(long, default_value_t = 80)]
+    #[arg(long, default_value_t = 150)]
     step: usize,
     /// Feature variant of the training windows (see `mocap-label windows --help`). The
-    /// default, upright, labelled the real Plug-in Gait trials best; `local` gives the
-    /// higher accuracy on held-out synthetic trials (README, "Built-in models").
-    #[arg(long, default_value = "upright", value_parser = ["relative", "absolute", "body", "upright", "local"])]
+    /// default, local, gives the highest accuracy on held-out synthetic trials; for
+    /// Plug-in Gait, upright labelled the real trials better (README, "Built-in models").
+    #[arg(long, default_value = "local", value_parser = ["relative", "absolute", "body", "upright", "local"])]
     variant: String,
     /// Seed of the synthetic data and of training.
     #[arg(long, default_value_t = 1)]
@@ -229,7 +235,10 @@ pub fn run(args: Args) -> CmdResult {
             "--threads",
             &args.threads.to_string(),
         ]);
-    if let Some(e) = args.epochs {
+    if let Some(e) = args
+        .epochs
+        .or(if args.preset == "fast" { Some(FAST_EPOCHS) } else { None })
+    {
         cmd.args(["--epochs", &e.to_string()]);
     }
     if args.resume {
