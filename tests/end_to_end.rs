@@ -145,7 +145,10 @@ fn builtin_ior_full_labels_a_held_out_trial_however_it_is_turned() {
         ..Corruption::default()
     };
     let s = label_and_score(&labeler, &trial, &hard);
-    eprintln!("ior-full squat, occluded + ghosts: accuracy {:.4}", s.accuracy);
+    eprintln!(
+        "ior-full squat, occluded + ghosts: accuracy {:.4}",
+        s.accuracy
+    );
     assert!(s.accuracy >= 0.9, "accuracy {} below 0.9", s.accuracy);
     // Turned by 2 rad about Z: the same pieces (same shuffle seed) get the same labels.
     let mut turned = trial.clone();
@@ -153,7 +156,11 @@ fn builtin_ior_full_labels_a_held_out_trial_however_it_is_turned() {
     for f in 0..trial.frames() {
         for p in 0..trial.n_points() {
             if let Some(v) = trial.point(f, p) {
-                turned.set_point(f, p, Some([c * v[0] - sn * v[1], sn * v[0] + c * v[1], v[2]]));
+                turned.set_point(
+                    f,
+                    p,
+                    Some([c * v[0] - sn * v[1], sn * v[0] + c * v[1], v[2]]),
+                );
             }
         }
     }

@@ -235,10 +235,12 @@ pub fn run(args: Args) -> CmdResult {
             "--threads",
             &args.threads.to_string(),
         ]);
-    if let Some(e) = args
-        .epochs
-        .or(if args.preset == "fast" { Some(FAST_EPOCHS) } else { None })
-    {
+    let epochs = match (args.epochs, args.preset.as_str()) {
+        (Some(e), _) => Some(e),
+        (None, "fast") => Some(FAST_EPOCHS),
+        (None, _) => None,
+    };
+    if let Some(e) = epochs {
         cmd.args(["--epochs", &e.to_string()]);
     }
     if args.resume {
