@@ -207,12 +207,7 @@ impl FeatureExtractor {
         };
         let n = norm(fwd);
         let f = [fwd[0] / n, fwd[1] / n, fwd[2] / n];
-        let left = [
-            up[1] * f[2] - up[2] * f[1],
-            up[2] * f[0] - up[0] * f[2],
-            up[0] * f[1] - up[1] * f[0],
-        ];
-        [f, left, up]
+        [f, crate::body::cross(up, f), up]
     }
 
     /// Computes one window into `o` (T x F).
