@@ -133,3 +133,37 @@ fn variants_are_stored_in_the_config() {
         );
     }
 }
+
+/// `--own-height` adds one value per frame (F = 3 + 6 K) and is stored; with the
+/// relative variant it is refused, naming the setting.
+#[test]
+fn own_height_is_stored_and_needs_a_body_variant() {
+    let d = tempfile::tempdir().unwrap();
+    let s = sample();
+    let out = d.path().join("h");
+    let args = |variant: &str, out: &std::path::Path| {
+        run(&[
+            "windows",
+            "--markerset",
+            "plug-in-gait",
+            "--variant",
+            variant,
+            "--own-height",
+            "--step",
+            "50",
+            "--out",
+            out.to_str().unwrap(),
+            s.to_str().unwrap(),
+        ])
+    };
+    let o = args("local", &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = manifest(&out);
+    assert_eq!(m["config"]["own_height"], true);
+    assert_eq!(m["config"]["neighbours"], 10);
+    assert_eq!(m["features"], 63, "{m}");
+    let o = args("relative", &d.path().join("r"));
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("own_height"), "{e}");
+}

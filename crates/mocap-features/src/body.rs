@@ -14,6 +14,11 @@
 //!   heading; a trial that never moves (treadmill, static trial) uses the first
 //!   horizontal lab axis (X for Z-up and Y-up labs, Y for X-up) as forward.
 //! - Left = up x forward; body coordinates of a vector d are (d.forward, d.left, d.up).
+//! - Floor: the median over frames of each frame's low height (the up coordinate of the
+//!   visible point at the 10 % quantile, the lowest when fewer than ten are visible), so
+//!   a few points below the floor (a stray reconstruction, a lab-origin marker) or a
+//!   flight phase do not move it. It is the level of the foot markers, not the floor
+//!   plane itself, and is used by [`crate::config::FeatureConfig::own_height`].
 
 use ndarray::Array3;
 
@@ -30,6 +35,9 @@ pub struct BodyFrame {
     pub forward: Vec<[f64; 3]>,
     /// Whether any frame had enough motion to define the heading.
     pub moving: bool,
+    /// Floor level along the up vector, metres (see the module docs); 0 when no frame
+    /// has a visible point.
+    pub floor: f64,
 }
 
 impl BodyFrame {
@@ -161,11 +169,13 @@ impl BodyFrame {
                 out
             })
             .collect();
+        let floor = floor_level(pts, up_axis, up_sign);
         BodyFrame {
             up_axis,
             up_sign,
             forward,
             moving,
+            floor,
         }
     }
 
@@ -190,6 +200,33 @@ impl BodyFrame {
         }
         let left = cross(up, f);
         [f, left, up]
+    }
+}
+
+/// Floor level (module docs): median over frames of the 10 % quantile of the visible
+/// points' heights along `up_sign` x axis `up_axis`.
+fn floor_level(pts: &Array3<f64>, up_axis: usize, up_sign: f64) -> f64 {
+    let (nf, np) = (pts.shape()[0], pts.shape()[1]);
+    let mut col: Vec<f64> = Vec::with_capacity(np);
+    let mut lows: Vec<f64> = Vec::with_capacity(nf);
+    for f in 0..nf {
+        col.clear();
+        col.extend(
+            (0..np)
+                .filter(|&p| pts[[f, p, 0]].is_finite())
+                .map(|p| up_sign * pts[[f, p, up_axis]]),
+        );
+        if col.is_empty() {
+            continue;
+        }
+        let k = col.len() / 10;
+        let (_, low, _) = col.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+        lows.push(*low);
+    }
+    if lows.is_empty() {
+        0.0
+    } else {
+        median(&mut lows)
     }
 }
 

@@ -140,6 +140,12 @@ pub struct FeatureConfig {
     /// Left = up x forward keeps the handedness: a left marker's features are not a right
     /// marker's. The "local" variant of `mocap-label windows`. False in older models.
     pub local_heading: bool,
+    /// With [`Variant::Body`]: the own block starts with the window's marker's height
+    /// above the trial's floor level ([`crate::body::BodyFrame::floor`]), in metres and
+    /// unscaled (it is of order 1). Relative positions alone cannot tell a leg from an
+    /// arm (both are chains of markers); the height can. `mocap-label windows
+    /// --own-height`. False in older models.
+    pub own_height: bool,
 }
 
 impl Default for FeatureConfig {
@@ -159,6 +165,7 @@ impl Default for FeatureConfig {
             heading_min_speed: 0.2,
             exclude_model_outputs: true,
             local_heading: false,
+            own_height: false,
         }
     }
 }
@@ -173,10 +180,13 @@ pub const PER_NEIGHBOUR: usize = 6;
 
 impl FeatureConfig {
     /// Number of values of the per-frame block of the window's own marker:
-    /// 2 (speed, acceleration), or 5 for [`Variant::Absolute`] (x, y, z, speed, acceleration).
+    /// 2 (speed, acceleration), 3 for [`Variant::Body`] with
+    /// [`FeatureConfig::own_height`] (height, speed, acceleration), or 5 for
+    /// [`Variant::Absolute`] (x, y, z, speed, acceleration).
     pub fn own_features(&self) -> usize {
         match self.variant {
             Variant::Absolute => 5,
+            Variant::Body if self.own_height => 3,
             Variant::Relative | Variant::Body => 2,
         }
     }
@@ -206,7 +216,8 @@ impl FeatureConfig {
     }
 
     /// Checks the settings: window >= 1, step >= 1, filter order 1..=8, finite positive
-    /// cut-off, finite positive scales.
+    /// cut-off, finite positive scales, `own_height` and `local_heading` only with
+    /// [`Variant::Body`].
     pub fn validate(&self) -> Result<(), Error> {
         let bad = |s: String| Err(Error::Config(s));
         if self.window == 0 {
@@ -227,6 +238,17 @@ impl FeatureConfig {
             }
             if !(self.filter.cutoff_hz.is_finite() && self.filter.cutoff_hz > 0.0) {
                 return bad(format!("filter cut-off {} Hz", self.filter.cutoff_hz));
+            }
+        }
+        for (on, name) in [
+            (self.own_height, "own_height"),
+            (self.local_heading, "local_heading"),
+        ] {
+            if on && self.variant != Variant::Body {
+                return bad(format!(
+                    "{name} needs the body variant (it uses the detected vertical), not {}",
+                    self.variant_name()
+                ));
             }
         }
         if !(self.heading_min_speed.is_finite() && self.heading_min_speed >= 0.0) {

@@ -52,6 +52,8 @@ pub struct FeatureExtractor {
     cnt: Vec<u32>,
     speed: Vec<f64>,
     acc: Vec<f64>,
+    /// Floor level of the trial being computed (body frame), metres.
+    floor: f64,
 }
 
 impl FeatureExtractor {
@@ -73,6 +75,7 @@ impl FeatureExtractor {
             cnt: Vec::new(),
             speed: vec![0.0; t],
             acc: vec![0.0; t],
+            floor: 0.0,
         }
     }
 
@@ -125,6 +128,7 @@ impl FeatureExtractor {
             }
             (_, b) => b.as_ref(),
         };
+        self.floor = body.map_or(0.0, |b| b.floor);
         let rate = if self.cfg.rate_scaled && prepared.rate.is_finite() && prepared.rate > 0.0 {
             prepared.rate
         } else {
@@ -245,11 +249,20 @@ impl FeatureExtractor {
             &mut self.acc,
         );
         let own = self.cfg.own_features();
+        let height = match (self.cfg.own_height, axes) {
+            (true, Some(ax)) => Some((ax[2], self.floor)),
+            _ => None,
+        };
         for t in 0..len {
             let row = &mut o[t * f..t * f + own];
             if self.cfg.variant == Variant::Absolute {
                 for (r, c) in row.iter_mut().zip(self.c[t]) {
                     *r = (c / s.position) as f32;
+                }
+            }
+            if let Some((up, floor)) = height {
+                if self.vis[t] {
+                    row[0] = (dot(up, self.c[t]) - floor) as f32;
                 }
             }
             row[own - 2] = (self.speed[t] / s.own_velocity) as f32;

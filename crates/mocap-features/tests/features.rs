@@ -520,3 +520,105 @@ fn local_heading_is_turn_invariant_and_keeps_handedness() {
     let b = feats(&transform(&turn(1.9)), &cfg);
     assert!(worst(&a, &b) > 0.01);
 }
+
+/// The own height: the first value of the own block is the marker's height above the
+/// trial's floor level (the foot-marker level, here 20 mm), whatever the lab's vertical
+/// axis and wherever the floor plane lies; a stray point far below does not move it,
+/// and the rest of the window is the same as without the height.
+#[test]
+fn own_height_is_the_height_above_the_floor_level() {
+    let (nf, np) = (40, 12);
+    // Four "foot" markers at 20 mm and eight up to a head at 1.60 m (mm); the marker
+    // at 0.90 m is a hand.
+    let heights = [
+        20.0, 20.0, 20.0, 20.0, 300.0, 500.0, 700.0, 1000.0, 1200.0, 1400.0, 1600.0, 900.0,
+    ];
+    let build = |up: usize, lift: f64, stray: bool| {
+        let mut t = Trial::new(nf, np + stray as usize, 100.0);
+        for f in 0..nf {
+            for (p, h) in heights.iter().enumerate() {
+                let s = 3.0 * (f as f64 * 0.2 + p as f64).sin();
+                let mut v = [
+                    100.0 * (p % 4) as f64 + s,
+                    80.0 * (p / 4) as f64,
+                    100.0 * (p % 4) as f64,
+                ];
+                v[up] = h + lift + s;
+                t.set_point(f, p, Some([v[0] as f32, v[1] as f32, v[2] as f32]));
+            }
+            if stray {
+                let mut v = [0.0f32; 3];
+                v[up] = (lift - 2000.0) as f32;
+                t.set_point(f, np, Some(v));
+            }
+        }
+        t
+    };
+    let cfg = FeatureConfig {
+        variant: Variant::Body,
+        neighbours: 4,
+        heading_min_speed: mocap_features::UPRIGHT_HEADING_SPEED,
+        local_heading: true,
+        own_height: true,
+        ..FeatureConfig::default()
+    };
+    assert_eq!(cfg.own_features(), 3);
+    assert_eq!(cfg.n_features(), 3 + 4 * PER_NEIGHBOUR);
+    let height_of = |t: &Trial, p: u32| {
+        let pr = prepare(t, &cfg);
+        let w = [Window {
+            trial: 0,
+            marker: p,
+            first: 10,
+            last: 19,
+        }];
+        let x = compute_array(&pr, &w, &cfg).unwrap();
+        x[[0, 5, 0]] as f64
+    };
+    for (up, lift, stray) in [
+        (2, 0.0, false),
+        (1, 0.0, false),
+        (2, 750.0, false),
+        (2, 0.0, true),
+    ] {
+        let t = build(up, lift, stray);
+        let head = height_of(&t, 10);
+        let hand = height_of(&t, 11);
+        assert!(
+            (head - 1.58).abs() < 0.01,
+            "up {up} lift {lift} stray {stray}: head {head}"
+        );
+        assert!(
+            (hand - 0.88).abs() < 0.01,
+            "up {up} lift {lift} stray {stray}: hand {hand}"
+        );
+    }
+    // Everything after the height is the window without it.
+    let t = build(2, 0.0, false);
+    let mut plain = cfg.clone();
+    plain.own_height = false;
+    let pr = prepare(&t, &cfg);
+    let w = windows(&pr, 0, &cfg);
+    let a = compute_array(&pr, &w, &cfg).unwrap();
+    let b = compute_array(&prepare(&t, &plain), &w, &plain).unwrap();
+    let worst = a
+        .slice(ndarray::s![.., .., 1..])
+        .iter()
+        .zip(b.iter())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-6, "{worst}");
+    // Only the body variants know the vertical.
+    let rel = FeatureConfig {
+        own_height: true,
+        ..FeatureConfig::default()
+    };
+    let e = rel.validate().unwrap_err().to_string();
+    assert!(e.contains("own_height"), "{e}");
+    let rel = FeatureConfig {
+        local_heading: true,
+        ..FeatureConfig::default()
+    };
+    let e = rel.validate().unwrap_err().to_string();
+    assert!(e.contains("local_heading"), "{e}");
+}

@@ -65,6 +65,10 @@ pub struct Args {
     /// Plug-in Gait, upright labelled the real trials better (README, "Built-in models").
     #[arg(long, default_value = "local", value_parser = ["relative", "absolute", "body", "upright", "local"])]
     variant: String,
+    /// Add the marker's height above the floor level to the features (`mocap-label
+    /// windows --own-height`; not with the relative or absolute variant).
+    #[arg(long)]
+    own_height: bool,
     /// Seed of the synthetic data and of training.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -212,6 +216,9 @@ pub fn run(args: Args) -> CmdResult {
         .args(["--variant", &args.variant])
         .arg("--out")
         .arg(&windows);
+        if args.own_height {
+            cmd.arg("--own-height");
+        }
         if args.synthetic > 0 {
             cmd.arg(&synth);
         }

@@ -47,6 +47,10 @@ pub struct Args {
     /// (`local_heading`): the features no longer depend on where the subject faces.
     #[arg(long, value_parser = ["relative", "absolute", "body", "upright", "local"])]
     variant: Option<String>,
+    /// Add the marker's height above the trial's floor level to its own block
+    /// (`own_height`; body, upright and local variants only): it tells a leg from an arm.
+    #[arg(long)]
+    own_height: bool,
     /// Give extraneous trajectories (labels not in the set) the class "unlabelled".
     #[arg(long)]
     unlabelled_class: bool,
@@ -113,6 +117,9 @@ pub fn run(args: Args) -> CmdResult {
             cfg.heading_min_speed = UPRIGHT_HEADING_SPEED;
         }
         cfg.local_heading = v == "local";
+    }
+    if args.own_height {
+        cfg.own_height = true;
     }
     if args.unlabelled_class {
         cfg.unlabelled_class = true;
