@@ -260,13 +260,17 @@ pub const HIP_R: V3 = [-0.0707, -0.0661, 0.0835];
 /// Knee (tibia origin) in the femur frame at full extension (gait2354 `knee_r` splines at 0).
 pub const KNEE: V3 = [-0.0052, -0.3953, 0.0];
 /// Ankle (talus origin) in the tibia frame (gait2354 `ankle_r`).
-pub const ANKLE: V3 = [0.0, -0.43, 0.0];
+/// Right side; 35 mm medial of gait2354's (see [`crate::landmarks::ANKLE_MEDIAL`]).
+pub const ANKLE: V3 = [0.0, -0.43, -crate::landmarks::ANKLE_MEDIAL];
 /// Subtalar (calcaneus origin) in the talus frame (gait2354 `subtalar_r`).
 pub const SUBTALAR_R: V3 = [-0.04877, -0.04195, 0.00792];
 /// MTP (toes origin) in the calcaneus frame (gait2354 `mtp_r`).
 pub const MTP_R: V3 = [0.1788, -0.002, 0.00108];
-/// Lumbar joint (torso origin) in the pelvis frame (gait2354 `back`).
-pub const BACK: V3 = [-0.1007, 0.0815, 0.0];
+/// Lumbar joint (torso origin) in the pelvis frame: gait2354's `back` moved 50 mm
+/// forward (x -0.1007 there). With gait2354's, the C7, T10, CLAV, STRN, shoulder and head
+/// markers stood 4-9 cm further back relative to the four pelvis markers than in three
+/// real Plug-in Gait trials (two static, one walking), which agree within 2-3 cm.
+pub const BACK: V3 = [-0.0507, 0.0815, 0.0];
 /// Neck joint (head origin) in the torso frame (estimated at the C7/T1 level from the
 /// gait2354 acromion and head-top markers).
 pub const NECK: V3 = [-0.02, 0.45, 0.0];
@@ -355,7 +359,7 @@ impl Body {
             MTP_R,
             m(HIP_R),
             KNEE,
-            ANKLE,
+            m(ANKLE),
             m(SUBTALAR_R),
             m(MTP_R),
             BACK,

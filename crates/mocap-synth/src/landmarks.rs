@@ -581,7 +581,7 @@ pub fn landmark(label: &str) -> Option<Landmark> {
         return Some(RBAK);
     }
     if let Some((_, m)) = MIDLINE.iter().find(|(n, _)| *n == l) {
-        return Some(*m);
+        return Some(adjusted(*m));
     }
     let (side, rest) = l.split_at(1.min(l.len()));
     let right = match side {
@@ -590,7 +590,24 @@ pub fn landmark(label: &str) -> Option<Landmark> {
         _ => return None,
     };
     let (_, m) = BILATERAL.iter().find(|(n, _)| *n == rest)?;
-    Some(if right { *m } else { m.mirrored() })
+    let m = adjusted(*m);
+    Some(if right { m } else { m.mirrored() })
+}
+
+/// Medial shift of the ankle joint (metres, tibia frame, right side) from gait2354's
+/// straight shank: the shank leans inward so that the ankle and heel markers of real
+/// trials, 8-13 cm from the midline in standing and walking, are not 15-17 cm away.
+/// Tibia landmarks move with the shank in proportion to their depth below the knee
+/// ([`crate::body::ANKLE`] includes it).
+pub const ANKLE_MEDIAL: f64 = 0.035;
+
+/// A built-in right-side or midline landmark with the anatomical correction above.
+fn adjusted(mut m: Landmark) -> Landmark {
+    if m.segment == seg::TIBIA_R {
+        let depth = (-m.pos[1] / -crate::body::ANKLE[1]).clamp(0.0, 1.2);
+        m.pos[2] -= ANKLE_MEDIAL * depth;
+    }
+    m
 }
 
 impl Landmark {

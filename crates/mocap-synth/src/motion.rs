@@ -254,7 +254,8 @@ impl Motion {
         p[q::PRO_SUP_R] += d(40.0 + 40.0 * v[8]);
         p[q::PRO_SUP_L] += d(40.0 + 40.0 * v[8]);
         self.breath(t, pose);
-        pose.0[q::LUMBAR_EXT] += d(1.0) * (pose.0[q::BREATH] - 0.5);
+        // Trunk posture: 2 degrees of extension to 4 of flexion, and breathing.
+        pose.0[q::LUMBAR_EXT] += d(2.0 - 6.0 * v[9]) + d(1.0) * (pose.0[q::BREATH] - 0.5);
     }
 
     /// Walking or running back and forth: straight stretches of 2.5-4.5 s (1.2-2 s running)
@@ -321,7 +322,10 @@ impl Motion {
         p[q::PELVIS_TILT] += series(&GAIT_PELVIS_TILT, &hr, false) + lean;
         p[q::LUMBAR_BEND] -= series(&GAIT_PELVIS_LIST, &hr, false) * a;
         p[q::LUMBAR_ROT] -= series(&GAIT_PELVIS_ROT, &hr, false) * a;
-        p[q::LUMBAR_EXT] += d(2.0 * v[7]);
+        // Trunk posture: from 3 degrees of extension to 8 of flexion (real walkers lean
+        // forward a little; a Plug-in Gait walking trial's C7 is 8 cm ahead of the
+        // generated ones without it).
+        p[q::LUMBAR_EXT] += d(3.0 - 11.0 * v[7]);
         if run {
             // Flight phases after each toe-off (two per stride).
             let s = (2.0 * phase - 1.9).sin();

@@ -257,3 +257,145 @@ fn synthetic_covers_real_plug_in_gait() {
         "synthetic ranges miss the real ones: {failures:?}"
     );
 }
+
+/// Markers whose mean position relative to the pelvis markers is compared in standing.
+/// Not the head (neck posture varies between subjects by more than the tolerance), the
+/// arms (static trials are taken from arms-down to T-pose), the toes (toe-out) or the
+/// wand markers THI and TIB (placed freely along the segment).
+const POSTURE_MARKERS: &[&str] = &[
+    "C7", "T10", "CLAV", "STRN", "LSHO", "RSHO", "LKNE", "RKNE", "LANK", "RANK", "LHEE", "RHEE",
+];
+
+/// Tolerance of the standing posture check, mm (forward and lateral separately).
+const POSTURE_TOL: f64 = 50.0;
+
+/// Per marker, the mean over frames of its position in the per-frame pelvis frame
+/// (origin the mean of LASI, RASI, LPSI, RPSI; left from RASI to LASI, horizontal;
+/// forward = left x up), as (forward, left, height) in mm; the up axis is the lab axis
+/// along which the head is farthest from the ankles.
+fn pelvis_frame_means(t: &Trial) -> Option<Vec<(String, [f64; 3])>> {
+    let s = mm(t);
+    let idx = |l: &str| index(t, l);
+    let (a, b, c, d) = (idx("LASI")?, idx("RASI")?, idx("LPSI")?, idx("RPSI")?);
+    let mean_of = |p: usize| -> Option<[f64; 3]> {
+        let mut m = [0.0; 3];
+        let mut n = 0.0;
+        for f in 0..t.frames() {
+            if let Some(v) = t.point(f, p) {
+                for k in 0..3 {
+                    m[k] += v[k] as f64;
+                }
+                n += 1.0;
+            }
+        }
+        (n > 0.0).then(|| m.map(|x| x / n))
+    };
+    let (head, ank) = (mean_of(idx("C7")?)?, mean_of(idx("LANK")?)?);
+    let up_axis = (0..3).max_by(|&i, &j| {
+        (head[i] - ank[i])
+            .abs()
+            .total_cmp(&(head[j] - ank[j]).abs())
+    })?;
+    let sign = (head[up_axis] - ank[up_axis]).signum();
+    let mut up = [0.0; 3];
+    up[up_axis] = sign;
+    let mut out = Vec::new();
+    for m in POSTURE_MARKERS {
+        let Some(q) = idx(m) else { continue };
+        let (mut acc, mut n) = ([0.0; 3], 0.0);
+        for f in 0..t.frames() {
+            let pts: Option<Vec<[f32; 3]>> =
+                [a, b, c, d, q].iter().map(|&i| t.point(f, i)).collect();
+            let Some(pts) = pts else { continue };
+            let v = |i: usize| pts[i].map(|x| x as f64 * s);
+            let o: [f64; 3] = std::array::from_fn(|k| (0..4).map(|p| v(p)[k]).sum::<f64>() / 4.0);
+            let l0: [f64; 3] = std::array::from_fn(|k| v(0)[k] - v(1)[k]);
+            let lu: f64 = (0..3).map(|k| l0[k] * up[k]).sum();
+            let l: [f64; 3] = std::array::from_fn(|k| l0[k] - lu * up[k]);
+            let ln = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+            let l = l.map(|x| x / ln);
+            let fw = [
+                l[1] * up[2] - l[2] * up[1],
+                l[2] * up[0] - l[0] * up[2],
+                l[0] * up[1] - l[1] * up[0],
+            ];
+            let r: [f64; 3] = std::array::from_fn(|k| v(4)[k] - o[k]);
+            let dot = |x: [f64; 3]| (0..3).map(|k| x[k] * r[k]).sum::<f64>();
+            let h: f64 = (0..3).map(|k| v(4)[k] * up[k]).sum();
+            for (k, x) in [dot(fw), dot(l), h].into_iter().enumerate() {
+                acc[k] += x;
+            }
+            n += 1.0;
+        }
+        if n > 0.0 {
+            out.push((m.to_string(), acc.map(|x| x / n)));
+        }
+    }
+    Some(out)
+}
+
+/// Standing posture: in synthetic static trials, the trunk, shoulder and leg markers
+/// stand where they do relative to the pelvis markers in the two real static Plug-in Gait
+/// trials (the shipped sample, and the FlatFoot calibration trial of `../shared/realdata`
+/// when present), within 50 mm forward and sideways (feet: forward only) after scaling
+/// the synthetic subjects to the real one's C7 height. (With gait2354's lumbar joint, the
+/// trunk markers were 6-8 cm behind.)
+#[test]
+fn standing_posture_matches_real_static_trials() {
+    let sample = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/samples/nexgen-walk.c3d"
+    ));
+    let mut reals = vec![sample];
+    let cal = realdata().join("BTKData/PiG/PiG_Calibration-FlatFoot-One.c3d");
+    if cal.exists() {
+        reals.push(cal);
+    } else {
+        println!("SKIP (one trial): {} not found", cal.display());
+    }
+    let synth: Vec<Vec<(String, [f64; 3])>> = synthetic(Task::Static, 12)
+        .iter()
+        .map(|t| pelvis_frame_means(t).expect("synthetic pelvis"))
+        .collect();
+    let mut failures = Vec::new();
+    for path in &reals {
+        let real = pelvis_frame_means(&read_trial(path).expect("real trial")).expect("pelvis");
+        let height = |v: &[(String, [f64; 3])]| {
+            v.iter()
+                .find(|(n, _)| n == "C7")
+                .map(|(_, p)| p[2])
+                .unwrap()
+        };
+        let hr = height(&real);
+        println!(
+            "{}: forward, left (mm), real vs synthetic mean",
+            path.display()
+        );
+        for (name, r) in &real {
+            let mut m = [0.0; 2];
+            for s in &synth {
+                let k = hr / height(s);
+                let p = s.iter().find(|(n, _)| n == name).unwrap().1;
+                m[0] += p[0] * k / synth.len() as f64;
+                m[1] += p[1] * k / synth.len() as f64;
+            }
+            // Stance width is the subject's choice (ankles 84 and 174 mm from the midline
+            // in the two real trials): feet are compared forward only.
+            let foot = name.ends_with("ANK") || name.ends_with("HEE");
+            let ok =
+                (r[0] - m[0]).abs() <= POSTURE_TOL && (foot || (r[1] - m[1]).abs() <= POSTURE_TOL);
+            println!(
+                "  {name:<5} real {:>6.0} {:>6.0}  synthetic {:>6.0} {:>6.0}  {}",
+                r[0],
+                r[1],
+                m[0],
+                m[1],
+                if ok { "yes" } else { "NO" }
+            );
+            if !ok {
+                failures.push(format!("{name} ({})", path.display()));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "posture differs: {failures:?}");
+}

@@ -103,8 +103,13 @@ pub fn run(args: Args) -> CmdResult {
             e.classes
         );
         outln!(
-            "  features    {} variant, {} neighbours, window {} step {}, gaps <= {} filled, {} Hz low-pass",
+            "  features    {} variant{}, {} neighbours, window {} step {}, gaps <= {} filled, {} Hz low-pass",
             variant_name(f),
+            if f.get("own_height").and_then(|v| v.as_bool()) == Some(true) {
+                " + own height"
+            } else {
+                ""
+            },
             f.get("neighbours").and_then(|v| v.as_u64()).unwrap_or(0),
             f.get("window").and_then(|v| v.as_u64()).unwrap_or(0),
             f.get("step").and_then(|v| v.as_u64()).unwrap_or(0),

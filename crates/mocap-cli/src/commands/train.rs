@@ -9,8 +9,8 @@ use mocap_io::markerset::MarkerSet;
 use super::CmdResult;
 
 /// Epochs of the fast preset when `--epochs` is not given: with the other defaults (3,000
-/// synthetic trials, step 150, local features) ior-full reached 0.984 held-out window
-/// accuracy in 24 minutes on 2 cores (training/README.md).
+/// synthetic trials, step 150, local features; then without the own height) ior-full
+/// reached 0.984 held-out window accuracy in 24 minutes on 2 cores (training/README.md).
 const FAST_EPOCHS: usize = 8;
 
 /// Train a model for a marker set: generate synthetic trials, add your own labelled trials,
@@ -61,14 +61,15 @@ pub struct Args {
     #[arg(long, default_value_t = 150)]
     step: usize,
     /// Feature variant of the training windows (see `mocap-label windows --help`). The
-    /// default, local, gives the highest accuracy on held-out synthetic trials; for
-    /// Plug-in Gait, upright labelled the real trials better (README, "Built-in models").
+    /// default, local, gives the highest accuracy on held-out synthetic trials and, with
+    /// the own height, on the real Plug-in Gait trials (README, "Built-in models").
     #[arg(long, default_value = "local", value_parser = ["relative", "absolute", "body", "upright", "local"])]
     variant: String,
-    /// Add the marker's height above the floor level to the features (`mocap-label
-    /// windows --own-height`; not with the relative or absolute variant).
+    /// Leave the marker's height above the floor level out of the features (it is in by
+    /// default with the body, upright and local variants: `mocap-label windows
+    /// --own-height`; the relative and absolute variants never have it).
     #[arg(long)]
-    own_height: bool,
+    no_own_height: bool,
     /// Seed of the synthetic data and of training.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -216,7 +217,7 @@ pub fn run(args: Args) -> CmdResult {
         .args(["--variant", &args.variant])
         .arg("--out")
         .arg(&windows);
-        if args.own_height {
+        if !args.no_own_height && matches!(args.variant.as_str(), "body" | "upright" | "local") {
             cmd.arg("--own-height");
         }
         if args.synthetic > 0 {
