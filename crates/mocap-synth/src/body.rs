@@ -260,8 +260,15 @@ pub const HIP_R: V3 = [-0.0707, -0.0661, 0.0835];
 /// Knee (tibia origin) in the femur frame at full extension (gait2354 `knee_r` splines at 0).
 pub const KNEE: V3 = [-0.0052, -0.3953, 0.0];
 /// Ankle (talus origin) in the tibia frame (gait2354 `ankle_r`).
-/// Right side; 35 mm medial of gait2354's (see [`crate::landmarks::ANKLE_MEDIAL`]).
-pub const ANKLE: V3 = [0.0, -0.43, -crate::landmarks::ANKLE_MEDIAL];
+/// Right side; [`ANKLE_MEDIAL`] medial of gait2354's.
+pub const ANKLE: V3 = [0.0, -0.43, -ANKLE_MEDIAL];
+/// Medial shift of the ankle joint (metres, tibia frame, right side) from gait2354's
+/// straight shank: the shank leans inward so that the ankle and heel markers of real
+/// trials, 8-13 cm from the midline in standing and walking, are not 15-17 cm away.
+/// Tibia landmarks move with the shank in proportion to their depth below the knee
+/// (see `landmarks`).
+pub const ANKLE_MEDIAL: f64 = 0.035;
+
 /// Subtalar (calcaneus origin) in the talus frame (gait2354 `subtalar_r`).
 pub const SUBTALAR_R: V3 = [-0.04877, -0.04195, 0.00792];
 /// MTP (toes origin) in the calcaneus frame (gait2354 `mtp_r`).

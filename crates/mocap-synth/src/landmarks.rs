@@ -594,18 +594,12 @@ pub fn landmark(label: &str) -> Option<Landmark> {
     Some(if right { m } else { m.mirrored() })
 }
 
-/// Medial shift of the ankle joint (metres, tibia frame, right side) from gait2354's
-/// straight shank: the shank leans inward so that the ankle and heel markers of real
-/// trials, 8-13 cm from the midline in standing and walking, are not 15-17 cm away.
-/// Tibia landmarks move with the shank in proportion to their depth below the knee
-/// ([`crate::body::ANKLE`] includes it).
-pub const ANKLE_MEDIAL: f64 = 0.035;
-
-/// A built-in right-side or midline landmark with the anatomical correction above.
+/// A built-in right-side or midline landmark; tibia landmarks follow the shank's inward
+/// lean ([`crate::body::ANKLE_MEDIAL`]) in proportion to their depth below the knee.
 fn adjusted(mut m: Landmark) -> Landmark {
     if m.segment == seg::TIBIA_R {
-        let depth = (-m.pos[1] / -crate::body::ANKLE[1]).clamp(0.0, 1.2);
-        m.pos[2] -= ANKLE_MEDIAL * depth;
+        let depth = (m.pos[1] / crate::body::ANKLE[1]).clamp(0.0, 1.2);
+        m.pos[2] -= crate::body::ANKLE_MEDIAL * depth;
     }
     m
 }

@@ -17,6 +17,7 @@
 use std::path::PathBuf;
 
 use mocap_io::{read_trial, Trial};
+use mocap_synth::math::{add, cross, dot, normalize, scale, sub};
 use mocap_synth::{generate, SynthConfig, Task, TaskWeight, Vertical};
 
 const DIST_TOL: f64 = 0.10;
@@ -290,15 +291,11 @@ fn pelvis_frame_means(t: &Trial) -> Option<Vec<(String, [f64; 3])>> {
         }
         (n > 0.0).then(|| m.map(|x| x / n))
     };
-    let (head, ank) = (mean_of(idx("C7")?)?, mean_of(idx("LANK")?)?);
-    let up_axis = (0..3).max_by(|&i, &j| {
-        (head[i] - ank[i])
-            .abs()
-            .total_cmp(&(head[j] - ank[j]).abs())
-    })?;
-    let sign = (head[up_axis] - ank[up_axis]).signum();
+    let (c7, ank) = (mean_of(idx("C7")?)?, mean_of(idx("LANK")?)?);
+    let rise = sub(c7, ank);
+    let up_axis = (0..3).max_by(|&i, &j| rise[i].abs().total_cmp(&rise[j].abs()))?;
     let mut up = [0.0; 3];
-    up[up_axis] = sign;
+    up[up_axis] = rise[up_axis].signum();
     let mut out = Vec::new();
     for m in POSTURE_MARKERS {
         let Some(q) = idx(m) else { continue };
@@ -308,23 +305,12 @@ fn pelvis_frame_means(t: &Trial) -> Option<Vec<(String, [f64; 3])>> {
                 [a, b, c, d, q].iter().map(|&i| t.point(f, i)).collect();
             let Some(pts) = pts else { continue };
             let v = |i: usize| pts[i].map(|x| x as f64 * s);
-            let o: [f64; 3] = std::array::from_fn(|k| (0..4).map(|p| v(p)[k]).sum::<f64>() / 4.0);
-            let l0: [f64; 3] = std::array::from_fn(|k| v(0)[k] - v(1)[k]);
-            let lu: f64 = (0..3).map(|k| l0[k] * up[k]).sum();
-            let l: [f64; 3] = std::array::from_fn(|k| l0[k] - lu * up[k]);
-            let ln = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
-            let l = l.map(|x| x / ln);
-            let fw = [
-                l[1] * up[2] - l[2] * up[1],
-                l[2] * up[0] - l[0] * up[2],
-                l[0] * up[1] - l[1] * up[0],
-            ];
-            let r: [f64; 3] = std::array::from_fn(|k| v(4)[k] - o[k]);
-            let dot = |x: [f64; 3]| (0..3).map(|k| x[k] * r[k]).sum::<f64>();
-            let h: f64 = (0..3).map(|k| v(4)[k] * up[k]).sum();
-            for (k, x) in [dot(fw), dot(l), h].into_iter().enumerate() {
-                acc[k] += x;
-            }
+            let centre = scale(add(add(v(0), v(1)), add(v(2), v(3))), 0.25);
+            let across = sub(v(0), v(1));
+            let left = normalize(sub(across, scale(up, dot(across, up))));
+            let forward = cross(left, up);
+            let r = sub(v(4), centre);
+            acc = add(acc, [dot(forward, r), dot(left, r), dot(up, v(4))]);
             n += 1.0;
         }
         if n > 0.0 {

@@ -103,18 +103,15 @@ pub fn run(args: Args) -> CmdResult {
             e.classes
         );
         outln!(
-            "  features    {} variant{}, {} neighbours, window {} step {}, gaps <= {} filled, {} Hz low-pass",
-            variant_name(f),
-            if f.get("own_height").and_then(|v| v.as_bool()) == Some(true) {
-                " + own height"
-            } else {
-                ""
-            },
+            "  features    {}, {} neighbours, window {} step {}, gaps <= {} filled, {} Hz low-pass",
+            variant_label(f),
             f.get("neighbours").and_then(|v| v.as_u64()).unwrap_or(0),
             f.get("window").and_then(|v| v.as_u64()).unwrap_or(0),
             f.get("step").and_then(|v| v.as_u64()).unwrap_or(0),
             f.get("max_gap").and_then(|v| v.as_u64()).unwrap_or(0),
-            f.pointer("/filter/cutoff_hz").and_then(|v| v.as_f64()).unwrap_or(0.0),
+            f.pointer("/filter/cutoff_hz")
+                .and_then(|v| v.as_f64())
+                .unwrap_or(0.0),
         );
         if let Some(obj) = e.accuracy.as_object() {
             for (k, v) in obj {
@@ -127,10 +124,12 @@ pub fn run(args: Args) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The variant's name (`FeatureConfig::variant_name`), or `?` when the model's feature
-/// configuration does not parse.
-fn variant_name(features: &serde_json::Value) -> &'static str {
-    serde_json::from_value::<mocap_features::FeatureConfig>(features.clone())
-        .map(|c| c.variant_name())
-        .unwrap_or("?")
+/// "NAME variant" (`FeatureConfig::variant_name`), with " + own height" when the model
+/// has it, or "? variant" when the model's feature configuration does not parse.
+fn variant_label(features: &serde_json::Value) -> String {
+    match serde_json::from_value::<mocap_features::FeatureConfig>(features.clone()) {
+        Ok(c) if c.own_height => format!("{} variant + own height", c.variant_name()),
+        Ok(c) => format!("{} variant", c.variant_name()),
+        Err(_) => "? variant".into(),
+    }
 }
