@@ -239,3 +239,36 @@ fn processors_agree_on_the_same_trial() {
     assert_eq!(intel.rate, 50.0);
     assert_eq!(intel.labels.len(), 36);
 }
+
+/// Vicon exports that store a gap as (0, 0, 0) with the residual word -1 written unsigned
+/// (65535.0): those samples are missing, the others keep their data. Vicon_analysis.c3d
+/// starts with 114 frames in which no marker was reconstructed.
+#[test]
+fn unsigned_invalid_residual_words_are_gaps() {
+    let Some(dir) = common::realdata_dir() else {
+        println!("SKIP: real-data folder not found (set MOCAP_REALDATA)");
+        return;
+    };
+    let path = dir.join("c3d.org/sample23/Vicon_analysis.c3d");
+    if !path.is_file() {
+        println!("SKIP: {} not found", path.display());
+        return;
+    }
+    let t = mocap_io::read_trial(&path).unwrap();
+    let lasi = t.labels.iter().position(|l| l == "LASI").unwrap();
+    let visible = |f: usize| (0..t.n_points()).filter(|&p| t.is_visible(f, p)).count();
+    assert_eq!(visible(0), 0, "frame 1 has no reconstructed marker");
+    assert_eq!(visible(113), 0);
+    assert!(!t.is_visible(200, lasi));
+    assert!(t.is_visible(300, lasi));
+    let p = t.point(300, lasi).unwrap();
+    assert!((p[2] - 935.07).abs() < 0.01, "LASI height {}", p[2]);
+    // No visible sample sits at the origin.
+    for f in 0..t.frames() {
+        for q in 0..t.n_points() {
+            if let Some(p) = t.point(f, q) {
+                assert!(p != [0.0; 3], "frame {f} point {q} at the origin");
+            }
+        }
+    }
+}

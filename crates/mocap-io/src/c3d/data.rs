@@ -5,6 +5,11 @@ use ndarray::{Array2, Array3};
 use super::floats::Codec;
 use super::Storage;
 
+/// A float residual word from this to 65535 is a 16-bit word with its sign bit set,
+/// stored unsigned: the sample is missing (as a negative word is). Larger values are not
+/// 16-bit words at all (some writers put an integer word's bytes there) and keep the
+/// sample.
+const SIGN_BIT_WORD: f32 = 32768.0;
 /// How the data section is laid out.
 #[derive(Debug, Clone, Copy)]
 pub struct Layout {
@@ -125,14 +130,27 @@ pub fn decode(
                     let y = codec.f32_from([c[4], c[5], c[6], c[7]]);
                     let z = codec.f32_from([c[8], c[9], c[10], c[11]]);
                     let w = codec.f32_from([c[12], c[13], c[14], c[15]]);
-                    if w.is_nan() || w < 0.0 || !(x.is_finite() && y.is_finite() && z.is_finite()) {
+                    // The float holds the 16-bit residual word; some writers store an
+                    // invalid word (-1) unsigned, as 65535.0: its sign bit is set too.
+                    if w.is_nan()
+                        || w < 0.0
+                        || (SIGN_BIT_WORD..65536.0).contains(&w)
+                        || !(x.is_finite() && y.is_finite() && z.is_finite())
+                    {
                         continue;
                     }
                     if w == 0.0 && x == 0.0 && y == 0.0 && z == 0.0 {
                         zeros += 1;
                         continue;
                     }
-                    let word = w as u32;
+                    // Beyond 16 bits the float is not a word at all: some writers put the
+                    // integer word's bytes in the slot (00 7F 00 7F: word 0x7F00). Take
+                    // the low 16 bits of its bit pattern, without the sign bit.
+                    let word = if w < 65536.0 {
+                        w as u32
+                    } else {
+                        w.to_bits() & 0x7fff
+                    };
                     points[[f, p, 0]] = x;
                     points[[f, p, 1]] = y;
                     points[[f, p, 2]] = z;

@@ -24,7 +24,9 @@
 //!   the header's 16-bit range) or the header's, clipped to the frames the data block
 //!   actually holds, so that no allocation exceeds what the file's bytes can fill.
 //!
-//! Missing samples: a sample is missing when its residual word is negative, when a
+//! Missing samples: a sample is missing when its residual word is negative (in float
+//! files also a word from 32768 to 65535: 65535.0 is the 16-bit word -1 stored unsigned, as
+//! some Vicon exports do, at (0, 0, 0)), when a
 //! coordinate is not finite, or when it is stored as (0, 0, 0) with a residual word of 0
 //! (some writers mark gaps that way; a real marker exactly at the origin with no residual
 //! information is far less likely than such a gap). Missing samples are NaN in

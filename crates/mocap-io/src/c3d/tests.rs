@@ -322,9 +322,27 @@ fn zeros_as_missing_and_negative_residuals() {
     // Frame 2, point 0: residual word -2, coordinates kept.
     let at2 = ds + (2 * 3) * 16 + 12;
     b[at2..at2 + 4].copy_from_slice(&(-2.0f32).to_le_bytes());
+    // Frame 0, point 2: the word -1 stored unsigned (65535.0) at (0, 0, 0), as Vicon
+    // exports do; frame 0, point 1: a valid word with the camera mask's top bit (32767).
+    let at3 = ds + 2 * 16;
+    b[at3..at3 + 12].fill(0);
+    b[at3 + 12..at3 + 16].copy_from_slice(&65535.0f32.to_le_bytes());
+    let at4 = ds + 16 + 12;
+    b[at4..at4 + 4].copy_from_slice(&32767.0f32.to_le_bytes());
+    // Frame 3, point 0: an integer word's bytes in the float slot (00 7F 00 7F, as some
+    // writers leave them): visible, word 0x7F00.
+    let at5 = ds + (3 * 3) * 16 + 12;
+    b[at5..at5 + 4].copy_from_slice(&[0x00, 0x7f, 0x00, 0x7f]);
     let r = read(&b).unwrap();
+    assert!(r.is_visible(3, 0));
+    assert_eq!((r.camera_masks[[3, 0]], r.residuals[[3, 0]]), (127, 0.0));
+    let back = read(&to_bytes(&r, &WriteOptions::default()).unwrap()).unwrap();
+    assert!(back.is_visible(3, 0));
     assert!(!r.is_visible(f, p));
     assert!(!r.is_visible(2, 0));
+    assert!(!r.is_visible(0, 2));
+    assert!(r.is_visible(0, 1));
+    assert_eq!(r.camera_masks[[0, 1]], 127);
     assert_eq!(r.residuals[[f, p]], -1.0);
     assert_eq!(info(&r).zeros_as_missing, 1);
 }
