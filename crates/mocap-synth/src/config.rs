@@ -187,6 +187,14 @@ pub struct OcclusionConfig {
     /// random). The markers left out are absent for the whole trial. 0 = never; off with
     /// the rest of the occlusion (`enabled = false`, `--no-occlusion`).
     pub reduced_protocol_prob: f64,
+    /// Probability that a trial with LPSI and RPSI in its set wears one sacrum marker
+    /// (SACR, midway between them) instead, as Plug-in Gait allows: the two PSIS are
+    /// absent for the whole trial and the SACR is an extraneous point (when extraneous
+    /// points are on). 0 = never.
+    pub sacrum_prob: f64,
+    /// Probability that a trial has no heel markers (labels ending in HEE) at all, as
+    /// dynamic Plug-in Gait trials often do (the heels serve the static calibration).
+    pub no_heels_prob: f64,
 }
 
 impl Default for OcclusionConfig {
@@ -201,6 +209,8 @@ impl Default for OcclusionConfig {
             medial_factor: 2.5,
             side_correlation: 0.6,
             reduced_protocol_prob: 0.25,
+            sacrum_prob: 0.15,
+            no_heels_prob: 0.15,
         }
     }
 }

@@ -115,9 +115,20 @@ pub fn generate_with_motion(
     // of shape happen here), so that the trial's arrays are allocated once
     let mut fast = Fast::new(rng.random());
     let mut extras: Vec<ExtraSpec> = Vec::new();
+    let protocol = if cfg.occlusion.enabled {
+        Protocol::draw(cfg, &placed, &mut rng)
+    } else {
+        Protocol::full(&placed)
+    };
     if cfg.extraneous.enabled {
         plan_second_person(cfg, &placed, &mut rng, &mut extras);
         plan_static_and_reflections(cfg, rate, z_up, &mut rng, &mut extras);
+        if let Some((a, b)) = protocol.sacrum {
+            extras.push(ExtraSpec {
+                kind: ExtraKind::BodyMarker,
+                fill: ExtraFill::Between { a, b },
+            });
+        }
     }
     let noise_sd = if cfg.noise.enabled {
         uniform(&mut rng, cfg.noise.sigma_mm)
@@ -151,7 +162,17 @@ pub fn generate_with_motion(
             k.min(nkeys.saturating_sub(1))
         };
         let gaps = match &shadow {
-            Some(sh) => plan_occlusion(cfg, &placed, frames, rate, &low, sh, &key_of, &mut fast),
+            Some(sh) => plan_occlusion(
+                cfg,
+                &placed,
+                &protocol.absent,
+                frames,
+                rate,
+                &low,
+                sh,
+                &key_of,
+                &mut fast,
+            ),
             None => Vec::new(),
         };
         let interp = Interp {
@@ -208,6 +229,12 @@ pub fn generate_with_motion(
                         o[h1] = (cos * a - sin * b + shift[0]) as f32;
                         o[h2] = (sin * a + cos * b + shift[1]) as f32;
                         o[v] = p[v];
+                    }
+                    ExtraFill::Between { a, b } => {
+                        let (pa, pb) = (interp.point(f, a), interp.point(f, b));
+                        for c in 0..3 {
+                            o[c] = 0.5 * (pa[c] + pb[c]);
+                        }
                     }
                     ExtraFill::Fixed {
                         pos, p_on, p_off, ..
@@ -373,11 +400,15 @@ pub fn generate_with_motion(
     }
     for (ei, x) in extras.iter().enumerate() {
         let j = e0 + ei;
-        let label = format!("EXTRA_{}", ei + 1);
+        let label = match x.kind {
+            ExtraKind::BodyMarker => "SACR".to_string(),
+            _ => format!("EXTRA_{}", ei + 1),
+        };
         let source = x.source().map(|s| placed[s].label.clone());
         trial.descriptions[j] = match x.kind {
             ExtraKind::Static => "extraneous: static object".to_string(),
             ExtraKind::Reflection => "extraneous: reflection".to_string(),
+            ExtraKind::BodyMarker => "extraneous: sacrum marker (SACR)".to_string(),
             ExtraKind::SecondPerson => format!(
                 "extraneous: second person ({})",
                 source.clone().unwrap_or_default()
@@ -823,6 +854,48 @@ impl Shadow {
     }
 }
 
+/// Which of the set's markers a trial's protocol leaves off (drawn when occlusion is on).
+struct Protocol {
+    /// Per placed marker: absent for the whole trial.
+    absent: Vec<bool>,
+    /// The two PSIS markers replaced by a sacrum marker midway between them.
+    sacrum: Option<(usize, usize)>,
+}
+
+impl Protocol {
+    /// Every marker worn.
+    fn full(placed: &[Placed]) -> Protocol {
+        Protocol {
+            absent: vec![false; placed.len()],
+            sacrum: None,
+        }
+    }
+
+    /// A sacrum marker for the PSIS with probability `sacrum_prob` (when the set has
+    /// LPSI and RPSI and no SACR), no heel markers with probability `no_heels_prob`.
+    fn draw(cfg: &SynthConfig, placed: &[Placed], rng: &mut ChaCha8Rng) -> Protocol {
+        let o = &cfg.occlusion;
+        let mut p = Protocol::full(placed);
+        let find = |l: &str| placed.iter().position(|m| m.label == l);
+        let (u_sacrum, u_heels) = (rng.random::<f64>(), rng.random::<f64>());
+        if let (Some(a), Some(b), None) = (find("LPSI"), find("RPSI"), find("SACR")) {
+            if u_sacrum < o.sacrum_prob {
+                p.absent[a] = true;
+                p.absent[b] = true;
+                p.sacrum = Some((a, b));
+            }
+        }
+        if u_heels < o.no_heels_prob {
+            for (m, a) in placed.iter().zip(p.absent.iter_mut()) {
+                if m.label.ends_with("HEE") {
+                    *a = true;
+                }
+            }
+        }
+        p
+    }
+}
+
 /// Occlusion: per marker a gap process. Gap onsets have a hazard `rate_per_s` times the
 /// marker's exposure: foot markers near the floor (`foot_factor`), medial markers
 /// (`medial_factor`), and a slowly varying shadow shared by the markers of each body
@@ -834,6 +907,7 @@ impl Shadow {
 fn plan_occlusion(
     cfg: &SynthConfig,
     placed: &[Placed],
+    absent: &[bool],
     frames: usize,
     rate: f64,
     low: &[bool],
@@ -883,6 +957,13 @@ fn plan_occlusion(
         }
     } else {
         vec![false; placed.len()]
+    };
+    // The protocol's absent markers (a sacrum marker for the PSIS, no heels), unless
+    // that would leave no marker at all.
+    let dropped: Vec<bool> = if dropped.iter().zip(absent).all(|(&d, &a)| d || a) {
+        dropped
+    } else {
+        dropped.iter().zip(absent).map(|(&d, &a)| d || a).collect()
     };
     for (j, &(h0, s)) in hazard.iter().enumerate() {
         if dropped[j] {
@@ -1017,7 +1098,7 @@ impl ExtraSpec {
     fn source(&self) -> Option<usize> {
         match self.fill {
             ExtraFill::Person { src, .. } => Some(src),
-            ExtraFill::Fixed { .. } => None,
+            ExtraFill::Fixed { .. } | ExtraFill::Between { .. } => None,
         }
     }
 }
@@ -1031,6 +1112,9 @@ enum ExtraFill {
         cos: f64,
         shift: [f64; 2],
     },
+    /// The midpoint of markers `a` and `b` (before noise and occlusion): a marker on the
+    /// subject between two of the set's.
+    Between { a: usize, b: usize },
     /// A fixed point (mm, lab axes) with on/off switching probabilities per frame.
     Fixed {
         pos: [f64; 3],

@@ -426,14 +426,16 @@ const BILATERAL: &[(&str, Landmark)] = &[
         free(
             lm(
                 seg::TIBIA_R,
-                [0.005, -0.2, 0.06],
+                [0.005, -0.225, 0.06],
                 [0.2, 0.0, 1.0],
                 0.008,
                 Shank,
                 false,
             ),
             0.05,
-            0.05,
+            // From mid-shank to the lower third (Plug-in Gait's guide): 9-26 cm above
+            // the ankle marker on a gait2354-sized tibia (the real trials: 11-26 cm).
+            0.085,
         ),
     ),
     (

@@ -245,12 +245,29 @@ impl Motion {
         let knee = d(6.0 * v[5]);
         p[q::KNEE_R] -= knee;
         p[q::KNEE_L] -= knee;
-        // Arms: 0-85 degrees abduction (static calibration trials often use a T-pose).
-        let abd = d(5.0 + 80.0 * v[6] * v[6]);
+        // Arms: in 45 % of trials hanging at the sides (6 degrees of adduction to 10 of
+        // abduction in all: the hands against or in front of the thighs), else 10-90 degrees of abduction (calibration trials often use a
+        // T-pose or a wide A-pose); the elbows 12 degrees behind the shoulders to 2 in
+        // front (real static Plug-in Gait trials have the elbow markers 3-4 cm behind the
+        // shoulder markers). The posture offsets already give about 8 degrees.
+        let abd = if v[6] < 0.45 {
+            d(16.0 * v[6] / 0.45 - 14.0)
+        } else {
+            let u = (v[6] - 0.45) / 0.55;
+            d(2.0 + 80.0 * u * u)
+        };
         p[q::ARM_ADD_R] -= abd;
         p[q::ARM_ADD_L] -= abd;
-        p[q::ARM_FLEX_R] += d(10.0 * (v[7] - 0.3));
-        p[q::ARM_FLEX_L] += d(10.0 * (v[7] - 0.3));
+        p[q::ARM_FLEX_R] += d(14.0 * v[7] - 12.0);
+        p[q::ARM_FLEX_L] += d(14.0 * v[7] - 12.0);
+        // Stance: feet together (3 degrees of hip adduction) to wide apart (7 of
+        // abduction), toes in by 4 degrees of hip rotation to out by 10.
+        let width = d(7.0 * v[10] - 4.0);
+        p[q::HIP_ADD_R] += width;
+        p[q::HIP_ADD_L] += width;
+        let toe_out = d(4.0 - 14.0 * v[11]);
+        p[q::HIP_ROT_R] += toe_out;
+        p[q::HIP_ROT_L] += toe_out;
         p[q::PRO_SUP_R] += d(40.0 + 40.0 * v[8]);
         p[q::PRO_SUP_L] += d(40.0 + 40.0 * v[8]);
         self.breath(t, pose);

@@ -55,6 +55,9 @@ pub enum ExtraKind {
     Reflection,
     /// A marker of a second person in the volume.
     SecondPerson,
+    /// A marker on the subject that the marker set does not name (Plug-in Gait's SACR,
+    /// worn in place of the two PSIS markers).
+    BodyMarker,
 }
 
 /// A frame range with one identity.
@@ -87,6 +90,7 @@ impl Span {
                 Some(ExtraKind::Static) => "extra:static".into(),
                 Some(ExtraKind::Reflection) => "extra:reflection".into(),
                 Some(ExtraKind::SecondPerson) => "extra:person".into(),
+                Some(ExtraKind::BodyMarker) => "extra:body".into(),
                 None => "extra".into(),
             },
         };

@@ -115,6 +115,8 @@ fn corruption_is_marked_in_labels_and_truth() {
     c.extraneous.static_max = 3;
     c.extraneous.second_person_prob = 1.0;
     c.occlusion.reduced_protocol_prob = 0.0; // tested on its own below
+    c.occlusion.sacrum_prob = 0.0;
+    c.occlusion.no_heels_prob = 0.0;
     let s = generate(&c, 11).unwrap();
     let t = &s.trial;
     let set = &c.markerset;
@@ -234,9 +236,57 @@ fn reduced_protocols_leave_whole_regions_out() {
     assert!(lower_only > 0 && no_arms > 0, "{lower_only} {no_arms}");
     // Off: every marker appears.
     c.occlusion.reduced_protocol_prob = 0.0;
+    c.occlusion.sacrum_prob = 0.0;
+    c.occlusion.no_heels_prob = 0.0;
     let t = generate(&c, 1).unwrap().trial;
     let m = c.markerset.len();
     assert!((0..m).all(|j| (0..t.frames()).any(|f| t.is_visible(f, j))));
+}
+
+#[test]
+fn a_sacrum_marker_replaces_the_psis_and_heels_can_be_left_off() {
+    // No gaps, noise, ghosts or other extras: the two trials differ only by protocol.
+    let mut c = cfg(Task::Gait, 400);
+    c.occlusion.rate_per_s = 0.0;
+    c.occlusion.reduced_protocol_prob = 0.0;
+    c.noise.enabled = false;
+    c.ghosts.enabled = false;
+    c.extraneous.static_max = 0;
+    c.extraneous.reflections_max = 0;
+    c.extraneous.second_person_prob = 0.0;
+    c.occlusion.sacrum_prob = 0.0;
+    c.occlusion.no_heels_prob = 0.0;
+    let full = generate(&c, 5).unwrap();
+    c.occlusion.sacrum_prob = 1.0;
+    c.occlusion.no_heels_prob = 1.0;
+    let s = generate(&c, 5).unwrap();
+    let (a, t) = (&full.trial, &s.trial);
+    assert_eq!(t.n_points(), a.n_points() + 1, "one extra point");
+    let sacr = idx(t, "SACR");
+    let pt = &s.truth.points[sacr];
+    assert_eq!(pt.kind, Kind::Extraneous);
+    let never = |l: &str| (0..t.frames()).all(|f| !t.is_visible(f, idx(t, l)));
+    for l in ["LPSI", "RPSI", "LHEE", "RHEE"] {
+        assert!(never(l), "{l} worn");
+    }
+    // The SACR sits midway between where the PSIS would be; every other marker is
+    // where it is in the full protocol.
+    let (lp, rp) = (idx(a, "LPSI"), idx(a, "RPSI"));
+    for f in 0..t.frames() {
+        let (p, q, m) = (
+            a.point(f, lp).unwrap(),
+            a.point(f, rp).unwrap(),
+            t.point(f, sacr).unwrap(),
+        );
+        for k in 0..3 {
+            assert!((m[k] - 0.5 * (p[k] + q[k])).abs() < 1e-3, "frame {f}");
+        }
+        assert_eq!(t.point(f, idx(t, "LKNE")), a.point(f, idx(a, "LKNE")));
+    }
+    // Sets without both PSIS get no sacrum marker.
+    c.markerset = MarkerSet::builtin("ior-lower").unwrap();
+    let t = generate(&c, 5).unwrap().trial;
+    assert!(!t.labels.iter().any(|l| l == "SACR"));
 }
 
 #[test]
@@ -379,4 +429,28 @@ fn rates_lengths_and_sides_vary() {
     }
     assert_eq!(rates.len(), 3);
     assert!(lens.len() > 10 && tasks.len() >= 6, "{tasks:?}");
+}
+
+#[test]
+fn static_trials_stand_with_hanging_and_raised_arms() {
+    let c = cfg(Task::Static, 100).clean();
+    let (mut hanging, mut raised) = (0, 0);
+    for seed in 0..20 {
+        let t = generate(&c, seed).unwrap().trial;
+        let (w, a) = (idx(&t, "LWRA"), idx(&t, "LASI"));
+        let (p, q) = (t.point(50, w).unwrap(), t.point(50, a).unwrap());
+        let d = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+        // Hands against the thighs: the wrist a hand's breadth from the ASIS (real
+        // static trials: 10-16 cm); an A- or T-pose: half a metre and more.
+        if d < 200.0 {
+            hanging += 1;
+        }
+        if d > 450.0 {
+            raised += 1;
+        }
+    }
+    assert!(
+        hanging >= 4 && raised >= 2,
+        "hanging {hanging}, raised {raised}"
+    );
 }

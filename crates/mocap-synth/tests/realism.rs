@@ -153,6 +153,8 @@ fn synthetic(task: Task, n: u64) -> Vec<Trial> {
             cfg.noise.sigma_mm = [0.2, 0.4];
             // Distributions are compared marker by marker: every marker present.
             cfg.occlusion.reduced_protocol_prob = 0.0;
+            cfg.occlusion.sacrum_prob = 0.0;
+            cfg.occlusion.no_heels_prob = 0.0;
             generate(&cfg, 1000 + s).expect("generation").trial
         })
         .collect()
