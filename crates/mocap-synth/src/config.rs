@@ -254,6 +254,12 @@ pub struct ExtraneousConfig {
     pub second_person_markers: [usize; 2],
     /// Most flickering reflections (shiny surfaces); uniform 0..=max.
     pub reflections_max: usize,
+    /// Probability that the subject wears 1-3 markers that the set does not name, each
+    /// on the line between two of the set's markers of one segment (a fifth metatarsal
+    /// beside the toe, extra thigh, shank, upper-arm or forearm markers; the recipes use
+    /// Plug-in Gait names, so other sets get none). They move with the body and are
+    /// extraneous points, as real trials' MT5, KAD or cluster markers are.
+    pub body_markers_prob: f64,
 }
 
 impl Default for ExtraneousConfig {
@@ -264,6 +270,7 @@ impl Default for ExtraneousConfig {
             second_person_prob: 0.15,
             second_person_markers: [3, 10],
             reflections_max: 2,
+            body_markers_prob: 0.3,
         }
     }
 }

@@ -126,9 +126,15 @@ pub fn generate_with_motion(
         if let Some((a, b)) = protocol.sacrum {
             extras.push(ExtraSpec {
                 kind: ExtraKind::BodyMarker,
-                fill: ExtraFill::Between { a, b },
+                fill: ExtraFill::Between {
+                    a,
+                    b,
+                    t: 0.5,
+                    sacrum: true,
+                },
             });
         }
+        plan_body_markers(cfg, &placed, &mut rng, &mut extras);
     }
     let noise_sd = if cfg.noise.enabled {
         uniform(&mut rng, cfg.noise.sigma_mm)
@@ -230,10 +236,10 @@ pub fn generate_with_motion(
                         o[h2] = (sin * a + cos * b + shift[1]) as f32;
                         o[v] = p[v];
                     }
-                    ExtraFill::Between { a, b } => {
+                    ExtraFill::Between { a, b, t, .. } => {
                         let (pa, pb) = (interp.point(f, a), interp.point(f, b));
                         for c in 0..3 {
-                            o[c] = 0.5 * (pa[c] + pb[c]);
+                            o[c] = pa[c] + t * (pb[c] - pa[c]);
                         }
                     }
                     ExtraFill::Fixed {
@@ -400,15 +406,24 @@ pub fn generate_with_motion(
     }
     for (ei, x) in extras.iter().enumerate() {
         let j = e0 + ei;
-        let label = match x.kind {
-            ExtraKind::BodyMarker => "SACR".to_string(),
+        let label = match x.fill {
+            ExtraFill::Between { sacrum: true, .. } => "SACR".to_string(),
             _ => format!("EXTRA_{}", ei + 1),
         };
         let source = x.source().map(|s| placed[s].label.clone());
         trial.descriptions[j] = match x.kind {
             ExtraKind::Static => "extraneous: static object".to_string(),
             ExtraKind::Reflection => "extraneous: reflection".to_string(),
-            ExtraKind::BodyMarker => "extraneous: sacrum marker (SACR)".to_string(),
+            ExtraKind::BodyMarker => match x.fill {
+                ExtraFill::Between { sacrum: true, .. } => {
+                    "extraneous: sacrum marker (SACR)".to_string()
+                }
+                ExtraFill::Between { a, b, .. } => format!(
+                    "extraneous: body marker (between {} and {})",
+                    placed[a].label, placed[b].label
+                ),
+                _ => "extraneous: body marker".to_string(),
+            },
             ExtraKind::SecondPerson => format!(
                 "extraneous: second person ({})",
                 source.clone().unwrap_or_default()
@@ -1112,9 +1127,15 @@ enum ExtraFill {
         cos: f64,
         shift: [f64; 2],
     },
-    /// The midpoint of markers `a` and `b` (before noise and occlusion): a marker on the
-    /// subject between two of the set's.
-    Between { a: usize, b: usize },
+    /// The point `t` of the way from marker `a` to marker `b` (before noise and
+    /// occlusion): a marker on the subject between two of the set's; `sacrum` for the
+    /// SACR that replaces the PSIS.
+    Between {
+        a: usize,
+        b: usize,
+        t: f32,
+        sacrum: bool,
+    },
     /// A fixed point (mm, lab axes) with on/off switching probabilities per frame.
     Fixed {
         pos: [f64; 3],
@@ -1158,6 +1179,48 @@ fn plan_second_person(
                 shift,
             },
         });
+    }
+}
+
+/// Markers on the body outside the set: (from, to, fraction of the way) with the side
+/// prefix left off (Plug-in Gait names; recipes whose markers the set lacks are skipped).
+const BODY_MARKERS: &[(&str, &str, [f32; 2])] = &[
+    ("TOE", "HEE", [0.15, 0.35]), // fifth metatarsal, beside the toe marker
+    ("ANK", "TOE", [0.3, 0.6]),   // midfoot
+    ("THI", "KNE", [0.3, 0.7]),   // thigh cluster
+    ("TIB", "ANK", [0.3, 0.7]),   // shank cluster
+    ("KNE", "TIB", [0.3, 0.7]),   // tibial tuberosity
+    ("UPA", "ELB", [0.3, 0.7]),   // upper-arm cluster
+    ("FRM", "WRA", [0.3, 0.7]),   // forearm cluster
+];
+
+/// With probability `body_markers_prob`, 1-3 markers of [`BODY_MARKERS`] on a random side.
+fn plan_body_markers(
+    cfg: &SynthConfig,
+    placed: &[Placed],
+    rng: &mut ChaCha8Rng,
+    out: &mut Vec<ExtraSpec>,
+) {
+    if !rng.random_bool(cfg.extraneous.body_markers_prob.clamp(0.0, 1.0)) {
+        return;
+    }
+    let find = |l: String| placed.iter().position(|m| m.label == l);
+    let n = rng.random_range(1..=3usize);
+    for _ in 0..n {
+        let (from, to, t) = BODY_MARKERS[rng.random_range(0..BODY_MARKERS.len())];
+        let side = if rng.random_bool(0.5) { "L" } else { "R" };
+        let t = rng.random_range(t[0]..=t[1]);
+        if let (Some(a), Some(b)) = (find(format!("{side}{from}")), find(format!("{side}{to}"))) {
+            out.push(ExtraSpec {
+                kind: ExtraKind::BodyMarker,
+                fill: ExtraFill::Between {
+                    a,
+                    b,
+                    t,
+                    sacrum: false,
+                },
+            });
+        }
     }
 }
 

@@ -56,7 +56,7 @@ pub enum ExtraKind {
     /// A marker of a second person in the volume.
     SecondPerson,
     /// A marker on the subject that the marker set does not name (Plug-in Gait's SACR,
-    /// worn in place of the two PSIS markers).
+    /// worn in place of the two PSIS markers; a fifth metatarsal; cluster markers).
     BodyMarker,
 }
 

@@ -254,6 +254,7 @@ fn a_sacrum_marker_replaces_the_psis_and_heels_can_be_left_off() {
     c.extraneous.static_max = 0;
     c.extraneous.reflections_max = 0;
     c.extraneous.second_person_prob = 0.0;
+    c.extraneous.body_markers_prob = 0.0;
     c.occlusion.sacrum_prob = 0.0;
     c.occlusion.no_heels_prob = 0.0;
     let full = generate(&c, 5).unwrap();
@@ -453,4 +454,47 @@ fn static_trials_stand_with_hanging_and_raised_arms() {
         hanging >= 4 && raised >= 2,
         "hanging {hanging}, raised {raised}"
     );
+}
+
+#[test]
+fn body_markers_outside_the_set_move_with_the_body() {
+    let mut c = cfg(Task::Gait, 300).clean();
+    c.extraneous.enabled = true;
+    c.extraneous.static_max = 0;
+    c.extraneous.reflections_max = 0;
+    c.extraneous.second_person_prob = 0.0;
+    c.extraneous.body_markers_prob = 1.0;
+    let mut seen = 0;
+    for seed in 0..6 {
+        let s = generate(&c, seed).unwrap();
+        let t = &s.trial;
+        let m = c.markerset.len();
+        for (j, pt) in s.truth.points.iter().enumerate().skip(m) {
+            assert_eq!(pt.kind, Kind::Extraneous);
+            assert!(t.labels[j].starts_with("EXTRA_"), "{}", t.labels[j]);
+            assert!(
+                t.descriptions[j].contains("body marker"),
+                "{}",
+                t.descriptions[j]
+            );
+            seen += 1;
+            // Within a segment's length of a set marker in every frame (on a line between
+            // two of them), and never at the same place as one.
+            for f in 0..t.frames() {
+                let p = t.point(f, j).unwrap();
+                let near = (0..m)
+                    .filter_map(|q| t.point(f, q))
+                    .map(|q| {
+                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+                            .sqrt()
+                    })
+                    .fold(f32::INFINITY, f32::min);
+                assert!(
+                    near < 250.0 && near > 5.0,
+                    "seed {seed} frame {f}: {near} mm"
+                );
+            }
+        }
+    }
+    assert!(seen >= 6, "{seen} body markers in 6 trials");
 }
