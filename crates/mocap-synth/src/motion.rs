@@ -246,10 +246,11 @@ impl Motion {
         p[q::KNEE_R] -= knee;
         p[q::KNEE_L] -= knee;
         // Arms: in 45 % of trials hanging at the sides (6 degrees of adduction to 10 of
-        // abduction in all: the hands against or in front of the thighs), else 10-90 degrees of abduction (calibration trials often use a
-        // T-pose or a wide A-pose); the elbows 12 degrees behind the shoulders to 2 in
-        // front (real static Plug-in Gait trials have the elbow markers 3-4 cm behind the
-        // shoulder markers). The posture offsets already give about 8 degrees.
+        // abduction in all: the hands against or in front of the thighs), else 10-90
+        // degrees of abduction (calibration trials often use a T-pose or a wide A-pose);
+        // the elbows 12 degrees behind the shoulders to 2 in front (real static Plug-in
+        // Gait trials have the elbow markers 3-4 cm behind the shoulder markers). The
+        // posture offsets already give about 8 degrees.
         let abd = if v[6] < 0.45 {
             d(16.0 * v[6] / 0.45 - 14.0)
         } else {

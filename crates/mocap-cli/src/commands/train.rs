@@ -63,7 +63,7 @@ pub struct Args {
     /// Feature variant of the training windows (see `mocap-label windows --help`). The
     /// default, local, gives the highest accuracy on held-out synthetic trials and, with
     /// the own height, on the real Plug-in Gait trials (README, "Built-in models").
-    #[arg(long, default_value = "local", value_parser = ["relative", "absolute", "body", "upright", "local"])]
+    #[arg(long, default_value = "local", value_parser = super::windows::VARIANT_NAMES)]
     variant: String,
     /// Leave the marker's height above the floor level out of the features (it is in by
     /// default with the body, upright and local variants: `mocap-label windows
@@ -217,7 +217,7 @@ pub fn run(args: Args) -> CmdResult {
         .args(["--variant", &args.variant])
         .arg("--out")
         .arg(&windows);
-        if !args.no_own_height && matches!(args.variant.as_str(), "body" | "upright" | "local") {
+        if !args.no_own_height && super::windows::is_body_variant(&args.variant) {
             cmd.arg("--own-height");
         }
         if args.synthetic > 0 {

@@ -45,7 +45,7 @@ pub struct Args {
     /// `body` with a heading speed threshold of 1e9 m/s). `local` is `upright` with each
     /// window turned about the vertical so that its neighbours' centroid lies ahead
     /// (`local_heading`): the features no longer depend on where the subject faces.
-    #[arg(long, value_parser = ["relative", "absolute", "body", "upright", "local"])]
+    #[arg(long, value_parser = VARIANT_NAMES)]
     variant: Option<String>,
     /// Add the marker's height above the trial's floor level to its own block
     /// (`own_height`; body, upright and local variants only): it tells a leg from an arm.
@@ -80,6 +80,15 @@ pub struct Args {
     trials: Vec<PathBuf>,
 }
 
+/// The `--variant` names (`FeatureConfig::variant_name`'s).
+pub(super) const VARIANT_NAMES: [&str; 5] = ["relative", "absolute", "body", "upright", "local"];
+
+/// Whether the `--variant` name is one of [`Variant::Body`]'s (the only ones that take
+/// `--own-height`).
+pub(super) fn is_body_variant(name: &str) -> bool {
+    matches!(name, "body" | "upright" | "local")
+}
+
 fn load_config(path: &Path) -> Result<FeatureConfig, Box<dyn std::error::Error>> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let v: serde_json::Value =
@@ -108,10 +117,12 @@ pub fn run(args: Args) -> CmdResult {
         cfg.neighbours = v;
     }
     if let Some(v) = &args.variant {
-        cfg.variant = match v.as_str() {
-            "absolute" => Variant::Absolute,
-            "body" | "upright" | "local" => Variant::Body,
-            _ => Variant::Relative,
+        cfg.variant = if is_body_variant(v) {
+            Variant::Body
+        } else if v == "absolute" {
+            Variant::Absolute
+        } else {
+            Variant::Relative
         };
         if v == "upright" || v == "local" {
             cfg.heading_min_speed = UPRIGHT_HEADING_SPEED;

@@ -10,6 +10,9 @@ use super::Storage;
 /// 16-bit words at all (some writers put an integer word's bytes there) and keep the
 /// sample.
 const SIGN_BIT_WORD: f32 = 32768.0;
+/// One past the largest 16-bit residual word.
+const WORD_END: f32 = 65536.0;
+
 /// How the data section is laid out.
 #[derive(Debug, Clone, Copy)]
 pub struct Layout {
@@ -134,7 +137,7 @@ pub fn decode(
                     // invalid word (-1) unsigned, as 65535.0: its sign bit is set too.
                     if w.is_nan()
                         || w < 0.0
-                        || (SIGN_BIT_WORD..65536.0).contains(&w)
+                        || (SIGN_BIT_WORD..WORD_END).contains(&w)
                         || !(x.is_finite() && y.is_finite() && z.is_finite())
                     {
                         continue;
@@ -146,7 +149,7 @@ pub fn decode(
                     // Beyond 16 bits the float is not a word at all: some writers put the
                     // integer word's bytes in the slot (00 7F 00 7F: word 0x7F00). Take
                     // the low 16 bits of its bit pattern, without the sign bit.
-                    let word = if w < 65536.0 {
+                    let word = if w < WORD_END {
                         w as u32
                     } else {
                         w.to_bits() & 0x7fff
