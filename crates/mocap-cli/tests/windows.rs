@@ -166,4 +166,24 @@ fn own_height_is_stored_and_needs_a_body_variant() {
     assert_eq!(o.status.code(), Some(1));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("own_height"), "{e}");
+    // `--facing` adds two more (F = 5 + 6 K).
+    let out = d.path().join("f");
+    let o = run(&[
+        "windows",
+        "--markerset",
+        "plug-in-gait",
+        "--variant",
+        "local",
+        "--own-height",
+        "--facing",
+        "--step",
+        "50",
+        "--out",
+        out.to_str().unwrap(),
+        s.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = manifest(&out);
+    assert_eq!(m["config"]["facing"], true);
+    assert_eq!(m["features"], 65, "{m}");
 }

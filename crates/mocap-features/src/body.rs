@@ -19,6 +19,10 @@
 //!   a few points below the floor (a stray reconstruction, a lab-origin marker) or a
 //!   flight phase do not move it. It is the level of the foot markers, not the floor
 //!   plane itself, and is used by [`crate::config::FeatureConfig::own_height`].
+//! - Motion: per frame, the unit direction of the same ±0.5 s mean horizontal velocity
+//!   where its speed is at least [`FACING_MIN_SPEED`] m/s, else the zero vector (not
+//!   filled from other frames). It is where a walking or running subject faces, and
+//!   is used by [`crate::config::FeatureConfig::facing`] whatever the heading threshold.
 
 use ndarray::Array3;
 
@@ -38,7 +42,15 @@ pub struct BodyFrame {
     /// Floor level along the up vector, metres (see the module docs); 0 when no frame
     /// has a visible point.
     pub floor: f64,
+    /// Per frame, the unit horizontal direction of the cloud's motion where its speed is
+    /// at least [`FACING_MIN_SPEED`], else `[0, 0, 0]` (module docs).
+    pub motion: Vec<[f64; 3]>,
 }
+
+/// Slowest horizontal speed of the marker cloud, in metres per second, whose direction
+/// [`BodyFrame::motion`] records (a slow walk is about 0.5 m/s; sway while standing is
+/// far below this).
+pub const FACING_MIN_SPEED: f64 = 0.2;
 
 impl BodyFrame {
     /// The unit up vector.
@@ -131,7 +143,8 @@ impl BodyFrame {
         }
         let half = ((0.5 * r).round() as usize).max(1);
         let mut fwd: Vec<Option<[f64; 2]>> = vec![None; nf];
-        for (f, slot) in fwd.iter_mut().enumerate() {
+        let mut motion = vec![[0.0f64; 3]; nf];
+        for (f, (slot, mo)) in fwd.iter_mut().zip(motion.iter_mut()).enumerate() {
             let a = f.saturating_sub(half);
             let b = (f + half + 1).min(nf);
             let n = w[b] - w[a];
@@ -140,6 +153,10 @@ impl BodyFrame {
                 let s = (x * x + y * y).sqrt();
                 if s >= cfg.heading_min_speed && s > 0.0 {
                     *slot = Some([x / s, y / s]);
+                }
+                if s >= FACING_MIN_SPEED && s > 0.0 {
+                    mo[h1] = x / s;
+                    mo[h2] = y / s;
                 }
             }
         }
@@ -176,7 +193,50 @@ impl BodyFrame {
             forward,
             moving,
             floor,
+            motion,
         }
+    }
+
+    /// Gives every frame without a direction of motion (zero [`BodyFrame::motion`]) the
+    /// horizontal part of `dir`, normalised: where a still subject faces, from
+    /// [`crate::facing::facing_from_labels`]. Returns which frames were filled; nothing
+    /// changes when `dir` has no horizontal part.
+    pub fn fill_still(&mut self, dir: [f64; 3]) -> Vec<bool> {
+        let up = self.up();
+        let u = dir[0] * up[0] + dir[1] * up[1] + dir[2] * up[2];
+        let h = [dir[0] - u * up[0], dir[1] - u * up[1], dir[2] - u * up[2]];
+        let n = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        let mut filled = vec![false; self.motion.len()];
+        if !(n > 1e-9 && n.is_finite()) {
+            return filled;
+        }
+        for (m, fl) in self.motion.iter_mut().zip(filled.iter_mut()) {
+            if *m == [0.0; 3] {
+                *m = [h[0] / n, h[1] / n, h[2] / n];
+                *fl = true;
+            }
+        }
+        filled
+    }
+
+    /// The mean of [`BodyFrame::motion`] over frames `first..=last`: the direction the
+    /// subject moves in, shorter than 1 by the share of frames without motion (and where
+    /// the direction turns), zero when it does not move at all.
+    pub fn mean_motion(&self, first: usize, last: usize) -> [f64; 3] {
+        let mut m = [0.0f64; 3];
+        let mut n = 0usize;
+        for v in self.motion.iter().take(last + 1).skip(first) {
+            for c in 0..3 {
+                m[c] += v[c];
+            }
+            n += 1;
+        }
+        if n > 0 {
+            for v in m.iter_mut() {
+                *v /= n as f64;
+            }
+        }
+        m
     }
 
     /// The (forward, left, up) unit axes averaged over frames `first..=last` (the
@@ -330,5 +390,20 @@ mod tests {
         let b = BodyFrame::detect(&a, 100.0, &FeatureConfig::default());
         assert!(!b.moving);
         assert_eq!(b.axes(0, 9)[0], [1.0, 0.0, 0.0]);
+        assert_eq!(b.mean_motion(0, 199), [0.0; 3]);
+    }
+
+    /// The motion direction is recorded whatever the heading threshold (the "upright"
+    /// and "local" variants never take a heading from it).
+    #[test]
+    fn motion_is_recorded_without_a_heading() {
+        let cfg = FeatureConfig {
+            heading_min_speed: crate::config::UPRIGHT_HEADING_SPEED,
+            ..FeatureConfig::default()
+        };
+        let b = BodyFrame::detect(&walker(2, [0.6, 0.8]), 100.0, &cfg);
+        assert!(!b.moving);
+        let m = b.mean_motion(50, 59);
+        assert!((m[0] - 0.6).abs() < 1e-9 && (m[1] - 0.8).abs() < 1e-9 && m[2] == 0.0);
     }
 }

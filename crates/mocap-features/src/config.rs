@@ -146,6 +146,17 @@ pub struct FeatureConfig {
     /// arm (both are chains of markers); the height can. `mocap-label windows
     /// --own-height`. False in older models.
     pub own_height: bool,
+    /// With [`Variant::Body`]: the own block gets two values after the height, the mean
+    /// over the window of the direction the subject faces
+    /// ([`crate::body::BodyFrame::mean_motion`]) along the window's forward and left
+    /// axes. With [`FeatureConfig::local_heading`] a marker at the front of the trunk
+    /// sees its neighbours as one at the back does, mirrored, and the four head markers
+    /// look alike turned by half a turn; the direction faced tells them apart. It is the
+    /// direction of the marker cloud's motion where it moves; still frames have none
+    /// (zero) unless labels give one ([`crate::facing`]): the truth's for half the
+    /// trials of an export, the first labelling pass's when labelling.
+    /// `mocap-label windows --facing`. False in older models.
+    pub facing: bool,
 }
 
 impl Default for FeatureConfig {
@@ -166,6 +177,7 @@ impl Default for FeatureConfig {
             exclude_model_outputs: true,
             local_heading: false,
             own_height: false,
+            facing: false,
         }
     }
 }
@@ -180,14 +192,15 @@ pub const PER_NEIGHBOUR: usize = 6;
 
 impl FeatureConfig {
     /// Number of values of the per-frame block of the window's own marker:
-    /// 2 (speed, acceleration), 3 for [`Variant::Body`] with
-    /// [`FeatureConfig::own_height`] (height, speed, acceleration), or 5 for
-    /// [`Variant::Absolute`] (x, y, z, speed, acceleration).
+    /// 2 (speed, acceleration) for [`Variant::Relative`], 5 for [`Variant::Absolute`]
+    /// (x, y, z, speed, acceleration), and for [`Variant::Body`] 2 plus 1 with
+    /// [`FeatureConfig::own_height`] (the height comes first) plus 2 with
+    /// [`FeatureConfig::facing`] (after the height).
     pub fn own_features(&self) -> usize {
         match self.variant {
             Variant::Absolute => 5,
-            Variant::Body if self.own_height => 3,
-            Variant::Relative | Variant::Body => 2,
+            Variant::Body => 2 + usize::from(self.own_height) + 2 * usize::from(self.facing),
+            Variant::Relative => 2,
         }
     }
 
@@ -216,8 +229,8 @@ impl FeatureConfig {
     }
 
     /// Checks the settings: window >= 1, step >= 1, filter order 1..=8, finite positive
-    /// cut-off, finite positive scales, `own_height` and `local_heading` only with
-    /// [`Variant::Body`].
+    /// cut-off, finite positive scales, `own_height`, `local_heading` and `facing` only
+    /// with [`Variant::Body`].
     pub fn validate(&self) -> Result<(), Error> {
         let bad = |s: String| Err(Error::Config(s));
         if self.window == 0 {
@@ -243,6 +256,7 @@ impl FeatureConfig {
         for (on, name) in [
             (self.own_height, "own_height"),
             (self.local_heading, "local_heading"),
+            (self.facing, "facing"),
         ] {
             if on && self.variant != Variant::Body {
                 return bad(format!(

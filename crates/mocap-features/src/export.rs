@@ -198,7 +198,17 @@ fn load_one(
         }
     }
     let r = reorder(&trial, set);
-    let prepared = prepare(&r.trial, cfg);
+    let mut prepared = prepare(&r.trial, cfg);
+    if cfg.facing && still_facing_from_truth(i) {
+        let class: Vec<Option<usize>> = (0..prepared.n_points()).map(|p| r.class_of(p)).collect();
+        let labels: Vec<&str> = set.markers.iter().map(|m| m.label.as_str()).collect();
+        let pairs = crate::facing::bilateral_pairs(&labels);
+        if let Some(dir) = crate::facing::facing_from_labels(&prepared, &class, &pairs) {
+            if let Some(body) = prepared.body.as_mut() {
+                body.fill_still(dir);
+            }
+        }
+    }
     let mut windows = Vec::new();
     let mut classes = Vec::new();
     for p in 0..prepared.n_points() {
@@ -219,6 +229,18 @@ fn load_one(
         frames: trial.frames(),
         rate: trial.rate,
     })
+}
+
+/// Whether trial `i` of an export with [`FeatureConfig::facing`] gets the direction its
+/// labels give for its still frames ([`crate::facing::facing_from_labels`]): half the
+/// trials, chosen by a hash of the index (not its parity, which a caller's ordering of
+/// trials could correlate with anything), so that the network learns still frames both
+/// with the direction (the labelling pass that has one) and without (the first pass).
+pub fn still_facing_from_truth(i: usize) -> bool {
+    let mut z = (i as u64).wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    (z ^ (z >> 31)) & 1 == 1
 }
 
 /// Shard buffers (allocated once per export).
@@ -577,4 +599,21 @@ pub fn compute_scales(
         }
     }
     Ok(acc.finish())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::still_facing_from_truth;
+
+    /// Half the trials (within a few per cent over 10,000), not in runs of parity.
+    #[test]
+    fn still_facing_goes_to_half_the_trials() {
+        let n = (0..10_000).filter(|&i| still_facing_from_truth(i)).count();
+        assert!((4_800..5_200).contains(&n), "{n}");
+        let even = (0..10_000)
+            .step_by(2)
+            .filter(|&i| still_facing_from_truth(i))
+            .count();
+        assert!((2_350..2_650).contains(&even), "{even}");
+    }
 }

@@ -54,6 +54,8 @@ pub struct FeatureExtractor {
     acc: Vec<f64>,
     /// Floor level of the trial being computed (body frame), metres.
     floor: f64,
+    /// Mean motion direction of the current window (body frame), when it has one.
+    motion: Option<[f64; 3]>,
 }
 
 impl FeatureExtractor {
@@ -76,6 +78,7 @@ impl FeatureExtractor {
             speed: vec![0.0; t],
             acc: vec![0.0; t],
             floor: 0.0,
+            motion: None,
         }
     }
 
@@ -149,6 +152,7 @@ impl FeatureExtractor {
                 )));
             }
             let axes = body.map(|bf| bf.axes(a, b));
+            self.motion = body.map(|bf| bf.mean_motion(a, b));
             self.one(data, np, m, a, b, rate, axes, o);
         }
         Ok(())
@@ -212,6 +216,20 @@ impl FeatureExtractor {
         let n = norm(fwd);
         let f = [fwd[0] / n, fwd[1] / n, fwd[2] / n];
         [f, crate::body::cross(up, f), up]
+    }
+
+    /// Writes the [`FeatureConfig::facing`] pair (the window's mean motion direction
+    /// along the forward and left axes of `ax`) into frames `0..len` of `o`, after the
+    /// height when there is one.
+    fn write_facing(&self, ax: [[f64; 3]; 3], len: usize, o: &mut [f32]) {
+        let Some(motion) = self.motion else {
+            return;
+        };
+        let at = usize::from(self.cfg.own_height);
+        let pair = [dot(motion, ax[0]) as f32, dot(motion, ax[1]) as f32];
+        for t in 0..len {
+            o[t * self.f + at..t * self.f + at + 2].copy_from_slice(&pair);
+        }
     }
 
     /// Computes one window into `o` (T x F).
@@ -308,6 +326,9 @@ impl FeatureExtractor {
         }
         let k = self.k.min(self.cands.len());
         if k == 0 {
+            if let (true, Some(ax)) = (self.cfg.facing, axes) {
+                self.write_facing(ax, len, o);
+            }
             return;
         }
         if self.cands.len() > k {
@@ -318,6 +339,9 @@ impl FeatureExtractor {
             Some(ax) if self.cfg.local_heading => Some(self.local_axes(data, np, m, a, len, k, ax)),
             other => other,
         };
+        if let (true, Some(ax)) = (self.cfg.facing, axes) {
+            self.write_facing(ax, len, o);
+        }
         for slot in 0..k {
             let q = self.cands[slot].q as usize;
             // The neighbour's series replaces `c` (own positions are re-read from data).

@@ -18,13 +18,19 @@
 //! |---|---|
 //! | own block (relative, body: 2 values) | `[|v_m|, |a_m|]` |
 //! | own block (body with `own_height`: 3 values) | `[h_m, |v_m|, |a_m|]` |
+//! | own block (body with `own_height` and `facing`: 5 values) | `[h_m, g_f, g_l, |v_m|, |a_m|]` |
 //! | own block (absolute: 5 values) | `[x_m, y_m, z_m, |v_m|, |a_m|]` (lab frame) |
 //! | then for k = 0..K, 6 values each | `[c0, c1, c2, |v_k|, |a_k|, vis_k]` |
 //!
-//! so F = 2 + 6K (relative, body), 3 + 6K (body with `own_height`) or 5 + 6K (absolute);
-//! the default (relative, K = 10) has F = 62. `h_m` is the marker's height above the
+//! so F = 2 + 6K (relative, body), 3 + 6K (body with `own_height`), 5 + 6K (absolute,
+//! or body with both); `facing` without `own_height` gives `[g_f, g_l, |v_m|, |a_m|]`.
+//! The default (relative, K = 10) has F = 62. `h_m` is the marker's height above the
 //! trial's floor level ([`body::BodyFrame::floor`]) in metres, unscaled, 0 where the
-//! marker is missing. Neighbour k's `c` is:
+//! marker is missing. `(g_f, g_l)` is the window's mean direction faced
+//! ([`body::BodyFrame::mean_motion`]: the marker cloud's motion, or in still frames the
+//! direction labels give, [`facing`]) along the window's forward and left axes,
+//! unscaled, the same on every true frame, `(0, 0)` in still frames without labels.
+//! Neighbour k's `c` is:
 //! - relative: `p_k - p_m` in lab axes;
 //! - body: `p_k - p_m` in the window's body frame (forward, left, up; see [`body`]);
 //!   with `local_heading` ("local" variant) forward is instead the horizontal direction
@@ -74,6 +80,7 @@ pub mod body;
 mod butter;
 pub mod config;
 pub mod export;
+pub mod facing;
 pub mod features;
 pub mod pieces;
 pub mod preprocess;

@@ -622,3 +622,95 @@ fn own_height_is_the_height_above_the_floor_level() {
     let e = rel.validate().unwrap_err().to_string();
     assert!(e.contains("local_heading"), "{e}");
 }
+
+/// `facing`: a Z-up "body" of a front column and a back column of markers walking at
+/// 1.2 m/s along +Y. The local frame of a front marker looks back into the body and the
+/// one of a back marker looks ahead, so the walking direction is behind the first
+/// (g_f = -1) and ahead of the second (g_f = +1), with nothing sideways; standing still
+/// gives (0, 0); and everything else in the window is what it is without `facing`.
+#[test]
+fn facing_tells_the_front_of_the_body_from_the_back() {
+    let (nf, np) = (120, 8);
+    let build = |speed: f64| {
+        let mut t = Trial::new(nf, np, 100.0);
+        for f in 0..nf {
+            let y = speed * f as f64 * 10.0; // mm per frame at 100 Hz
+            for p in 0..np {
+                // Points 0-3 at the front (y + 100 mm), 4-7 at the back, 150 mm apart in
+                // height.
+                let front = p < 4;
+                let v = [
+                    0.0,
+                    y + if front { 100.0 } else { -100.0 },
+                    900.0 + 150.0 * (p % 4) as f64,
+                ];
+                t.set_point(f, p, Some([v[0] as f32, v[1] as f32, v[2] as f32]));
+            }
+        }
+        t
+    };
+    let cfg = FeatureConfig {
+        variant: Variant::Body,
+        neighbours: 4,
+        heading_min_speed: mocap_features::UPRIGHT_HEADING_SPEED,
+        local_heading: true,
+        own_height: true,
+        facing: true,
+        ..FeatureConfig::default()
+    };
+    cfg.validate().unwrap();
+    assert_eq!(cfg.own_features(), 5);
+    assert_eq!(cfg.n_features(), 5 + 4 * PER_NEIGHBOUR);
+    let facing_of = |t: &Trial, p: u32| {
+        let pr = prepare(t, &cfg);
+        let w = [Window {
+            trial: 0,
+            marker: p,
+            first: 50,
+            last: 59,
+        }];
+        let x = compute_array(&pr, &w, &cfg).unwrap();
+        (x[[0, 0, 1]], x[[0, 0, 2]], x[[0, 9, 1]])
+    };
+    // Marker 3 (front, top) has its nearest neighbours 2 and 1 below it in the front
+    // column and 7 and 6 behind: their centroid is behind it. Marker 4 (back, bottom)
+    // is the mirror image.
+    let walk = build(1.2);
+    let (gf, gl, last) = facing_of(&walk, 3);
+    assert!(
+        (gf + 1.0).abs() < 1e-3 && gl.abs() < 1e-3 && last == gf,
+        "front {gf} {gl}"
+    );
+    let (gf, gl, _) = facing_of(&walk, 4);
+    assert!((gf - 1.0).abs() < 1e-3 && gl.abs() < 1e-3, "back {gf} {gl}");
+    let still = build(0.0);
+    assert_eq!(facing_of(&still, 3), (0.0, 0.0, 0.0));
+    // Everything but the pair is the window without `facing`.
+    let plain = FeatureConfig {
+        facing: false,
+        ..cfg.clone()
+    };
+    let pr = prepare(&walk, &cfg);
+    let w = windows(&pr, 0, &cfg);
+    let a = compute_array(&pr, &w, &cfg).unwrap();
+    let b = compute_array(&prepare(&walk, &plain), &w, &plain).unwrap();
+    let keep =
+        |x: &ndarray::Array3<f32>, from: usize| x.slice(ndarray::s![.., .., from..]).to_owned();
+    let worst = keep(&a, 3)
+        .iter()
+        .zip(keep(&b, 1).iter())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-6, "{worst}");
+    assert_eq!(
+        a.slice(ndarray::s![.., .., 0]),
+        b.slice(ndarray::s![.., .., 0])
+    );
+    // Only the body variants know the vertical.
+    let rel = FeatureConfig {
+        facing: true,
+        ..FeatureConfig::default()
+    };
+    let e = rel.validate().unwrap_err().to_string();
+    assert!(e.contains("facing"), "{e}");
+}

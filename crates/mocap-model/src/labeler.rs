@@ -32,6 +32,10 @@ pub struct LabelSettings {
     /// Windows per network batch: bounds the feature buffer to `batch * T * F` floats
     /// (default 4,096 = 3 MB for T=10, F=62).
     pub batch: usize,
+    /// With a model whose features have `facing`: label the windows of still frames a
+    /// second time with the direction the first pass's labels face (see
+    /// [`Labeler::label`]). On by default; off labels once.
+    pub refine_still: bool,
 }
 
 impl Default for LabelSettings {
@@ -41,6 +45,7 @@ impl Default for LabelSettings {
             threads: 0,
             backend: Backend::Fused,
             batch: 4096,
+            refine_still: true,
         }
     }
 }
@@ -110,6 +115,9 @@ pub struct Labelled {
     pub labels: Vec<String>,
     /// Number of windows the network saw.
     pub windows: usize,
+    /// Number of those windows labelled a second time with the direction the first
+    /// pass's labels face (models with `facing`, still frames only; 0 otherwise).
+    pub refined_windows: usize,
     /// Stage timings.
     pub timings: Timings,
     ghost_policy: GhostPolicy,
@@ -285,7 +293,10 @@ impl Labeler {
 
     /// Labels a trial: split into pieces at gaps longer than the model's `max_gap`,
     /// preprocess, cut windows, compute features, run the network over all windows in
-    /// batches, and assign (see [`crate::assign`]).
+    /// batches, and assign (see [`crate::assign`]). With a model whose features have
+    /// `facing`, frames where the marker cloud is still then get the direction the
+    /// assigned labels face ([`mocap_features::facing::facing_from_labels`]) and their
+    /// windows go through the network and the assignment once more.
     pub fn label(&self, trial: &Trial) -> Result<Labelled> {
         let mut tm = Timings::default();
         let t0 = Instant::now();
@@ -301,7 +312,7 @@ impl Labeler {
         for p in &mut pieces {
             p.source = kept.get(p.source).copied().unwrap_or(p.source);
         }
-        let prepared = prepare(&split, &self.cfg);
+        let mut prepared = prepare(&split, &self.cfg);
         tm.preprocess_ms = ms(t0);
 
         let t1 = Instant::now();
@@ -309,32 +320,9 @@ impl Labeler {
         let mut extractor = FeatureExtractor::new(&self.cfg);
         tm.features_ms = ms(t1);
 
-        let a = &self.model.meta().architecture;
-        let (t, f, c) = (self.cfg.window, a.input_size, a.classes);
+        let c = self.model.meta().architecture.classes;
         let mut probs = vec![0f32; wins.len() * c];
-        let batch = self.settings.batch.min(wins.len().max(1));
-        let mut x = vec![0f32; batch * t * f];
-        let mut lengths = Vec::with_capacity(batch);
-        for (ws, out) in wins.chunks(batch).zip(probs.chunks_mut(batch * c)) {
-            let tf = Instant::now();
-            let xs = &mut x[..ws.len() * t * f];
-            extractor
-                .compute(&prepared, ws, xs)
-                .map_err(|e| ModelError::Features(e.to_string()))?;
-            tm.features_ms += ms(tf);
-            let tn = Instant::now();
-            lengths.clear();
-            lengths.extend(ws.iter().map(|w| w.len()));
-            let mut run = || {
-                self.model
-                    .run(self.settings.backend, xs, &lengths, t, out, Output::Probs)
-            };
-            match &self.pool {
-                Some(pool) => pool.install(run)?,
-                None => run()?,
-            }
-            tm.network_ms += ms(tn);
-        }
+        self.run_network(&prepared, &wins, &mut extractor, &mut probs, &mut tm)?;
 
         let ta = Instant::now();
         let spans: Vec<Span> = pieces
@@ -377,16 +365,56 @@ impl Labeler {
             (0.5 * rate).round() as usize,
         )
         .with_margin(0.030 / unit_scale);
-        let assignment = assign::assign_with_sides(
-            split.points.view(),
-            &spans,
-            &wrefs,
-            &probs,
-            classes,
-            &sides,
-            &s,
-        );
+        let solve = |probs: &[f32]| {
+            assign::assign_with_sides(
+                split.points.view(),
+                &spans,
+                &wrefs,
+                probs,
+                classes,
+                &sides,
+                &s,
+            )
+        };
+        let mut assignment = solve(&probs);
         tm.assignment_ms = ms(ta);
+
+        // Second pass (models with `facing`): the still frames get the direction the
+        // first pass's labels face, and their windows are labelled again.
+        let mut refined = 0;
+        if self.cfg.facing && self.settings.refine_still {
+            let tr = Instant::now();
+            let class: Vec<Option<usize>> = assignment.label.clone();
+            let pairs = mocap_features::facing::bilateral_pairs(&meta.classes[..meta.n_markers()]);
+            let filled = match mocap_features::facing::facing_from_labels(&prepared, &class, &pairs)
+            {
+                Some(dir) => prepared.body.as_mut().map(|b| b.fill_still(dir)),
+                None => None,
+            };
+            tm.assignment_ms += ms(tr);
+            if let Some(filled) = filled {
+                let redo: Vec<usize> = (0..wins.len())
+                    .filter(|&i| {
+                        let w = &wins[i];
+                        filled[w.first as usize..=w.last as usize]
+                            .iter()
+                            .any(|&f| f)
+                    })
+                    .collect();
+                if !redo.is_empty() {
+                    let sub: Vec<_> = redo.iter().map(|&i| wins[i]).collect();
+                    let mut p2 = vec![0f32; sub.len() * c];
+                    self.run_network(&prepared, &sub, &mut extractor, &mut p2, &mut tm)?;
+                    for (&i, row) in redo.iter().zip(p2.chunks_exact(c)) {
+                        probs[i * c..(i + 1) * c].copy_from_slice(row);
+                    }
+                    let ta = Instant::now();
+                    assignment = solve(&probs);
+                    tm.assignment_ms += ms(ta);
+                    refined = redo.len();
+                }
+            }
+        }
 
         let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();
         let out_pieces = pieces
@@ -406,12 +434,54 @@ impl Labeler {
             assignment,
             labels,
             windows: wins.len(),
+            refined_windows: refined,
             timings: tm,
             ghost_policy: self.settings.assign.ghost_policy,
             split,
             input: trial.clone(),
             outputs,
         })
+    }
+}
+
+impl Labeler {
+    /// Computes the features of `wins` and runs the network over them in batches,
+    /// writing `wins.len() x classes` probabilities into `probs`; adds to the feature and
+    /// network timings.
+    fn run_network(
+        &self,
+        prepared: &mocap_features::Prepared,
+        wins: &[mocap_features::Window],
+        extractor: &mut FeatureExtractor,
+        probs: &mut [f32],
+        tm: &mut Timings,
+    ) -> Result<()> {
+        let a = &self.model.meta().architecture;
+        let (t, f, c) = (self.cfg.window, a.input_size, a.classes);
+        let batch = self.settings.batch.min(wins.len().max(1));
+        let mut x = vec![0f32; batch * t * f];
+        let mut lengths = Vec::with_capacity(batch);
+        for (ws, out) in wins.chunks(batch).zip(probs.chunks_mut(batch * c)) {
+            let tf = Instant::now();
+            let xs = &mut x[..ws.len() * t * f];
+            extractor
+                .compute(prepared, ws, xs)
+                .map_err(|e| ModelError::Features(e.to_string()))?;
+            tm.features_ms += ms(tf);
+            let tn = Instant::now();
+            lengths.clear();
+            lengths.extend(ws.iter().map(|w| w.len()));
+            let mut run = || {
+                self.model
+                    .run(self.settings.backend, xs, &lengths, t, out, Output::Probs)
+            };
+            match &self.pool {
+                Some(pool) => pool.install(run)?,
+                None => run()?,
+            }
+            tm.network_ms += ms(tn);
+        }
+        Ok(())
     }
 }
 

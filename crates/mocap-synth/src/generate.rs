@@ -130,6 +130,8 @@ pub fn generate_with_motion(
                     a,
                     b,
                     t: 0.5,
+                    out: 0.0,
+                    side: 0.0,
                     sacrum: true,
                 },
             });
@@ -236,10 +238,23 @@ pub fn generate_with_motion(
                         o[h2] = (sin * a + cos * b + shift[1]) as f32;
                         o[v] = p[v];
                     }
-                    ExtraFill::Between { a, b, t, .. } => {
+                    ExtraFill::Between {
+                        a, b, t, out, side, ..
+                    } => {
                         let (pa, pb) = (interp.point(f, a), interp.point(f, b));
                         for c in 0..3 {
                             o[c] = pa[c] + t * (pb[c] - pa[c]);
+                        }
+                        if out != 0.0 {
+                            // up x (b - a), horizontal: the right of a backward line.
+                            // With (h1, h2, v) right-handed, up x d = (-d_h2, d_h1).
+                            let (d1, d2) = (pb[h1] - pa[h1], pb[h2] - pa[h2]);
+                            let n = (d1 * d1 + d2 * d2).sqrt();
+                            if n > 1.0 {
+                                let k = side * out / n;
+                                o[h1] -= k * d2;
+                                o[h2] += k * d1;
+                            }
                         }
                     }
                     ExtraFill::Fixed {
@@ -1128,12 +1143,16 @@ enum ExtraFill {
         shift: [f64; 2],
     },
     /// The point `t` of the way from marker `a` to marker `b` (before noise and
-    /// occlusion): a marker on the subject between two of the set's; `sacrum` for the
-    /// SACR that replaces the PSIS.
+    /// occlusion), moved `out` mm horizontally at right angles to a -> b, to the side
+    /// `side` (+1 right, -1 left) of a line a -> b that points backwards (TOE -> HEE): a
+    /// marker on the subject near two of the set's; `sacrum` for the SACR that replaces
+    /// the PSIS.
     Between {
         a: usize,
         b: usize,
         t: f32,
+        out: f32,
+        side: f32,
         sacrum: bool,
     },
     /// A fixed point (mm, lab axes) with on/off switching probabilities per frame.
@@ -1182,19 +1201,23 @@ fn plan_second_person(
     }
 }
 
-/// Markers on the body outside the set: (from, to, fraction of the way) with the side
-/// prefix left off (Plug-in Gait names; recipes whose markers the set lacks are skipped).
-const BODY_MARKERS: &[(&str, &str, [f32; 2])] = &[
-    ("TOE", "HEE", [0.15, 0.35]), // fifth metatarsal, beside the toe marker
-    ("ANK", "TOE", [0.3, 0.6]),   // midfoot
-    ("THI", "KNE", [0.3, 0.7]),   // thigh cluster
-    ("TIB", "ANK", [0.3, 0.7]),   // shank cluster
-    ("KNE", "TIB", [0.3, 0.7]),   // tibial tuberosity
-    ("UPA", "ELB", [0.3, 0.7]),   // upper-arm cluster
-    ("FRM", "WRA", [0.3, 0.7]),   // forearm cluster
+/// Markers on the body outside the set: (from, to, fraction of the way, outward offset
+/// in mm) with the side prefix left off (Plug-in Gait names; recipes whose markers the
+/// set lacks are skipped). The first, the fifth metatarsal head, is placed on both feet.
+const BODY_MARKERS: &[(&str, &str, [f32; 2], [f32; 2])] = &[
+    // Fifth metatarsal head: behind the toe marker and lateral to it (test1.c3d: 25 mm
+    // behind, 59 mm lateral, at its height).
+    ("TOE", "HEE", [0.08, 0.3], [35.0, 70.0]),
+    ("ANK", "TOE", [0.3, 0.6], [0.0, 0.0]), // midfoot
+    ("THI", "KNE", [0.3, 0.7], [0.0, 0.0]), // thigh cluster
+    ("TIB", "ANK", [0.3, 0.7], [0.0, 0.0]), // shank cluster
+    ("KNE", "TIB", [0.3, 0.7], [0.0, 0.0]), // tibial tuberosity
+    ("UPA", "ELB", [0.3, 0.7], [0.0, 0.0]), // upper-arm cluster
+    ("FRM", "WRA", [0.3, 0.7], [0.0, 0.0]), // forearm cluster
 ];
 
-/// With probability `body_markers_prob`, 1-3 markers of [`BODY_MARKERS`] on a random side.
+/// With probability `body_markers_prob`, 1-3 different recipes of [`BODY_MARKERS`], each
+/// on a random side (the fifth metatarsal on both).
 fn plan_body_markers(
     cfg: &SynthConfig,
     placed: &[Placed],
@@ -1206,20 +1229,40 @@ fn plan_body_markers(
     }
     let find = |l: String| placed.iter().position(|m| m.label == l);
     let n = rng.random_range(1..=3usize);
-    for _ in 0..n {
-        let (from, to, t) = BODY_MARKERS[rng.random_range(0..BODY_MARKERS.len())];
-        let side = if rng.random_bool(0.5) { "L" } else { "R" };
+    let mut chosen = [usize::MAX; 3];
+    for i in 0..n {
+        let mut r = rng.random_range(0..BODY_MARKERS.len());
+        while chosen[..i].contains(&r) {
+            r = rng.random_range(0..BODY_MARKERS.len());
+        }
+        chosen[i] = r;
+        let (from, to, t, o) = BODY_MARKERS[r];
+        let sides: &[&str] = match (r, rng.random_bool(0.5)) {
+            (0, _) => &["L", "R"],
+            (_, true) => &["L"],
+            (_, false) => &["R"],
+        };
         let t = rng.random_range(t[0]..=t[1]);
-        if let (Some(a), Some(b)) = (find(format!("{side}{from}")), find(format!("{side}{to}"))) {
-            out.push(ExtraSpec {
-                kind: ExtraKind::BodyMarker,
-                fill: ExtraFill::Between {
-                    a,
-                    b,
-                    t,
-                    sacrum: false,
-                },
-            });
+        let o = if o[1] > o[0] {
+            rng.random_range(o[0]..=o[1])
+        } else {
+            o[0]
+        };
+        for side in sides {
+            if let (Some(a), Some(b)) = (find(format!("{side}{from}")), find(format!("{side}{to}")))
+            {
+                out.push(ExtraSpec {
+                    kind: ExtraKind::BodyMarker,
+                    fill: ExtraFill::Between {
+                        a,
+                        b,
+                        t,
+                        out: o,
+                        side: if *side == "R" { 1.0 } else { -1.0 },
+                        sacrum: false,
+                    },
+                });
+            }
         }
     }
 }

@@ -498,3 +498,67 @@ fn body_markers_outside_the_set_move_with_the_body() {
     }
     assert!(seen >= 6, "{seen} body markers in 6 trials");
 }
+
+/// The fifth-metatarsal body marker comes on both feet, behind the toe marker and
+/// 35-70 mm to the outside of the heel-toe line (as test1.c3d's LMT5/RMT5: 25 mm behind
+/// the toe, 59 mm lateral), not on the line.
+#[test]
+fn fifth_metatarsal_markers_sit_outside_both_feet() {
+    let mut c = cfg(Task::Gait, 200).clean();
+    c.extraneous.enabled = true;
+    c.extraneous.static_max = 0;
+    c.extraneous.reflections_max = 0;
+    c.extraneous.second_person_prob = 0.0;
+    c.extraneous.body_markers_prob = 1.0;
+    c.vertical = mocap_synth::Vertical::Z;
+    let mut seen = 0;
+    for seed in 0..20 {
+        let s = generate(&c, seed).unwrap();
+        let t = &s.trial;
+        let idx = |l: &str| t.labels.iter().position(|x| x == l).unwrap();
+        let mt5: Vec<(usize, char)> = (0..t.labels.len())
+            .filter_map(|j| {
+                let d = &t.descriptions[j];
+                ["L", "R"].iter().find_map(|side| {
+                    d.ends_with(&format!("(between {side}TOE and {side}HEE)"))
+                        .then(|| (j, side.chars().next().unwrap()))
+                })
+            })
+            .collect();
+        if mt5.is_empty() {
+            continue;
+        }
+        assert_eq!(mt5.len(), 2, "seed {seed}: {mt5:?}");
+        assert_ne!(mt5[0].1, mt5[1].1, "seed {seed}: both feet");
+        for &(j, side) in &mt5 {
+            seen += 1;
+            let (toe, hee) = (idx(&format!("{side}TOE")), idx(&format!("{side}HEE")));
+            // Horizontal offset from the toe marker in the foot's frame (Z up): behind
+            // (along toe -> heel) and to the left (up x forward).
+            let (mut back, mut left, mut n) = (0.0f64, 0.0f64, 0usize);
+            for f in 0..t.frames() {
+                let (Some(p), Some(a), Some(b)) = (t.point(f, j), t.point(f, toe), t.point(f, hee))
+                else {
+                    continue;
+                };
+                let (fx, fy) = ((a[0] - b[0]) as f64, (a[1] - b[1]) as f64);
+                let l = (fx * fx + fy * fy).sqrt();
+                let (dx, dy) = ((p[0] - a[0]) as f64, (p[1] - a[1]) as f64);
+                back -= (dx * fx + dy * fy) / l;
+                left += (-fy * dx + fx * dy) / l;
+                n += 1;
+            }
+            let (back, left) = (back / n as f64, left / n as f64);
+            let outward = if side == 'L' { left } else { -left };
+            assert!(
+                (5.0..80.0).contains(&back),
+                "seed {seed} {side}: {back} mm behind"
+            );
+            assert!(
+                (30.0..75.0).contains(&outward),
+                "seed {seed} {side}: {outward} mm to the outside"
+            );
+        }
+    }
+    assert!(seen >= 2, "no fifth metatarsal in 20 trials");
+}

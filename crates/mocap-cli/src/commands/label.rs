@@ -58,6 +58,11 @@ pub struct LabelOptions {
     /// are exchanged; on by default).
     #[arg(long)]
     pub no_side_check: bool,
+    /// Label once: with a model that has the facing feature, frames where the subject
+    /// stands still are otherwise labelled a second time knowing which way the first
+    /// pass's labels face (a static trial's network time doubles).
+    #[arg(long)]
+    pub single_pass: bool,
 }
 
 impl LabelOptions {
@@ -71,6 +76,7 @@ impl LabelOptions {
             s.assign.ghost_distance = d;
         }
         s.assign.side_check = !self.no_side_check;
+        s.refine_still = !self.single_pass;
         s
     }
 }
@@ -132,6 +138,9 @@ pub struct Summary {
     pub mean_confidence: f64,
     /// Windows the network saw.
     pub windows: usize,
+    /// Of those, windows of still frames labelled a second time with the direction the
+    /// first pass's labels face (models with the facing feature).
+    pub refined_windows: usize,
     /// The model.
     pub model: ModelSummary,
     /// Stage timings.
@@ -262,6 +271,7 @@ fn summarise(
         pieces: l.pieces.len(),
         mean_confidence: if wsum > 0.0 { csum / wsum } else { 0.0 },
         windows: l.windows,
+        refined_windows: l.refined_windows,
         model: ModelSummary {
             name: meta.name.clone(),
             layers: meta.architecture.layers,
@@ -361,10 +371,15 @@ pub fn print_summary(s: &Summary) {
         }
     );
     outln!(
-        "  pieces      {} ({} unlabelled), {} windows",
+        "  pieces      {} ({} unlabelled), {} windows{}",
         s.pieces,
         s.unlabelled,
-        s.windows
+        s.windows,
+        if s.refined_windows > 0 {
+            format!(" ({} of still frames twice)", s.refined_windows)
+        } else {
+            String::new()
+        }
     );
     outln!(
         "  confidence  {:.3} (mean over labelled frames)",

@@ -124,12 +124,17 @@ pub fn run(args: Args) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
-/// "NAME variant" (`FeatureConfig::variant_name`), with " + own height" when the model
-/// has it, or "? variant" when the model's feature configuration does not parse.
+/// "NAME variant" (`FeatureConfig::variant_name`), with " + own height" and " + facing"
+/// when the model has them, or "? variant" when the model's feature configuration does
+/// not parse.
 fn variant_label(features: &serde_json::Value) -> String {
     match serde_json::from_value::<mocap_features::FeatureConfig>(features.clone()) {
-        Ok(c) if c.own_height => format!("{} variant + own height", c.variant_name()),
-        Ok(c) => format!("{} variant", c.variant_name()),
+        Ok(c) => format!(
+            "{} variant{}{}",
+            c.variant_name(),
+            if c.own_height { " + own height" } else { "" },
+            if c.facing { " + facing" } else { "" }
+        ),
         Err(_) => "? variant".into(),
     }
 }

@@ -70,6 +70,11 @@ pub struct Args {
     /// --own-height`; the relative and absolute variants never have it).
     #[arg(long)]
     no_own_height: bool,
+    /// Leave the direction of the marker cloud's motion out of the features (it is in by
+    /// default with the body, upright and local variants: `mocap-label windows
+    /// --facing`).
+    #[arg(long)]
+    no_facing: bool,
     /// Seed of the synthetic data and of training.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -219,6 +224,9 @@ pub fn run(args: Args) -> CmdResult {
         .arg(&windows);
         if !args.no_own_height && super::windows::is_body_variant(&args.variant) {
             cmd.arg("--own-height");
+        }
+        if !args.no_facing && super::windows::is_body_variant(&args.variant) {
+            cmd.arg("--facing");
         }
         if args.synthetic > 0 {
             cmd.arg(&synth);

@@ -51,6 +51,11 @@ pub struct Args {
     /// (`own_height`; body, upright and local variants only): it tells a leg from an arm.
     #[arg(long)]
     own_height: bool,
+    /// Add where the marker cloud moves, along the window's forward and left axes, to
+    /// its own block (`facing`; body, upright and local variants only; zero while the
+    /// subject stands still): it tells the front of the trunk from the back.
+    #[arg(long)]
+    facing: bool,
     /// Give extraneous trajectories (labels not in the set) the class "unlabelled".
     #[arg(long)]
     unlabelled_class: bool,
@@ -84,7 +89,7 @@ pub struct Args {
 pub(super) const VARIANT_NAMES: [&str; 5] = ["relative", "absolute", "body", "upright", "local"];
 
 /// Whether the `--variant` name is one of [`Variant::Body`]'s (the only ones that take
-/// `--own-height`).
+/// `--own-height` and `--facing`).
 pub(super) fn is_body_variant(name: &str) -> bool {
     matches!(name, "body" | "upright" | "local")
 }
@@ -131,6 +136,9 @@ pub fn run(args: Args) -> CmdResult {
     }
     if args.own_height {
         cfg.own_height = true;
+    }
+    if args.facing {
+        cfg.facing = true;
     }
     if args.unlabelled_class {
         cfg.unlabelled_class = true;

@@ -44,44 +44,13 @@ impl Sides {
         Sides::default()
     }
 
-    /// Finds the bilateral pairs among `labels` by name: a label starting with `L` (or
-    /// `Left`) whose counterpart with `R` (or `Right`) exists, or ending in `_L` / `_l`
-    /// with a `_R` / `_r` counterpart (case-insensitive). Each label is in at most one pair.
+    /// Finds the bilateral pairs among `labels` by name
+    /// ([`mocap_features::facing::bilateral_pairs`]: a label starting with `L` (or `Left`)
+    /// whose counterpart with `R` (or `Right`) exists, or ending in `_L` / `_l` with a
+    /// `_R` / `_r` counterpart, case-insensitive; each label in at most one pair).
     pub fn from_labels<S: AsRef<str>>(labels: &[S], half_window: usize) -> Sides {
-        let lower: Vec<String> = labels
-            .iter()
-            .map(|l| l.as_ref().to_ascii_lowercase())
-            .collect();
-        let find = |name: &str| lower.iter().position(|l| l == name);
-        let mut used = vec![false; labels.len()];
-        let mut pairs = Vec::new();
-        for (i, l) in lower.iter().enumerate() {
-            if used[i] {
-                continue;
-            }
-            let mut candidates = Vec::new();
-            if let Some(rest) = l.strip_prefix("left") {
-                candidates.push(format!("right{rest}"));
-            }
-            if let Some(rest) = l.strip_prefix('l') {
-                candidates.push(format!("r{rest}"));
-            }
-            if let Some(rest) = l.strip_suffix("_l") {
-                candidates.push(format!("{rest}_r"));
-            }
-            for c in candidates {
-                if let Some(j) = find(&c) {
-                    if j != i && !used[j] && c.len() > 1 {
-                        used[i] = true;
-                        used[j] = true;
-                        pairs.push((i, j));
-                        break;
-                    }
-                }
-            }
-        }
         Sides {
-            pairs,
+            pairs: mocap_features::facing::bilateral_pairs(labels),
             half_window,
             margin: 0.0,
         }
