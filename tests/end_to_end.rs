@@ -110,10 +110,54 @@ fn builtin_plug_in_gait_labels_the_real_sample() {
     );
 }
 
+/// The built-in plug-in-gait model has the facing feature. The real sample is a standing
+/// trial (no direction of motion), so every window is labelled a second time knowing
+/// which way the first pass's labels face; that labels it better than the first pass
+/// alone (measured 0.947 against 0.789 when the model was shipped: the head markers
+/// turned by half a turn, LFHD for RBHD, are put right).
+#[test]
+fn builtin_plug_in_gait_labels_a_standing_trial_twice() {
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/samples/nexgen-walk.c3d");
+    let trial = mocap_label::io::read_trial(&sample).unwrap();
+    let model = Model::builtin("plug-in-gait").expect("built in");
+    let facing = model.meta().features["facing"].as_bool();
+    assert_eq!(
+        facing,
+        Some(true),
+        "the shipped model has the facing feature"
+    );
+    let twice = one_thread(model.clone());
+    let once = Labeler::new(
+        model,
+        LabelSettings {
+            threads: 1,
+            refine_still: false,
+            ..LabelSettings::default()
+        },
+    )
+    .unwrap();
+    let c = Corruption {
+        seed: 1,
+        ..Corruption::default()
+    };
+    let set = twice.model().meta().markerset.clone();
+    let case = prepare(&trial, &set, &c);
+    let out = twice.label(&case.trial).unwrap();
+    assert!(out.windows > 1000);
+    assert_eq!(out.refined_windows, out.windows, "every frame is still");
+    assert_eq!(once.label(&case.trial).unwrap().refined_windows, 0);
+    let (a2, a1) = (
+        label_and_score(&twice, &trial, &c).accuracy,
+        label_and_score(&once, &trial, &c).accuracy,
+    );
+    eprintln!("standing sample: {a2:.4} labelled twice, {a1:.4} once");
+    assert!(a2 >= a1 + 0.05, "twice {a2} once {a1}");
+}
+
 /// Floors set below the figures measured when the models were shipped (README, "Models"),
 /// so that a regression in features, network or assignment fails these tests.
 const ACCURACY_FLOOR: f64 = 0.95;
-const REAL_FLOOR: f64 = 0.6;
+const REAL_FLOOR: f64 = 0.85;
 
 /// The built-in ior-full model (local features) on a held-out synthetic squat: accurate
 /// with occlusions and ghosts, and the same labels when the whole trial is turned about

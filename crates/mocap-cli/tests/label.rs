@@ -118,6 +118,39 @@ fn label_writes_trial_and_sidecar_and_json() {
     assert_eq!(r["labels"].as_u64().unwrap(), found);
 }
 
+/// The built-in plug-in-gait model has the facing feature: the standing sample's windows
+/// are all labelled again with the direction faced (`refined_windows`), and
+/// `--single-pass` labels once. A parity-fixture model (no facing) never refines.
+#[test]
+fn label_reports_the_second_pass_and_single_pass_turns_it_off() {
+    let d = tempfile::tempdir().unwrap();
+    let (input, _) = copy_sample(&d);
+    let json = |extra: &[&str]| {
+        let out = d.path().join("o.c3d");
+        let mut args = vec![
+            "label",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--threads",
+            "1",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let o = run(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        serde_json::from_str::<serde_json::Value>(&text(&o.stdout)).unwrap()
+    };
+    let v = json(&["--model", "plug-in-gait"]);
+    assert!(v["windows"].as_u64().unwrap() > 1000);
+    assert_eq!(v["refined_windows"], v["windows"]);
+    let v = json(&["--model", "plug-in-gait", "--single-pass"]);
+    assert_eq!(v["refined_windows"], 0);
+    let m = model();
+    let v = json(&["--model", &m]);
+    assert_eq!(v["refined_windows"], 0);
+}
+
 #[test]
 fn label_refuses_to_overwrite_its_input() {
     let d = tempfile::tempdir().unwrap();

@@ -154,7 +154,7 @@ impl BodyFrame {
                 if s >= cfg.heading_min_speed && s > 0.0 {
                     *slot = Some([x / s, y / s]);
                 }
-                if s >= FACING_MIN_SPEED && s > 0.0 {
+                if s >= FACING_MIN_SPEED {
                     mo[h1] = x / s;
                     mo[h2] = y / s;
                 }

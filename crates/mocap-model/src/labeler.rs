@@ -115,8 +115,8 @@ pub struct Labelled {
     pub labels: Vec<String>,
     /// Number of windows the network saw.
     pub windows: usize,
-    /// Number of those windows labelled a second time with the direction the first
-    /// pass's labels face (models with `facing`, still frames only; 0 otherwise).
+    /// Number of those windows labelled again with the direction the first pass's labels
+    /// face (models with `facing`, windows over still frames; 0 otherwise).
     pub refined_windows: usize,
     /// Stage timings.
     pub timings: Timings,
@@ -294,9 +294,14 @@ impl Labeler {
     /// Labels a trial: split into pieces at gaps longer than the model's `max_gap`,
     /// preprocess, cut windows, compute features, run the network over all windows in
     /// batches, and assign (see [`crate::assign`]). With a model whose features have
-    /// `facing`, frames where the marker cloud is still then get the direction the
-    /// assigned labels face ([`mocap_features::facing::facing_from_labels`]) and their
-    /// windows go through the network and the assignment once more.
+    /// `facing` and [`LabelSettings::refine_still`], frames where the marker cloud is
+    /// still (no direction of motion) are labelled in two passes: the first runs the
+    /// network on one in [`FIRST_PASS_STRIDE`] of their windows and assigns, the still
+    /// frames get the direction those labels face
+    /// ([`mocap_features::facing::facing_from_labels`]), and the second runs the network
+    /// on all their windows and assigns again. When the first pass's labels give no
+    /// direction, the second runs without one. Windows of moving frames go through the
+    /// network once.
     pub fn label(&self, trial: &Trial) -> Result<Labelled> {
         let mut tm = Timings::default();
         let t0 = Instant::now();
@@ -322,7 +327,47 @@ impl Labeler {
 
         let c = self.model.meta().architecture.classes;
         let mut probs = vec![0f32; wins.len() * c];
-        self.run_network(&prepared, &wins, &mut extractor, &mut probs, &mut tm)?;
+        // With `facing`, still frames are labelled twice (see `label`'s docs): the first
+        // pass needs only enough of their windows to tell which way the labels face, so
+        // it runs on every window of moving frames and one in FIRST_PASS_STRIDE of the
+        // rest (and each piece's first); the second pass on all windows of still frames.
+        let still: Option<Vec<bool>> = match &prepared.body {
+            Some(b) if self.cfg.facing && self.settings.refine_still => {
+                let m: Vec<bool> = b.motion.iter().map(|v| *v == [0.0; 3]).collect();
+                m.iter().any(|&x| x).then_some(m)
+            }
+            _ => None,
+        };
+        let touches = |mask: &[bool], w: &mocap_features::Window| {
+            mask[w.first as usize..=w.last as usize].iter().any(|&x| x)
+        };
+        let first: Vec<usize> = match &still {
+            Some(mask) => {
+                let (mut piece, mut k) = (u32::MAX, 0usize);
+                (0..wins.len())
+                    .filter(|&i| {
+                        let w = &wins[i];
+                        if !touches(mask, w) {
+                            return true;
+                        }
+                        if w.marker != piece {
+                            (piece, k) = (w.marker, 0);
+                        }
+                        k += 1;
+                        (k - 1) % FIRST_PASS_STRIDE == 0
+                    })
+                    .collect()
+            }
+            None => (0..wins.len()).collect(),
+        };
+        self.run_subset(
+            &prepared,
+            &wins,
+            &first,
+            &mut extractor,
+            &mut probs,
+            &mut tm,
+        )?;
 
         let ta = Instant::now();
         let spans: Vec<Span> = pieces
@@ -332,14 +377,12 @@ impl Labeler {
                 last: p.last,
             })
             .collect();
-        let wrefs: Vec<WindowRef> = wins
-            .iter()
-            .map(|w| WindowRef {
-                piece: w.marker as usize,
-                first: w.first as usize,
-                last: w.last as usize,
-            })
-            .collect();
+        let wref = |w: &mocap_features::Window| WindowRef {
+            piece: w.marker as usize,
+            first: w.first as usize,
+            last: w.last as usize,
+        };
+        let wrefs: Vec<WindowRef> = wins.iter().map(wref).collect();
         let meta = self.model.meta();
         let classes = Classes {
             labels: meta.n_markers(),
@@ -365,55 +408,66 @@ impl Labeler {
             (0.5 * rate).round() as usize,
         )
         .with_margin(0.030 / unit_scale);
-        let solve = |probs: &[f32]| {
+        let solve = |wrefs: &[WindowRef], probs: &[f32]| {
             assign::assign_with_sides(
                 split.points.view(),
                 &spans,
-                &wrefs,
+                wrefs,
                 probs,
                 classes,
                 &sides,
                 &s,
             )
         };
-        let mut assignment = solve(&probs);
-        tm.assignment_ms = ms(ta);
-
-        // Second pass (models with `facing`): the still frames get the direction the
-        // first pass's labels face, and their windows are labelled again.
         let mut refined = 0;
-        if self.cfg.facing && self.settings.refine_still {
-            let tr = Instant::now();
-            let class: Vec<Option<usize>> = assignment.label.clone();
-            let pairs = mocap_features::facing::bilateral_pairs(&meta.classes[..meta.n_markers()]);
-            let filled = match mocap_features::facing::facing_from_labels(&prepared, &class, &pairs)
-            {
-                Some(dir) => prepared.body.as_mut().map(|b| b.fill_still(dir)),
-                None => None,
-            };
-            tm.assignment_ms += ms(tr);
-            if let Some(filled) = filled {
-                let redo: Vec<usize> = (0..wins.len())
-                    .filter(|&i| {
-                        let w = &wins[i];
-                        filled[w.first as usize..=w.last as usize]
-                            .iter()
-                            .any(|&f| f)
-                    })
-                    .collect();
-                if !redo.is_empty() {
-                    let sub: Vec<_> = redo.iter().map(|&i| wins[i]).collect();
-                    let mut p2 = vec![0f32; sub.len() * c];
-                    self.run_network(&prepared, &sub, &mut extractor, &mut p2, &mut tm)?;
-                    for (&i, row) in redo.iter().zip(p2.chunks_exact(c)) {
-                        probs[i * c..(i + 1) * c].copy_from_slice(row);
-                    }
-                    let ta = Instant::now();
-                    assignment = solve(&probs);
-                    tm.assignment_ms += ms(ta);
-                    refined = redo.len();
+        let assignment = match &still {
+            None => solve(&wrefs, &probs),
+            Some(mask) => {
+                // First pass on the subset, the direction its labels face, then every
+                // window of still frames again (with the direction when there is one).
+                let sub_refs: Vec<WindowRef> = first.iter().map(|&i| wrefs[i]).collect();
+                let mut sub_probs = Vec::with_capacity(first.len() * c);
+                for &i in &first {
+                    sub_probs.extend_from_slice(&probs[i * c..(i + 1) * c]);
                 }
+                let pass1 = solve(&sub_refs, &sub_probs);
+                let pairs =
+                    mocap_features::facing::bilateral_pairs(&meta.classes[..meta.n_markers()]);
+                let dir =
+                    mocap_features::facing::facing_from_labels(&prepared, &pass1.label, &pairs);
+                if let (Some(dir), Some(b)) = (dir, prepared.body.as_mut()) {
+                    b.fill_still(dir);
+                }
+                tm.assignment_ms += ms(ta);
+                let again: Vec<usize> = (0..wins.len())
+                    .filter(|&i| touches(mask, &wins[i]))
+                    .collect();
+                if dir.is_some() {
+                    refined = again.len();
+                    self.run_subset(
+                        &prepared,
+                        &wins,
+                        &again,
+                        &mut extractor,
+                        &mut probs,
+                        &mut tm,
+                    )?;
+                } else {
+                    // No direction: the still windows the first pass skipped, as they are.
+                    let rest: Vec<usize> = again
+                        .into_iter()
+                        .filter(|i| first.binary_search(i).is_err())
+                        .collect();
+                    self.run_subset(&prepared, &wins, &rest, &mut extractor, &mut probs, &mut tm)?;
+                }
+                let ta = Instant::now();
+                let a = solve(&wrefs, &probs);
+                tm.assignment_ms += ms(ta);
+                a
             }
+        };
+        if still.is_none() {
+            tm.assignment_ms += ms(ta);
         }
 
         let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();
@@ -444,7 +498,36 @@ impl Labeler {
     }
 }
 
+/// In the first labelling pass of a model with `facing`, one window in this many of each
+/// piece's windows over still frames is labelled (the pass only has to tell which way
+/// the labels face; the second pass labels them all).
+pub const FIRST_PASS_STRIDE: usize = 8;
+
 impl Labeler {
+    /// Runs the network over the windows `wins[i]` for `i` in `which` (ascending) and
+    /// writes their probabilities into rows `i` of `probs`.
+    fn run_subset(
+        &self,
+        prepared: &mocap_features::Prepared,
+        wins: &[mocap_features::Window],
+        which: &[usize],
+        extractor: &mut FeatureExtractor,
+        probs: &mut [f32],
+        tm: &mut Timings,
+    ) -> Result<()> {
+        let c = self.model.meta().architecture.classes;
+        if which.len() == wins.len() {
+            return self.run_network(prepared, wins, extractor, probs, tm);
+        }
+        let sub: Vec<mocap_features::Window> = which.iter().map(|&i| wins[i]).collect();
+        let mut p = vec![0f32; sub.len() * c];
+        self.run_network(prepared, &sub, extractor, &mut p, tm)?;
+        for (&i, row) in which.iter().zip(p.chunks_exact(c)) {
+            probs[i * c..(i + 1) * c].copy_from_slice(row);
+        }
+        Ok(())
+    }
+
     /// Computes the features of `wins` and runs the network over them in batches,
     /// writing `wins.len() x classes` probabilities into `probs`; adds to the feature and
     /// network timings.

@@ -60,7 +60,8 @@ pub struct LabelOptions {
     pub no_side_check: bool,
     /// Label once: with a model that has the facing feature, frames where the subject
     /// stands still are otherwise labelled a second time knowing which way the first
-    /// pass's labels face (a static trial's network time doubles).
+    /// pass's labels face (the first pass sees one in 8 of their windows, so a static
+    /// trial's network time grows by about an eighth).
     #[arg(long)]
     pub single_pass: bool,
 }
@@ -376,7 +377,7 @@ pub fn print_summary(s: &Summary) {
         s.unlabelled,
         s.windows,
         if s.refined_windows > 0 {
-            format!(" ({} of still frames twice)", s.refined_windows)
+            format!(" ({} again with the direction faced)", s.refined_windows)
         } else {
             String::new()
         }
