@@ -56,11 +56,12 @@ fn synthetic_40x1000() -> mocap_label::io::Trial {
 fn describe(name: &str, labeler: &Labeler, trial: &mocap_label::io::Trial) {
     let once = labeler.label(trial).expect("label");
     eprintln!(
-        "{name}: {} points x {} frames, {} pieces, {} windows; timings {:?}",
+        "{name}: {} points x {} frames, {} pieces, {} windows ({} again with the direction faced); timings {:?}",
         trial.n_points(),
         trial.frames(),
         once.pieces.len(),
         once.windows,
+        once.refined_windows,
         once.timings
     );
 }
