@@ -18,6 +18,26 @@ fn manifest(dir: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap()
 }
 
+/// `windows` on the sample with plug-in-gait, `--variant variant`, step 50 and `flags`,
+/// into `out`.
+fn export_sample(out: &Path, variant: &str, flags: &[&str]) -> Output {
+    let (s, o) = (sample(), out.to_str().unwrap().to_string());
+    let mut args = vec![
+        "windows",
+        "--markerset",
+        "plug-in-gait",
+        "--variant",
+        variant,
+        "--step",
+        "50",
+        "--out",
+        &o,
+    ];
+    args.extend_from_slice(flags);
+    args.push(s.to_str().unwrap());
+    run(&args)
+}
+
 #[test]
 fn windows_exports_the_sample() {
     let d = tempfile::tempdir().unwrap();
@@ -107,21 +127,9 @@ fn windows_errors_exit_1() {
 #[test]
 fn variants_are_stored_in_the_config() {
     let d = tempfile::tempdir().unwrap();
-    let s = sample();
     for (v, local) in [("upright", false), ("local", true), ("body", false)] {
         let out = d.path().join(v);
-        let o = run(&[
-            "windows",
-            "--markerset",
-            "plug-in-gait",
-            "--variant",
-            v,
-            "--step",
-            "50",
-            "--out",
-            out.to_str().unwrap(),
-            s.to_str().unwrap(),
-        ]);
+        let o = export_sample(&out, v, &[]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let c = &manifest(&out)["config"];
         assert_eq!(c["variant"], "body", "{v}");
@@ -135,53 +143,24 @@ fn variants_are_stored_in_the_config() {
 }
 
 /// `--own-height` adds one value per frame (F = 3 + 6 K) and is stored; with the
-/// relative variant it is refused, naming the setting.
+/// relative variant it is refused, naming the setting. `--facing` adds two more.
 #[test]
 fn own_height_is_stored_and_needs_a_body_variant() {
     let d = tempfile::tempdir().unwrap();
-    let s = sample();
     let out = d.path().join("h");
-    let args = |variant: &str, out: &std::path::Path| {
-        run(&[
-            "windows",
-            "--markerset",
-            "plug-in-gait",
-            "--variant",
-            variant,
-            "--own-height",
-            "--step",
-            "50",
-            "--out",
-            out.to_str().unwrap(),
-            s.to_str().unwrap(),
-        ])
-    };
-    let o = args("local", &out);
+    let o = export_sample(&out, "local", &["--own-height"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let m = manifest(&out);
     assert_eq!(m["config"]["own_height"], true);
     assert_eq!(m["config"]["neighbours"], 10);
     assert_eq!(m["features"], 63, "{m}");
-    let o = args("relative", &d.path().join("r"));
+    let o = export_sample(&d.path().join("r"), "relative", &["--own-height"]);
     assert_eq!(o.status.code(), Some(1));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("own_height"), "{e}");
     // `--facing` adds two more (F = 5 + 6 K).
     let out = d.path().join("f");
-    let o = run(&[
-        "windows",
-        "--markerset",
-        "plug-in-gait",
-        "--variant",
-        "local",
-        "--own-height",
-        "--facing",
-        "--step",
-        "50",
-        "--out",
-        out.to_str().unwrap(),
-        s.to_str().unwrap(),
-    ]);
+    let o = export_sample(&out, "local", &["--own-height", "--facing"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let m = manifest(&out);
     assert_eq!(m["config"]["facing"], true);

@@ -521,6 +521,29 @@ fn local_heading_is_turn_invariant_and_keeps_handedness() {
     assert!(worst(&a, &b) > 0.01);
 }
 
+/// The "local" variant with the own height and `neighbours` neighbours.
+fn local_with_height(neighbours: usize) -> FeatureConfig {
+    FeatureConfig {
+        variant: Variant::Body,
+        neighbours,
+        heading_min_speed: mocap_features::UPRIGHT_HEADING_SPEED,
+        local_heading: true,
+        own_height: true,
+        ..FeatureConfig::default()
+    }
+}
+
+/// The features of the one 10-frame window of point `p` starting at frame `first`.
+fn one_window(t: &Trial, cfg: &FeatureConfig, p: u32, first: u32) -> ndarray::Array3<f32> {
+    let w = [Window {
+        trial: 0,
+        marker: p,
+        first,
+        last: first + 9,
+    }];
+    compute_array(&prepare(t, cfg), &w, cfg).unwrap()
+}
+
 /// The own height: the first value of the own block is the marker's height above the
 /// trial's floor level (the foot-marker level, here 20 mm), whatever the lab's vertical
 /// axis and wherever the floor plane lies; a stray point far below does not move it,
@@ -554,27 +577,10 @@ fn own_height_is_the_height_above_the_floor_level() {
         }
         t
     };
-    let cfg = FeatureConfig {
-        variant: Variant::Body,
-        neighbours: 4,
-        heading_min_speed: mocap_features::UPRIGHT_HEADING_SPEED,
-        local_heading: true,
-        own_height: true,
-        ..FeatureConfig::default()
-    };
+    let cfg = local_with_height(4);
     assert_eq!(cfg.own_features(), 3);
     assert_eq!(cfg.n_features(), 3 + 4 * PER_NEIGHBOUR);
-    let height_of = |t: &Trial, p: u32| {
-        let pr = prepare(t, &cfg);
-        let w = [Window {
-            trial: 0,
-            marker: p,
-            first: 10,
-            last: 19,
-        }];
-        let x = compute_array(&pr, &w, &cfg).unwrap();
-        x[[0, 5, 0]] as f64
-    };
+    let height_of = |t: &Trial, p: u32| one_window(t, &cfg, p, 10)[[0, 5, 0]] as f64;
     for (up, lift, stray) in [
         (2, 0.0, false),
         (1, 0.0, false),
@@ -650,26 +656,14 @@ fn facing_tells_the_front_of_the_body_from_the_back() {
         t
     };
     let cfg = FeatureConfig {
-        variant: Variant::Body,
-        neighbours: 4,
-        heading_min_speed: mocap_features::UPRIGHT_HEADING_SPEED,
-        local_heading: true,
-        own_height: true,
         facing: true,
-        ..FeatureConfig::default()
+        ..local_with_height(4)
     };
     cfg.validate().unwrap();
     assert_eq!(cfg.own_features(), 5);
     assert_eq!(cfg.n_features(), 5 + 4 * PER_NEIGHBOUR);
     let facing_of = |t: &Trial, p: u32| {
-        let pr = prepare(t, &cfg);
-        let w = [Window {
-            trial: 0,
-            marker: p,
-            first: 50,
-            last: 59,
-        }];
-        let x = compute_array(&pr, &w, &cfg).unwrap();
+        let x = one_window(t, &cfg, p, 50);
         (x[[0, 0, 1]], x[[0, 0, 2]], x[[0, 9, 1]])
     };
     // Marker 3 (front, top) has its nearest neighbours 2 and 1 below it in the front

@@ -332,32 +332,11 @@ impl Labeler {
         // it runs on every window of moving frames and one in FIRST_PASS_STRIDE of the
         // rest (and each piece's first); the second pass on all windows of still frames.
         let still: Option<Vec<bool>> = match &prepared.body {
-            Some(b) if self.cfg.facing && self.settings.refine_still => {
-                let m: Vec<bool> = b.motion.iter().map(|v| *v == [0.0; 3]).collect();
-                m.iter().any(|&x| x).then_some(m)
-            }
+            Some(b) if self.cfg.facing && self.settings.refine_still => still_frames(b),
             _ => None,
         };
-        let touches = |mask: &[bool], w: &mocap_features::Window| {
-            mask[w.first as usize..=w.last as usize].iter().any(|&x| x)
-        };
         let first: Vec<usize> = match &still {
-            Some(mask) => {
-                let (mut piece, mut k) = (u32::MAX, 0usize);
-                (0..wins.len())
-                    .filter(|&i| {
-                        let w = &wins[i];
-                        if !touches(mask, w) {
-                            return true;
-                        }
-                        if w.marker != piece {
-                            (piece, k) = (w.marker, 0);
-                        }
-                        k += 1;
-                        (k - 1) % FIRST_PASS_STRIDE == 0
-                    })
-                    .collect()
-            }
+            Some(mask) => first_pass_windows(&wins, mask),
             None => (0..wins.len()).collect(),
         };
         self.run_subset(
@@ -498,6 +477,37 @@ impl Labeler {
     }
 }
 
+/// Which frames have no direction of motion, when some have none.
+fn still_frames(body: &mocap_features::body::BodyFrame) -> Option<Vec<bool>> {
+    let m: Vec<bool> = body.motion.iter().map(|v| *v == [0.0; 3]).collect();
+    m.iter().any(|&x| x).then_some(m)
+}
+
+/// Whether window `w` covers a frame that `mask` marks.
+fn touches(mask: &[bool], w: &mocap_features::Window) -> bool {
+    mask[w.first as usize..=w.last as usize].iter().any(|&x| x)
+}
+
+/// The windows of the first pass, ascending: every window of moving frames, and of each
+/// piece's windows over still frames the first and then one in [`FIRST_PASS_STRIDE`]
+/// (windows come grouped by piece).
+fn first_pass_windows(wins: &[mocap_features::Window], still: &[bool]) -> Vec<usize> {
+    let (mut piece, mut k) = (u32::MAX, 0usize);
+    (0..wins.len())
+        .filter(|&i| {
+            let w = &wins[i];
+            if !touches(still, w) {
+                return true;
+            }
+            if w.marker != piece {
+                (piece, k) = (w.marker, 0);
+            }
+            k += 1;
+            (k - 1) % FIRST_PASS_STRIDE == 0
+        })
+        .collect()
+}
+
 /// In the first labelling pass of a model with `facing`, one window in this many of each
 /// piece's windows over still frames is labelled (the pass only has to tell which way
 /// the labels face; the second pass labels them all).
@@ -570,4 +580,47 @@ impl Labeler {
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mocap_features::Window;
+
+    /// Two pieces of 20 windows each over frames 0-199; frames 50-199 are still. The
+    /// first pass keeps every window over moving frames, and of each piece's still
+    /// windows the first and every eighth after it.
+    #[test]
+    fn the_first_pass_samples_still_windows_per_piece() {
+        let still: Vec<bool> = (0..200).map(|f| f >= 50).collect();
+        let wins: Vec<Window> = (0..2u32)
+            .flat_map(|p| {
+                (0..20u32).map(move |k| Window {
+                    trial: 0,
+                    marker: p,
+                    first: 10 * k,
+                    last: 10 * k + 9,
+                })
+            })
+            .collect();
+        let first = first_pass_windows(&wins, &still);
+        // Moving: windows 0-4 of each piece (frames 0-49); still: 5, 13 of piece 0 and
+        // 25, 33 of piece 1 (the 1st and 9th still window of each).
+        assert_eq!(
+            first,
+            vec![0, 1, 2, 3, 4, 5, 13, 20, 21, 22, 23, 24, 25, 33]
+        );
+        assert!(touches(&still, &wins[5]) && !touches(&still, &wins[4]));
+        assert_eq!(
+            still_frames(&mocap_features::body::BodyFrame {
+                up_axis: 2,
+                up_sign: 1.0,
+                forward: vec![[1.0, 0.0, 0.0]; 3],
+                moving: true,
+                floor: 0.0,
+                motion: vec![[1.0, 0.0, 0.0]; 3],
+            }),
+            None
+        );
+    }
 }

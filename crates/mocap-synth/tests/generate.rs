@@ -17,6 +17,18 @@ fn cfg(task: Task, frames: usize) -> SynthConfig {
     }
 }
 
+/// A clean gait config whose only extraneous points are body markers outside the set
+/// (in every trial).
+fn body_markers_only(frames: usize) -> SynthConfig {
+    let mut c = cfg(Task::Gait, frames).clean();
+    c.extraneous.enabled = true;
+    c.extraneous.static_max = 0;
+    c.extraneous.reflections_max = 0;
+    c.extraneous.second_person_prob = 0.0;
+    c.extraneous.body_markers_prob = 1.0;
+    c
+}
+
 fn same(a: &Trial, b: &Trial) -> bool {
     a.labels == b.labels
         && a.points.shape() == b.points.shape()
@@ -458,12 +470,7 @@ fn static_trials_stand_with_hanging_and_raised_arms() {
 
 #[test]
 fn body_markers_outside_the_set_move_with_the_body() {
-    let mut c = cfg(Task::Gait, 300).clean();
-    c.extraneous.enabled = true;
-    c.extraneous.static_max = 0;
-    c.extraneous.reflections_max = 0;
-    c.extraneous.second_person_prob = 0.0;
-    c.extraneous.body_markers_prob = 1.0;
+    let c = body_markers_only(300);
     let mut seen = 0;
     for seed in 0..6 {
         let s = generate(&c, seed).unwrap();
@@ -504,12 +511,7 @@ fn body_markers_outside_the_set_move_with_the_body() {
 /// the toe, 59 mm lateral), not on the line.
 #[test]
 fn fifth_metatarsal_markers_sit_outside_both_feet() {
-    let mut c = cfg(Task::Gait, 200).clean();
-    c.extraneous.enabled = true;
-    c.extraneous.static_max = 0;
-    c.extraneous.reflections_max = 0;
-    c.extraneous.second_person_prob = 0.0;
-    c.extraneous.body_markers_prob = 1.0;
+    let mut c = body_markers_only(200);
     c.vertical = mocap_synth::Vertical::Z;
     let mut seen = 0;
     for seed in 0..20 {
