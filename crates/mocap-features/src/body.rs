@@ -197,24 +197,28 @@ impl BodyFrame {
         }
     }
 
-    /// Gives every frame without a direction of motion (zero [`BodyFrame::motion`]) the
+    /// Whether frame `f` has no direction of motion (zero [`BodyFrame::motion`]; false
+    /// outside the trial).
+    pub fn is_still(&self, f: usize) -> bool {
+        self.motion.get(f).is_some_and(|m| *m == [0.0; 3])
+    }
+
+    /// Gives every frame without a direction of motion ([`BodyFrame::is_still`]) the
     /// horizontal part of `dir`, normalised: where a still subject faces, from
-    /// [`crate::facing::facing_from_labels`]. Returns which frames were filled; nothing
-    /// changes when `dir` has no horizontal part.
-    pub fn fill_still(&mut self, dir: [f64; 3]) -> Vec<bool> {
+    /// [`crate::facing::facing_from_labels`]. Returns how many frames were filled;
+    /// nothing changes when `dir` has no horizontal part.
+    pub fn fill_still(&mut self, dir: [f64; 3]) -> usize {
         let up = self.up();
         let u = dir[0] * up[0] + dir[1] * up[1] + dir[2] * up[2];
         let h = [dir[0] - u * up[0], dir[1] - u * up[1], dir[2] - u * up[2]];
         let n = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
-        let mut filled = vec![false; self.motion.len()];
         if !(n > 1e-9 && n.is_finite()) {
-            return filled;
+            return 0;
         }
-        for (m, fl) in self.motion.iter_mut().zip(filled.iter_mut()) {
-            if *m == [0.0; 3] {
-                *m = [h[0] / n, h[1] / n, h[2] / n];
-                *fl = true;
-            }
+        let mut filled = 0;
+        for m in self.motion.iter_mut().filter(|m| **m == [0.0; 3]) {
+            *m = [h[0] / n, h[1] / n, h[2] / n];
+            filled += 1;
         }
         filled
     }

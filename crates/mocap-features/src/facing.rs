@@ -11,7 +11,6 @@
 //! a direction) and from a first labelling pass when a trial is labelled
 //! (`mocap_model::Labeler`).
 
-use crate::body::BodyFrame;
 use crate::preprocess::Prepared;
 
 /// Finds the bilateral pairs among `labels` by name: a label starting with `L` (or
@@ -59,7 +58,7 @@ pub fn bilateral_pairs<S: AsRef<str>>(labels: &[S]) -> Vec<(usize, usize)> {
 pub const FACING_MIN_AGREEMENT: f64 = 0.5;
 
 /// The horizontal direction the subject faces over the still frames of `prepared`
-/// (those without [`BodyFrame::motion`]), from the points' classes: `class[p]` is point
+/// ([`crate::body::BodyFrame::is_still`]), from the points' classes: `class[p]` is point
 /// p's label index (None = unlabelled) and `pairs` are (left, right) label-index pairs
 /// ([`bilateral_pairs`]). Every still frame where a point of a pair's left label and one
 /// of its right label are both visible adds the unit horizontal vector from the right to
@@ -90,7 +89,7 @@ pub fn facing_from_labels(
         return None;
     }
     let (mut sum, mut n) = ([0.0f64; 3], 0usize);
-    for f in (0..nf).filter(|&f| is_still(body, f)) {
+    for f in (0..nf).filter(|&f| body.is_still(f)) {
         for (ls, rs) in &sides {
             for &l in ls {
                 let Some(pl) = prepared.pos(f, l) else {
@@ -125,11 +124,6 @@ pub fn facing_from_labels(
     let fwd = crate::body::cross(left, up);
     let len = dot(fwd, fwd).sqrt();
     Some([fwd[0] / len, fwd[1] / len, fwd[2] / len])
-}
-
-/// Whether frame `f` has no direction of motion.
-pub(crate) fn is_still(body: &BodyFrame, f: usize) -> bool {
-    body.motion.get(f).is_some_and(|m| m == &[0.0; 3])
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -202,7 +196,7 @@ mod tests {
             let b = p.body.as_mut().unwrap();
             assert_eq!(b.mean_motion(0, 99), [0.0; 3]);
             let filled = b.fill_still(f);
-            assert!(filled.iter().all(|&x| x));
+            assert_eq!(filled, 100, "every frame is still and filled");
             let m = b.mean_motion(10, 19);
             assert!((m[0] - dir[0]).abs() < 1e-6 && (m[1] - dir[1]).abs() < 1e-6);
         }

@@ -152,7 +152,9 @@ impl FeatureExtractor {
                 )));
             }
             let axes = body.map(|bf| bf.axes(a, b));
-            self.motion = body.map(|bf| bf.mean_motion(a, b));
+            self.motion = body
+                .filter(|_| self.cfg.facing)
+                .map(|bf| bf.mean_motion(a, b));
             self.one(data, np, m, a, b, rate, axes, o);
         }
         Ok(())

@@ -479,7 +479,7 @@ impl Labeler {
 
 /// Which frames have no direction of motion, when some have none.
 fn still_frames(body: &mocap_features::body::BodyFrame) -> Option<Vec<bool>> {
-    let m: Vec<bool> = body.motion.iter().map(|v| *v == [0.0; 3]).collect();
+    let m: Vec<bool> = (0..body.motion.len()).map(|f| body.is_still(f)).collect();
     m.iter().any(|&x| x).then_some(m)
 }
 
