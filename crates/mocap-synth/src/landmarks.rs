@@ -373,11 +373,15 @@ const BILATERAL: &[(&str, Landmark)] = &[
             false,
         ),
     ),
+    // Pelvis: the captured Plug-in Gait trials of the corpus have their PSIS (or SACR)
+    // 18-20 cm behind the ASIS for an ASIS width of 23-25 cm (depth / width 0.76-0.83, test
+    // `pelvis_depth_matches_real_plug_in_gait`); the IOR ASIS / PSIS above (shallower,
+    // 0.67) are those the shipped IOR models were trained on.
     (
         "ASI",
         lm(
             seg::PELVIS,
-            [0.02, 0.03, 0.128],
+            [0.02, 0.03, 0.12],
             [0.6, 0.1, 0.8],
             0.012,
             Pelvis,
@@ -388,7 +392,7 @@ const BILATERAL: &[(&str, Landmark)] = &[
         "PSI",
         lm(
             seg::PELVIS,
-            [-0.145, 0.045, 0.047],
+            [-0.168, 0.045, 0.047],
             [-1.0, 0.2, 0.3],
             0.008,
             Pelvis,
@@ -556,7 +560,7 @@ const MIDLINE: &[(&str, Landmark)] = &[
         "SACR",
         lm(
             seg::PELVIS,
-            [-0.16, 0.04, 0.0],
+            [-0.18, 0.04, 0.0],
             [-1.0, 0.0, 0.0],
             0.008,
             Pelvis,

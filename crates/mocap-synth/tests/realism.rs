@@ -387,3 +387,78 @@ fn standing_posture_matches_real_static_trials() {
     }
     assert!(failures.is_empty(), "posture differs: {failures:?}");
 }
+
+/// Per frame where all are visible, the distance from the ASIS midpoint to the PSIS
+/// midpoint (or to the SACR when the trial has one) over the ASIS width; the median.
+fn pelvis_depth_ratio(t: &Trial) -> Option<f64> {
+    let idx = |l: &str| index(t, l);
+    let (la, ra) = (idx("LASI")?, idx("RASI")?);
+    let back: Vec<usize> = match (idx("LPSI"), idx("RPSI"), idx("SACR")) {
+        (Some(l), Some(r), _) => vec![l, r],
+        (_, _, Some(s)) => vec![s],
+        _ => return None,
+    };
+    let mut r: Vec<f64> = (0..t.frames())
+        .filter_map(|f| {
+            let v = |i: usize| t.point(f, i).map(|p| p.map(|x| x as f64));
+            let (a, b) = (v(la)?, v(ra)?);
+            let pts: Option<Vec<[f64; 3]>> = back.iter().map(|&i| v(i)).collect();
+            let pts = pts?;
+            let centre = scale(
+                pts.iter().fold([0.0; 3], |s, p| add(s, *p)),
+                1.0 / pts.len() as f64,
+            );
+            let front = scale(add(a, b), 0.5);
+            let d = sub(centre, front);
+            let w = sub(a, b);
+            let width = dot(w, w).sqrt();
+            (width > 0.0).then(|| dot(d, d).sqrt() / width)
+        })
+        .collect();
+    (!r.is_empty()).then(|| pct(&mut r, 50.0))
+}
+
+/// Pelvis proportions: the depth of the pelvis markers (ASIS midpoint to PSIS midpoint or
+/// SACR) over the ASIS width: the median over generated gait and static trials lies
+/// within the range of the captured Plug-in Gait trials of `../shared/realdata` (per-trial
+/// medians 0.76-0.83) widened by 0.05. The generator's pelvis gave 0.67 before its PSIS
+/// moved back (0.81 now).
+#[test]
+fn pelvis_depth_matches_real_plug_in_gait() {
+    let root = realdata();
+    let files = [
+        "BTKData/PiG/PiG_Motion-FlatFoot-One.c3d",
+        "BTKData/PiG/PiG_Motion3_noFF.c3d",
+        "c3d.org/sample03/gait-pig.c3d",
+        "c3d.org/sample23/Vicon_analysis.c3d",
+    ];
+    let mut real = Vec::new();
+    for f in files {
+        let p = root.join(f);
+        let Ok(t) = read_trial(&p) else {
+            println!("SKIP: {} not found or unreadable", p.display());
+            return;
+        };
+        let r = pelvis_depth_ratio(&t).expect("real trial has ASIS and PSIS or SACR");
+        println!("{f}: pelvis depth / width {r:.3}");
+        real.push(r);
+    }
+    let (lo, hi) = (
+        real.iter().copied().fold(f64::INFINITY, f64::min) - 0.05,
+        real.iter().copied().fold(f64::NEG_INFINITY, f64::max) + 0.05,
+    );
+    let mut synth = synthetic(Task::Gait, 6);
+    synth.extend(synthetic(Task::Static, 4));
+    let mut ratios: Vec<f64> = synth.iter().filter_map(pelvis_depth_ratio).collect();
+    assert_eq!(ratios.len(), synth.len());
+    let m = pct(&mut ratios, 50.0);
+    println!(
+        "synthetic: median {m:.3}, range {:.3}..{:.3}; real widened {lo:.3}..{hi:.3}",
+        ratios[0],
+        ratios[ratios.len() - 1]
+    );
+    assert!(
+        (lo..=hi).contains(&m),
+        "synthetic pelvis depth / width {m:.3} outside {lo:.3}..{hi:.3}"
+    );
+}
