@@ -19,7 +19,9 @@
 //! Windows: every set marker's windows (class = set index) and, when
 //! `cfg.unlabelled_class`, every extraneous trajectory's windows (class = set length,
 //! "unlabelled"); extraneous trajectories are always neighbours. Trajectories labelled
-//! with one of the set's substitutes (e.g. SACR) are neighbours but get no window. `trial` is the trial's
+//! with one of the set's substitutes (e.g. SACR) are extraneous too: the network has no
+//! class for them, and one that never saw them labels them as something else (a real
+//! SACR as STRN or RPSI), so they are taught as "unlabelled" like the rest. `trial` is the trial's
 //! index in the source list, `marker` the point index in the reordered trial (set index,
 //! or set length + j for the j-th extraneous trajectory), `start` the window's first
 //! frame (0-based).
@@ -214,7 +216,6 @@ fn load_one(
     for p in 0..prepared.n_points() {
         let class = match r.class_of(p) {
             Some(c) => c as i64,
-            None if r.substitutes.contains(&p) => continue,
             None if cfg.unlabelled_class => r.n_set as i64,
             None => continue,
         };

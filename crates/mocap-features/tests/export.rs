@@ -280,3 +280,40 @@ fn large_export() {
     );
     assert!(s.windows > 100_000);
 }
+
+/// A trajectory labelled with one of the set's substitutes (as a SACR stands for the two
+/// PSIS) is taught as "unlabelled" like any extraneous one: the network has no class for
+/// it, and one never asked about it labels it as something else.
+#[test]
+fn substitutes_are_taught_as_unlabelled() {
+    let mut s = set();
+    s.substitutes.push(mocap_io::markerset::Substitute {
+        label: "E".into(),
+        replaces: vec!["C".into(), "D".into()],
+    });
+    let mut t = trial(0);
+    t.labels[2] = "E".into(); // the only point the set does not name
+    let dir = tempfile::tempdir().unwrap();
+    let mut src = MemorySource {
+        trials: vec![("t.c3d".into(), t.clone())],
+    };
+    let cfg = FeatureConfig {
+        unlabelled_class: true,
+        neighbours: 4,
+        ..FeatureConfig::default()
+    };
+    let sum = export(&mut src, &s, &cfg, dir.path(), &ExportOptions::default()).unwrap();
+    let r = reorder(&t, &s);
+    assert_eq!(r.substitutes.len(), 1, "E is recognised as a substitute");
+    let used = sum.config.clone();
+    let p = prepare(&r.trial, &used);
+    let of_e = windows(&p, 0, &used)
+        .iter()
+        .filter(|w| w.marker as usize == r.substitutes[0])
+        .count();
+    assert!(of_e > 0);
+    assert_eq!(
+        sum.class_counts[4], of_e as u64,
+        "E's windows are unlabelled"
+    );
+}

@@ -146,7 +146,7 @@ mod avx2 {
     /// [`super::cell_rows`] for a hidden size that is a multiple of 8.
     ///
     /// # Safety
-    /// The CPU must support AVX2 and FMA, `c.len() == rows * hd` with `hd % 8 == 0`, and
+    /// The CPU must support AVX2 and FMA, `c` must hold `rows * hd` values with `hd % 8 == 0`, and
     /// the slices must hold every row the strides reach (checked by the caller).
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn cell_rows(
