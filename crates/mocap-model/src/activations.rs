@@ -5,21 +5,32 @@
 //! [-87.3, 88.3]); `sigmoid(x) = 1 / (1 + exp(-x))`, `tanh(x) = 1 - 2 / (1 + exp(2x))`, so
 //! their absolute error is a few 1e-8, far below the 1e-5 parity budget.
 
+/// The clamped input range of [`exp`] (and of the AVX2 `exp8`).
+const EXP_LO: f32 = -87.3;
+const EXP_HI: f32 = 88.3;
+/// ln 2 split in two for the Cody-Waite reduction `r = x - n ln 2`.
+const LN2_HI: f32 = 0.693_359_4;
+const LN2_LO: f32 = -2.121_944_4e-4;
+/// The Cephes `expf` polynomial in `r`, highest degree first (then `y r^2 + r + 1`).
+const EXP_POLY: [f32; 6] = [
+    1.987_569_1e-4,
+    1.398_199_9e-3,
+    8.333_452e-3,
+    4.166_579_6e-2,
+    1.666_666_5e-1,
+    0.5,
+];
+
 /// exp(x) for f32 without branches; saturates outside [-87.3, 88.3].
 #[inline(always)]
 pub fn exp(x: f32) -> f32 {
-    const LOG2E: f32 = std::f32::consts::LOG2_E;
-    const C1: f32 = 0.693_359_4;
-    const C2: f32 = -2.121_944_4e-4;
-    let x = x.clamp(-87.3, 88.3);
-    let fx = (x * LOG2E + 0.5).floor();
-    let r = x - fx * C1 - fx * C2;
-    let mut y = 1.987_569_1e-4_f32;
-    y = y * r + 1.398_199_9e-3;
-    y = y * r + 8.333_452e-3;
-    y = y * r + 4.166_579_6e-2;
-    y = y * r + 1.666_666_5e-1;
-    y = y * r + 0.5;
+    let x = x.clamp(EXP_LO, EXP_HI);
+    let fx = (x * std::f32::consts::LOG2_E + 0.5).floor();
+    let r = x - fx * LN2_HI - fx * LN2_LO;
+    let mut y = EXP_POLY[0];
+    for &c in &EXP_POLY[1..] {
+        y = y * r + c;
+    }
     y = y * r * r + r + 1.0;
     // fx is integral and within [-126, 128): the exponent field stays in range.
     let n = fx as i32;
@@ -94,20 +105,18 @@ mod avx2 {
     /// Eight `exp`s: the portable [`super::exp`] lane by lane.
     #[inline(always)]
     unsafe fn exp8(x: __m256) -> __m256 {
-        let x = _mm256_min_ps(_mm256_max_ps(x, splat(-87.3)), splat(88.3));
+        let x = _mm256_min_ps(_mm256_max_ps(x, splat(super::EXP_LO)), splat(super::EXP_HI));
         let fx = _mm256_floor_ps(_mm256_fmadd_ps(
             x,
             splat(std::f32::consts::LOG2_E),
             splat(0.5),
         ));
-        let r = _mm256_fnmadd_ps(fx, splat(0.693_359_4), x);
-        let r = _mm256_fnmadd_ps(fx, splat(-2.121_944_4e-4), r);
-        let mut y = splat(1.987_569_1e-4);
-        y = _mm256_fmadd_ps(y, r, splat(1.398_199_9e-3));
-        y = _mm256_fmadd_ps(y, r, splat(8.333_452e-3));
-        y = _mm256_fmadd_ps(y, r, splat(4.166_579_6e-2));
-        y = _mm256_fmadd_ps(y, r, splat(1.666_666_5e-1));
-        y = _mm256_fmadd_ps(y, r, splat(0.5));
+        let r = _mm256_fnmadd_ps(fx, splat(super::LN2_HI), x);
+        let r = _mm256_fnmadd_ps(fx, splat(super::LN2_LO), r);
+        let mut y = splat(super::EXP_POLY[0]);
+        for &c in &super::EXP_POLY[1..] {
+            y = _mm256_fmadd_ps(y, r, splat(c));
+        }
         y = _mm256_fmadd_ps(_mm256_mul_ps(y, r), r, _mm256_add_ps(r, splat(1.0)));
         // fx is integral and within [-126, 128): the conversion is exact and the exponent
         // field stays in range.

@@ -138,6 +138,28 @@ fn pct(v: &mut [f64], p: f64) -> f64 {
     v[k]
 }
 
+/// The trials `files` (paths under `../shared/realdata`), or `None` after printing which
+/// one is missing or unreadable (the test then skips).
+fn real_trials(files: &[&str]) -> Option<Vec<Trial>> {
+    let root = realdata();
+    let mut out = Vec::new();
+    for f in files {
+        let p = root.join(f);
+        if !p.exists() {
+            println!("SKIP: {} not found", p.display());
+            return None;
+        }
+        match read_trial(&p) {
+            Ok(t) => out.push(t),
+            Err(e) => {
+                println!("SKIP: {} unreadable ({e})", p.display());
+                return None;
+            }
+        }
+    }
+    Some(out)
+}
+
 fn synthetic(task: Task, n: u64) -> Vec<Trial> {
     (0..n)
         .map(|s| {
@@ -162,27 +184,14 @@ fn synthetic(task: Task, n: u64) -> Vec<Trial> {
 
 #[test]
 fn synthetic_covers_real_plug_in_gait() {
-    let root = realdata();
     let files = [
         "c3d.org/sample00/NexGen_Ergonomics/test1.c3d",
         "BTKData/PiG/PiG_Motion-FlatFoot-One.c3d",
         "BTKData/PiG/PiG_Calibration-FlatFoot-One.c3d",
     ];
-    let mut real = Vec::new();
-    for f in files {
-        let p = root.join(f);
-        if !p.exists() {
-            println!("SKIP: {} not found", p.display());
-            return;
-        }
-        match read_trial(&p) {
-            Ok(t) => real.push(t),
-            Err(e) => {
-                println!("SKIP: {} unreadable ({e})", p.display());
-                return;
-            }
-        }
-    }
+    let Some(real) = real_trials(&files) else {
+        return;
+    };
     let mut synth = synthetic(Task::Gait, 12);
     synth.extend(synthetic(Task::Static, 8));
     let mut failures = Vec::new();
@@ -425,21 +434,18 @@ fn pelvis_depth_ratio(t: &Trial) -> Option<f64> {
 /// moved back (0.81 now).
 #[test]
 fn pelvis_depth_matches_real_plug_in_gait() {
-    let root = realdata();
     let files = [
         "BTKData/PiG/PiG_Motion-FlatFoot-One.c3d",
         "BTKData/PiG/PiG_Motion3_noFF.c3d",
         "c3d.org/sample03/gait-pig.c3d",
         "c3d.org/sample23/Vicon_analysis.c3d",
     ];
+    let Some(trials) = real_trials(&files) else {
+        return;
+    };
     let mut real = Vec::new();
-    for f in files {
-        let p = root.join(f);
-        let Ok(t) = read_trial(&p) else {
-            println!("SKIP: {} not found or unreadable", p.display());
-            return;
-        };
-        let r = pelvis_depth_ratio(&t).expect("real trial has ASIS and PSIS or SACR");
+    for (f, t) in files.iter().zip(&trials) {
+        let r = pelvis_depth_ratio(t).expect("real trial has ASIS and PSIS or SACR");
         println!("{f}: pelvis depth / width {r:.3}");
         real.push(r);
     }
