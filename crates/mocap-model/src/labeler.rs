@@ -22,8 +22,9 @@ use crate::model::{Backend, Model};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct LabelSettings {
-    /// Assignment thresholds. `assign.ghost_distance` is in **millimetres** here (the
-    /// Labeler converts it to the trial's unit).
+    /// Assignment thresholds. `assign.ghost_distance` and `assign.link_distance` are in
+    /// **millimetres** here and `assign.link_gap` in **seconds** (the Labeler converts
+    /// them to the trial's unit and frames).
     pub assign: AssignSettings,
     /// Worker threads for the network (0 = rayon's default, all cores).
     pub threads: usize,
@@ -375,6 +376,7 @@ impl Labeler {
             0.001
         };
         s.ghost_distance = self.settings.assign.ghost_distance * 0.001 / unit_scale;
+        s.link_distance = self.settings.assign.link_distance * 0.001 / unit_scale;
         // Bilateral pairs by name; each pair's direction averaged over +-0.5 s; a lone
         // piece must be 30 mm off the midline to count.
         let rate = if trial.rate.is_finite() && trial.rate > 0.0 {
@@ -382,6 +384,7 @@ impl Labeler {
         } else {
             100.0
         };
+        s.link_gap = self.settings.assign.link_gap * rate;
         let sides = Sides::from_labels(
             &meta.classes[..meta.n_markers()],
             (0.5 * rate).round() as usize,

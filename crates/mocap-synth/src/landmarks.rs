@@ -52,6 +52,9 @@ pub struct Landmark {
     /// Largest shift along the segment's long axis, metres (markers placed "on the lower
     /// third" rather than on a bony landmark; drawn per subject).
     pub slide: f64,
+    /// Largest extra placement offset tangential to the skin, metres, drawn per subject
+    /// (markers placed by eye over a wide area: the head band, the scapula).
+    pub spread: f64,
 }
 
 const fn lm(
@@ -71,12 +74,18 @@ const fn lm(
         medial,
         wand: 0.0,
         slide: 0.0,
+        spread: 0.0,
     }
 }
 
 /// A landmark on a wand or bar (`wand`) or freely placed along the segment (`slide`).
 const fn free(l: Landmark, wand: f64, slide: f64) -> Landmark {
     Landmark { wand, slide, ..l }
+}
+
+/// A landmark placed by eye anywhere within `spread` metres of its nominal place.
+const fn spread(l: Landmark, spread: f64) -> Landmark {
+    Landmark { spread, ..l }
 }
 
 use Region::*;
@@ -245,24 +254,30 @@ const BILATERAL: &[(&str, Landmark)] = &[
     // Plug-in Gait
     (
         "FHD",
-        lm(
-            seg::HEAD,
-            [0.1, 0.17, 0.055],
-            [0.8, 0.3, 0.5],
-            0.004,
-            Head,
-            false,
+        spread(
+            lm(
+                seg::HEAD,
+                [0.1, 0.17, 0.06],
+                [0.8, 0.3, 0.5],
+                0.004,
+                Head,
+                false,
+            ),
+            0.015,
         ),
     ),
     (
         "BHD",
-        lm(
-            seg::HEAD,
-            [-0.055, 0.15, 0.055],
-            [-0.8, 0.3, 0.5],
-            0.004,
-            Head,
-            false,
+        spread(
+            lm(
+                seg::HEAD,
+                [-0.055, 0.15, 0.072],
+                [-0.8, 0.3, 0.5],
+                0.004,
+                Head,
+                false,
+            ),
+            0.03,
         ),
     ),
     (
@@ -525,13 +540,17 @@ const MIDLINE: &[(&str, Landmark)] = &[
     ),
     (
         "T10",
-        lm(
-            seg::TORSO,
-            [-0.115, 0.17, 0.0],
-            [-1.0, 0.0, 0.0],
-            0.006,
-            Trunk,
-            false,
+        free(
+            lm(
+                seg::TORSO,
+                [-0.115, 0.17, 0.0],
+                [-1.0, 0.0, 0.0],
+                0.006,
+                Trunk,
+                false,
+            ),
+            0.0,
+            0.03,
         ),
     ),
     (
@@ -547,13 +566,17 @@ const MIDLINE: &[(&str, Landmark)] = &[
     ),
     (
         "STRN",
-        lm(
-            seg::TORSO,
-            [0.1, 0.22, 0.0],
-            [1.0, 0.0, 0.0],
-            0.008,
-            Trunk,
-            false,
+        free(
+            lm(
+                seg::TORSO,
+                [0.1, 0.22, 0.0],
+                [1.0, 0.0, 0.0],
+                0.008,
+                Trunk,
+                false,
+            ),
+            0.0,
+            0.03,
         ),
     ),
     (
@@ -570,13 +593,16 @@ const MIDLINE: &[(&str, Landmark)] = &[
 ];
 
 /// Plug-in Gait's asymmetric right-back (scapula) marker.
-const RBAK: Landmark = lm(
-    seg::TORSO,
-    [-0.1, 0.36, 0.08],
-    [-1.0, 0.0, 0.3],
-    0.01,
-    Trunk,
-    false,
+const RBAK: Landmark = spread(
+    lm(
+        seg::TORSO,
+        [-0.1, 0.33, 0.08],
+        [-1.0, 0.0, 0.3],
+        0.01,
+        Trunk,
+        false,
+    ),
+    0.05,
 );
 
 /// The built-in landmark of a marker label (`LASI`, `RCA`, `C7`, `RBAK`, ... ;

@@ -63,10 +63,12 @@ pub fn place<R: Rng>(
         });
         let mut wand = 0.0;
         let mut slide = 0.0;
+        let mut spread = 0.0;
         let (segment, pos, normal, tissue, region, medial) =
             if let Some(lm) = landmarks::landmark(&m.label).filter(|_| from_def.is_none()) {
                 wand = lm.wand;
                 slide = lm.slide;
+                spread = lm.spread;
                 (
                     lm.segment, lm.pos, lm.normal, lm.tissue, lm.region, lm.medial,
                 )
@@ -108,6 +110,13 @@ pub fn place<R: Rng>(
         }
         if slide > 0.0 {
             local[1] += rng.random_range(-slide..=slide) * sc[1];
+        }
+        if spread > 0.0 {
+            // Placed by eye: uniform over a disc of radius `spread` on the skin.
+            let e: [f64; 3] = UnitSphere.sample(rng);
+            let e = math::normalize(math::sub(e, math::scale(n, math::dot(e, n))));
+            let r = spread * rng.random_range(0.0..=1.0f64).sqrt();
+            local = math::add(local, math::scale(e, r));
         }
         // Placement error: mostly tangential to the skin (palpation), clamped to 20 mm.
         let e: [f64; 3] = UnitSphere.sample(rng);

@@ -235,10 +235,14 @@ impl Motion {
             * ((TAU * (0.1 + 0.2 * v[1]) * t).sin() * 0.7
                 + (TAU * (0.35 + 0.3 * v[2]) * t + 1.0).sin() * 0.3);
         let ml = d(0.4 + 0.8 * v[3]) * ((TAU * (0.12 + 0.2 * v[4]) * t).sin());
-        p[q::ANKLE_R] += ap;
-        p[q::ANKLE_L] += ap;
-        p[q::HIP_FLEX_R] -= 0.5 * ap;
-        p[q::HIP_FLEX_L] -= 0.5 * ap;
+        // The body's lean over the feet: 3 degrees back to 3 forward about the ankles (the
+        // real static trials have their ankles from 2 mm ahead of the pelvis centre to
+        // 82 mm behind it), plus the sway.
+        let lean = d(6.0 * v[12] - 3.0);
+        p[q::ANKLE_R] += ap + lean;
+        p[q::ANKLE_L] += ap + lean;
+        p[q::HIP_FLEX_R] -= 0.5 * (ap + lean);
+        p[q::HIP_FLEX_L] -= 0.5 * (ap + lean);
         p[q::HIP_ADD_R] += ml;
         p[q::HIP_ADD_L] -= ml;
         p[q::PELVIS_LIST] -= ml;

@@ -192,8 +192,8 @@ fn synthetic_covers_real_plug_in_gait() {
     let Some(real) = real_trials(&files) else {
         return;
     };
-    let mut synth = synthetic(Task::Gait, 12);
-    synth.extend(synthetic(Task::Static, 8));
+    let mut synth = synthetic(Task::Gait, 16);
+    synth.extend(synthetic(Task::Static, 12));
     let mut failures = Vec::new();
     println!(
         "distances (mm): real p5..p95 over {} files vs synthetic min..max over {} trials",
@@ -229,7 +229,7 @@ fn synthetic_covers_real_plug_in_gait() {
     }
     // Speeds: the walking trial against synthetic gait.
     let walk = &real[1];
-    let gait = &synth[..12];
+    let gait = &synth[..16];
     println!("speeds (mm/s, 40 ms central differences): real walk vs synthetic gait");
     for m in SPEED_MARKERS {
         let mut r = speeds(walk, m);
@@ -280,6 +280,10 @@ const POSTURE_MARKERS: &[&str] = &[
 
 /// Tolerance of the standing posture check, mm (forward and lateral separately).
 const POSTURE_TOL: f64 = 50.0;
+
+/// The feet's forward place must lie within the synthetic subjects' range widened by this,
+/// mm.
+const FEET_TOL: f64 = 20.0;
 
 /// Per marker, the mean over frames of its position in the per-frame pelvis frame
 /// (origin the mean of LASI, RASI, LPSI, RPSI; left from RASI to LASI, horizontal;
@@ -334,8 +338,9 @@ fn pelvis_frame_means(t: &Trial) -> Option<Vec<(String, [f64; 3])>> {
 /// Standing posture: in synthetic static trials, the trunk, shoulder and leg markers
 /// stand where they do relative to the pelvis markers in the two real static Plug-in Gait
 /// trials (the shipped sample, and the FlatFoot calibration trial of `../shared/realdata`
-/// when present), within 50 mm forward and sideways (feet: forward only) after scaling
-/// the synthetic subjects to the real one's C7 height. (With gait2354's lumbar joint, the
+/// when present), within 50 mm forward and sideways of the synthetic subjects' mean
+/// (feet: forward, within their range widened by 20 mm) after scaling the synthetic
+/// subjects to the real one's C7 height. (With gait2354's lumbar joint, the
 /// trunk markers were 6-8 cm behind.)
 #[test]
 fn standing_posture_matches_real_static_trials() {
@@ -350,7 +355,7 @@ fn standing_posture_matches_real_static_trials() {
     } else {
         println!("SKIP (one trial): {} not found", cal.display());
     }
-    let synth: Vec<Vec<(String, [f64; 3])>> = synthetic(Task::Static, 12)
+    let synth: Vec<Vec<(String, [f64; 3])>> = synthetic(Task::Static, 24)
         .iter()
         .map(|t| pelvis_frame_means(t).expect("synthetic pelvis"))
         .collect();
@@ -370,17 +375,24 @@ fn standing_posture_matches_real_static_trials() {
         );
         for (name, r) in &real {
             let mut m = [0.0; 2];
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for s in &synth {
                 let k = hr / height(s);
                 let p = s.iter().find(|(n, _)| n == name).unwrap().1;
                 m[0] += p[0] * k / synth.len() as f64;
                 m[1] += p[1] * k / synth.len() as f64;
+                lo = lo.min(p[0] * k);
+                hi = hi.max(p[0] * k);
             }
-            // Stance width is the subject's choice (ankles 84 and 174 mm from the midline
-            // in the two real trials): feet are compared forward only.
+            // Stance is the subject's choice (ankles 84 and 174 mm from the midline, 2 and
+            // -82 mm forward of the pelvis centre in the two real trials): feet are
+            // compared forward only, against the range of the synthetic subjects.
             let foot = name.ends_with("ANK") || name.ends_with("HEE");
-            let ok =
-                (r[0] - m[0]).abs() <= POSTURE_TOL && (foot || (r[1] - m[1]).abs() <= POSTURE_TOL);
+            let ok = if foot {
+                (lo - FEET_TOL..=hi + FEET_TOL).contains(&r[0])
+            } else {
+                (r[0] - m[0]).abs() <= POSTURE_TOL && (r[1] - m[1]).abs() <= POSTURE_TOL
+            };
             println!(
                 "  {name:<5} real {:>6.0} {:>6.0}  synthetic {:>6.0} {:>6.0}  {}",
                 r[0],
@@ -466,5 +478,56 @@ fn pelvis_depth_matches_real_plug_in_gait() {
     assert!(
         (lo..=hi).contains(&m),
         "synthetic pelvis depth / width {m:.3} outside {lo:.3}..{hi:.3}"
+    );
+}
+
+/// Median over frames of the back-head width over the front-head width
+/// (|LBHD - RBHD| / |LFHD - RFHD|), or `None` without the four head markers.
+fn head_band_ratio(t: &Trial) -> Option<f64> {
+    let mut back = distances(t, "LBHD", "RBHD");
+    let mut front = distances(t, "LFHD", "RFHD");
+    if back.is_empty() || front.is_empty() {
+        return None;
+    }
+    Some(pct(&mut back, 50.0) / pct(&mut front, 50.0))
+}
+
+/// The head band: the captured Plug-in Gait trials with head markers have their back-head
+/// markers wider apart than the front ones (test1 1.14, FlatFoot 2.03 times); the median
+/// generated trial lies within that range widened by 0.05. The generator had front and
+/// back at one width (ratio 1.0) before the back markers moved out and the band's markers
+/// were spread by eye (`crate::landmarks`, FHD / BHD); FlatFoot's head was then mostly
+/// labelled wrong.
+#[test]
+fn head_band_matches_real_plug_in_gait() {
+    let files = [
+        "c3d.org/sample00/NexGen_Ergonomics/test1.c3d",
+        "BTKData/PiG/PiG_Motion-FlatFoot-One.c3d",
+    ];
+    let Some(trials) = real_trials(&files) else {
+        return;
+    };
+    let mut real = Vec::new();
+    for (f, t) in files.iter().zip(&trials) {
+        let r = head_band_ratio(t).expect("real trial has the four head markers");
+        println!("{f}: back / front head width {r:.3}");
+        real.push(r);
+    }
+    let (lo, hi) = (
+        real.iter().copied().fold(f64::INFINITY, f64::min) - 0.05,
+        real.iter().copied().fold(f64::NEG_INFINITY, f64::max) + 0.05,
+    );
+    let synth = synthetic(Task::Static, 12);
+    let mut ratios: Vec<f64> = synth.iter().filter_map(head_band_ratio).collect();
+    assert_eq!(ratios.len(), synth.len());
+    let m = pct(&mut ratios, 50.0);
+    println!(
+        "synthetic: median {m:.3}, range {:.3}..{:.3}; real widened {lo:.3}..{hi:.3}",
+        ratios[0],
+        ratios[ratios.len() - 1]
+    );
+    assert!(
+        (lo..=hi).contains(&m),
+        "synthetic back / front head width {m:.3} outside {lo:.3}..{hi:.3}"
     );
 }

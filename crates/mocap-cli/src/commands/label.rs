@@ -58,6 +58,11 @@ pub struct LabelOptions {
     /// are exchanged; on by default).
     #[arg(long)]
     pub no_side_check: bool,
+    /// Longest gap, in seconds, across which an unlabelled piece takes the label of the
+    /// trajectory it continues (its end within 25 mm of where the labelled markers
+    /// around it say that marker went; 0 turns this off) [default: 0.5].
+    #[arg(long, value_parser = parse_seconds)]
+    pub link_gap: Option<f64>,
     /// Label once: with a model that has the facing feature, frames where the subject
     /// stands still are otherwise labelled a second time knowing which way the first
     /// pass's labels face (the first pass sees one in 8 of their windows, so a static
@@ -77,8 +82,20 @@ impl LabelOptions {
             s.assign.ghost_distance = d;
         }
         s.assign.side_check = !self.no_side_check;
+        if let Some(g) = self.link_gap {
+            s.assign.link_gap = g;
+        }
         s.refine_still = !self.single_pass;
         s
+    }
+}
+
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
+    if (0.0..=60.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} s is not in [0, 60]"))
     }
 }
 
@@ -133,6 +150,8 @@ pub struct Summary {
     pub missing: Vec<String>,
     /// Unlabelled pieces.
     pub unlabelled: usize,
+    /// Pieces labelled by continuity across a gap (`--link-gap`), not by the network.
+    pub linked: usize,
     /// Trajectory pieces labelled in all.
     pub pieces: usize,
     /// Mean confidence over labelled pieces, weighted by frames.
@@ -269,6 +288,12 @@ fn summarise(
         labels: found,
         missing,
         unlabelled: l.pieces.iter().filter(|p| p.label.is_none()).count(),
+        linked: l
+            .assignment
+            .linked
+            .iter()
+            .filter(|&&p| l.pieces.get(p).is_some_and(|p| p.label.is_some()))
+            .count(),
         pieces: l.pieces.len(),
         mean_confidence: if wsum > 0.0 { csum / wsum } else { 0.0 },
         windows: l.windows,
@@ -372,9 +397,10 @@ pub fn print_summary(s: &Summary) {
         }
     );
     outln!(
-        "  pieces      {} ({} unlabelled), {} windows{}",
+        "  pieces      {} ({} unlabelled, {} linked across gaps), {} windows{}",
         s.pieces,
         s.unlabelled,
+        s.linked,
         s.windows,
         if s.refined_windows > 0 {
             format!(" ({} again with the direction faced)", s.refined_windows)

@@ -13,10 +13,13 @@
 //!    re-solved, for up to `max_rounds` rounds.
 //! 6. The bilateral check ([`sides`]): pieces on the wrong side of the body for their label
 //!    get their left/right probabilities exchanged and steps 3-5 run again for them.
-//! 7. [`join`]: the pieces of each label become one trajectory.
+//! 7. [`links`]: unlabelled pieces that continue a labelled trajectory across a short gap
+//!    take its label.
+//! 8. [`join`]: the pieces of each label become one trajectory.
 
 mod coverage;
 mod join;
+pub mod links;
 mod segments;
 mod settings;
 pub mod sides;
@@ -106,7 +109,8 @@ pub struct Assignment {
     /// Final label per piece (`None` = unlabelled).
     pub label: Vec<Option<usize>>,
     /// Per piece, the vote share of its label: the mean over the piece's frames of the
-    /// confidence of that label (0 where another choice won).
+    /// confidence of that label (0 where another choice won); for a piece labelled by
+    /// continuity ([`Assignment::linked`]), that of the piece it continues.
     pub confidence: Vec<f32>,
     /// Per-segment choices (after re-solving).
     pub frames: FrameAssignment,
@@ -116,6 +120,8 @@ pub struct Assignment {
     pub demoted: Vec<usize>,
     /// Re-solve rounds run.
     pub rounds: usize,
+    /// Pieces labelled by continuity (step 7, [`links`]), in the order they were linked.
+    pub linked: Vec<usize>,
 }
 
 /// Mean distance between two pieces over common frames where both have data, or `None`.
@@ -337,6 +343,14 @@ pub fn assign_with_sides(
             ghosts = st.settle(&mut fa, &points, spans, classes, s);
         }
     }
+    let linked = links::link(
+        &points,
+        spans,
+        &mut st.label,
+        &mut st.conf,
+        classes.labels,
+        s,
+    );
     st.demoted.sort_unstable();
     st.demoted.dedup();
     Assignment {
@@ -346,6 +360,7 @@ pub fn assign_with_sides(
         ghosts,
         demoted: st.demoted,
         rounds: st.rounds,
+        linked,
     }
 }
 

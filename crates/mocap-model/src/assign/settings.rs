@@ -28,6 +28,20 @@ pub struct AssignSettings {
     /// `min_prob` (default 0.1: one tenth; with 30-60 classes a chance-level probability is
     /// 0.02-0.03, so a label below 0.1 is not better than a guess).
     pub min_prob: f64,
+    /// Step 7 ([`crate::assign::links`]): the longest gap, in frames as given to
+    /// [`crate::assign::assign`], that an unlabelled piece may bridge to take the label of
+    /// the trajectory it continues. The Labeler takes **seconds** here and converts with
+    /// the trial's rate (default 0.5 s); a direct caller of `assign` gives frames, and the
+    /// default 0.5, below one frame, links nothing. 0 = no linking.
+    pub link_gap: f64,
+    /// Step 7: how far, in the trial's length unit as given to [`crate::assign::assign`]
+    /// (the Labeler converts from mm; default 25 mm: below the 40 mm between distinct
+    /// markers of one segment), the piece's end may be from where the marker was
+    /// predicted to be.
+    pub link_distance: f64,
+    /// Step 7: only a piece the network labelled with at least this confidence (or one
+    /// linked to such a piece) is continued (default 0.5).
+    pub link_min_confidence: f64,
     /// Log-probabilities are multiplied by this and rounded to i64 for the solver
     /// (default 1e6: resolution 1e-6 in log-probability).
     pub weight_scale: f64,
@@ -54,6 +68,9 @@ impl Default for AssignSettings {
             min_prob: 0.1,
             weight_scale: 1e6,
             ghost_distance: 10.0,
+            link_gap: 0.5,
+            link_distance: 25.0,
+            link_min_confidence: 0.5,
             ghost_policy: GhostPolicy::KeepBoth,
             max_rounds: 8,
             side_check: true,
@@ -63,7 +80,8 @@ impl Default for AssignSettings {
 
 impl AssignSettings {
     /// Checks the ranges: `0 < clip < 0.5`, `clip <= min_prob < 1`, `weight_scale` in
-    /// `[1, 1e9]`, `ghost_distance >= 0`.
+    /// `[1, 1e9]`, `ghost_distance >= 0`, `link_gap >= 0`, `link_distance >= 0`,
+    /// `0 <= link_min_confidence <= 1`.
     pub fn check(&self) -> Result<(), String> {
         if !(self.clip > 0.0 && self.clip < 0.5) {
             return Err(format!("clip {} not in (0, 0.5)", self.clip));
@@ -81,6 +99,18 @@ impl AssignSettings {
             return Err(format!(
                 "ghost_distance {} is negative",
                 self.ghost_distance
+            ));
+        }
+        if !(self.link_gap >= 0.0 && self.link_distance >= 0.0) {
+            return Err(format!(
+                "link_gap {} and link_distance {} must be >= 0",
+                self.link_gap, self.link_distance
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.link_min_confidence) {
+            return Err(format!(
+                "link_min_confidence {} not in [0, 1]",
+                self.link_min_confidence
             ));
         }
         Ok(())
