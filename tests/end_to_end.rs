@@ -113,7 +113,7 @@ fn builtin_plug_in_gait_labels_the_real_sample() {
 /// The built-in plug-in-gait model has the facing feature. The real sample is a standing
 /// trial (no direction of motion), so every window is labelled a second time knowing
 /// which way the first pass's labels face; that labels it better than the first pass
-/// alone (measured 0.895 against 0.763 when the model was shipped: the head markers
+/// alone (measured 1.000 against 0.868 when the model was shipped: the head markers
 /// turned by half a turn, LFHD for RBHD, are put right).
 #[test]
 fn builtin_plug_in_gait_labels_a_standing_trial_twice() {

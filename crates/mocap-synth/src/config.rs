@@ -195,6 +195,12 @@ pub struct OcclusionConfig {
     /// Probability that a trial has no heel markers (labels ending in HEE) at all, as
     /// dynamic Plug-in Gait trials often do (the heels serve the static calibration).
     pub no_heels_prob: f64,
+    /// Probability that a trial has no upper-arm and forearm wand markers (labels ending
+    /// in UPA and FRM) at all, as some Plug-in Gait trials do (FlatFoot: elbows, wrists
+    /// and fingers without them). Default 0: the shipped plug-in-gait model was trained
+    /// without it (a model trained with 0.15 labelled FlatFoot's elbows but measured
+    /// lower on the real trials as a whole; see training/README.md).
+    pub no_arm_wands_prob: f64,
 }
 
 impl Default for OcclusionConfig {
@@ -211,6 +217,7 @@ impl Default for OcclusionConfig {
             reduced_protocol_prob: 0.25,
             sacrum_prob: 0.15,
             no_heels_prob: 0.15,
+            no_arm_wands_prob: 0.0,
         }
     }
 }

@@ -902,7 +902,8 @@ impl Protocol {
     }
 
     /// A sacrum marker for the PSIS with probability `sacrum_prob` (when the set has
-    /// LPSI and RPSI and no SACR), no heel markers with probability `no_heels_prob`.
+    /// LPSI and RPSI and no SACR), no heel markers with probability `no_heels_prob`, no
+    /// upper-arm and forearm wands with probability `no_arm_wands_prob`.
     fn draw(cfg: &SynthConfig, placed: &[Placed], rng: &mut ChaCha8Rng) -> Protocol {
         let o = &cfg.occlusion;
         let mut p = Protocol::full(placed);
@@ -918,6 +919,17 @@ impl Protocol {
         if u_heels < o.no_heels_prob {
             for (m, a) in placed.iter().zip(p.absent.iter_mut()) {
                 if m.label.ends_with("HEE") {
+                    *a = true;
+                }
+            }
+        }
+        // The wand draw is the heel draw's low-order digits (uniform and independent of
+        // its high-order ones), so that every other draw of a trial stays what it was
+        // before this option existed.
+        let u_wands = (u_heels * 1_048_576.0).fract();
+        if u_wands < o.no_arm_wands_prob {
+            for (m, a) in placed.iter().zip(p.absent.iter_mut()) {
+                if m.label.ends_with("UPA") || m.label.ends_with("FRM") {
                     *a = true;
                 }
             }

@@ -129,6 +129,7 @@ fn corruption_is_marked_in_labels_and_truth() {
     c.occlusion.reduced_protocol_prob = 0.0; // tested on its own below
     c.occlusion.sacrum_prob = 0.0;
     c.occlusion.no_heels_prob = 0.0;
+    c.occlusion.no_arm_wands_prob = 0.0;
     let s = generate(&c, 11).unwrap();
     let t = &s.trial;
     let set = &c.markerset;
@@ -250,6 +251,7 @@ fn reduced_protocols_leave_whole_regions_out() {
     c.occlusion.reduced_protocol_prob = 0.0;
     c.occlusion.sacrum_prob = 0.0;
     c.occlusion.no_heels_prob = 0.0;
+    c.occlusion.no_arm_wands_prob = 0.0;
     let t = generate(&c, 1).unwrap().trial;
     let m = c.markerset.len();
     assert!((0..m).all(|j| (0..t.frames()).any(|f| t.is_visible(f, j))));
@@ -269,9 +271,11 @@ fn a_sacrum_marker_replaces_the_psis_and_heels_can_be_left_off() {
     c.extraneous.body_markers_prob = 0.0;
     c.occlusion.sacrum_prob = 0.0;
     c.occlusion.no_heels_prob = 0.0;
+    c.occlusion.no_arm_wands_prob = 0.0;
     let full = generate(&c, 5).unwrap();
     c.occlusion.sacrum_prob = 1.0;
     c.occlusion.no_heels_prob = 1.0;
+    c.occlusion.no_arm_wands_prob = 1.0;
     let s = generate(&c, 5).unwrap();
     let (a, t) = (&full.trial, &s.trial);
     assert_eq!(t.n_points(), a.n_points() + 1, "one extra point");
@@ -279,9 +283,15 @@ fn a_sacrum_marker_replaces_the_psis_and_heels_can_be_left_off() {
     let pt = &s.truth.points[sacr];
     assert_eq!(pt.kind, Kind::Extraneous);
     let never = |l: &str| (0..t.frames()).all(|f| !t.is_visible(f, idx(t, l)));
-    for l in ["LPSI", "RPSI", "LHEE", "RHEE"] {
+    for l in [
+        "LPSI", "RPSI", "LHEE", "RHEE", "LUPA", "RUPA", "LFRM", "RFRM",
+    ] {
         assert!(never(l), "{l} worn");
     }
+    assert!(
+        !never("LELB") && !never("RWRA"),
+        "the arms' other markers are worn"
+    );
     // The SACR sits midway between where the PSIS would be; every other marker is
     // where it is in the full protocol.
     let (lp, rp) = (idx(a, "LPSI"), idx(a, "RPSI"));

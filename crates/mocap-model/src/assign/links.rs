@@ -425,7 +425,14 @@ mod tests {
             ]);
             let mut label = vec![Some(0), None, None, Some(1)];
             let mut conf = [0.9, 0.0, 0.0, 0.9];
-            link(&pts.view(), &spans, &mut label, &mut conf, 2, &settings(20.0));
+            link(
+                &pts.view(),
+                &spans,
+                &mut label,
+                &mut conf,
+                2,
+                &settings(20.0),
+            );
             label
         };
         assert_eq!(run(0.0), vec![Some(0), Some(0), None, Some(1)]);
