@@ -447,38 +447,55 @@ fn pelvis_depth_ratio(t: &Trial) -> Option<f64> {
 /// moved back (0.81 now).
 #[test]
 fn pelvis_depth_matches_real_plug_in_gait() {
-    let files = [
-        "BTKData/PiG/PiG_Motion-FlatFoot-One.c3d",
-        "BTKData/PiG/PiG_Motion3_noFF.c3d",
-        "c3d.org/sample03/gait-pig.c3d",
-        "c3d.org/sample23/Vicon_analysis.c3d",
-    ];
-    let Some(trials) = real_trials(&files) else {
+    let mut synth = synthetic(Task::Gait, 6);
+    synth.extend(synthetic(Task::Static, 4));
+    median_within_real_range(
+        "pelvis depth / width",
+        &[
+            "BTKData/PiG/PiG_Motion-FlatFoot-One.c3d",
+            "BTKData/PiG/PiG_Motion3_noFF.c3d",
+            "c3d.org/sample03/gait-pig.c3d",
+            "c3d.org/sample23/Vicon_analysis.c3d",
+        ],
+        pelvis_depth_ratio,
+        &synth,
+    );
+}
+
+/// Asserts that the median of `measure` over the generated trials `synth` lies within the
+/// range of the real trials `files` (paths under `../shared/realdata`) widened by 0.05;
+/// skips (with a message) when a real trial is missing. Every trial must have the
+/// measure.
+fn median_within_real_range(
+    what: &str,
+    files: &[&str],
+    measure: fn(&Trial) -> Option<f64>,
+    synth: &[Trial],
+) {
+    let Some(trials) = real_trials(files) else {
         return;
     };
     let mut real = Vec::new();
     for (f, t) in files.iter().zip(&trials) {
-        let r = pelvis_depth_ratio(t).expect("real trial has ASIS and PSIS or SACR");
-        println!("{f}: pelvis depth / width {r:.3}");
+        let r = measure(t).unwrap_or_else(|| panic!("{f}: no {what}"));
+        println!("{f}: {what} {r:.3}");
         real.push(r);
     }
     let (lo, hi) = (
         real.iter().copied().fold(f64::INFINITY, f64::min) - 0.05,
         real.iter().copied().fold(f64::NEG_INFINITY, f64::max) + 0.05,
     );
-    let mut synth = synthetic(Task::Gait, 6);
-    synth.extend(synthetic(Task::Static, 4));
-    let mut ratios: Vec<f64> = synth.iter().filter_map(pelvis_depth_ratio).collect();
-    assert_eq!(ratios.len(), synth.len());
-    let m = pct(&mut ratios, 50.0);
+    let mut values: Vec<f64> = synth.iter().filter_map(measure).collect();
+    assert_eq!(values.len(), synth.len(), "a generated trial has no {what}");
+    let m = pct(&mut values, 50.0);
     println!(
         "synthetic: median {m:.3}, range {:.3}..{:.3}; real widened {lo:.3}..{hi:.3}",
-        ratios[0],
-        ratios[ratios.len() - 1]
+        values[0],
+        values[values.len() - 1]
     );
     assert!(
         (lo..=hi).contains(&m),
-        "synthetic pelvis depth / width {m:.3} outside {lo:.3}..{hi:.3}"
+        "synthetic {what} {m:.3} outside {lo:.3}..{hi:.3}"
     );
 }
 
@@ -501,34 +518,13 @@ fn head_band_ratio(t: &Trial) -> Option<f64> {
 /// labelled wrong.
 #[test]
 fn head_band_matches_real_plug_in_gait() {
-    let files = [
-        "c3d.org/sample00/NexGen_Ergonomics/test1.c3d",
-        "BTKData/PiG/PiG_Motion-FlatFoot-One.c3d",
-    ];
-    let Some(trials) = real_trials(&files) else {
-        return;
-    };
-    let mut real = Vec::new();
-    for (f, t) in files.iter().zip(&trials) {
-        let r = head_band_ratio(t).expect("real trial has the four head markers");
-        println!("{f}: back / front head width {r:.3}");
-        real.push(r);
-    }
-    let (lo, hi) = (
-        real.iter().copied().fold(f64::INFINITY, f64::min) - 0.05,
-        real.iter().copied().fold(f64::NEG_INFINITY, f64::max) + 0.05,
-    );
-    let synth = synthetic(Task::Static, 12);
-    let mut ratios: Vec<f64> = synth.iter().filter_map(head_band_ratio).collect();
-    assert_eq!(ratios.len(), synth.len());
-    let m = pct(&mut ratios, 50.0);
-    println!(
-        "synthetic: median {m:.3}, range {:.3}..{:.3}; real widened {lo:.3}..{hi:.3}",
-        ratios[0],
-        ratios[ratios.len() - 1]
-    );
-    assert!(
-        (lo..=hi).contains(&m),
-        "synthetic back / front head width {m:.3} outside {lo:.3}..{hi:.3}"
+    median_within_real_range(
+        "back / front head width",
+        &[
+            "c3d.org/sample00/NexGen_Ergonomics/test1.c3d",
+            "BTKData/PiG/PiG_Motion-FlatFoot-One.c3d",
+        ],
+        head_band_ratio,
+        &synthetic(Task::Static, 12),
     );
 }

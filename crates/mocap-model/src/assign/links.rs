@@ -100,8 +100,10 @@ fn predict(
     fu: usize,
 ) -> Option<[f64; 3]> {
     let pk = at(points, known, fk)?;
-    // The nearest labelled markers with a point at both frames.
-    let mut near: Vec<(f64, [f64; 3])> = Vec::with_capacity(NEIGHBOURS + 1);
+    // The nearest labelled markers with a point at both frames, nearest first (on the
+    // stack: this runs for every candidate link).
+    let mut near = [(f64::INFINITY, [0.0f64; 3]); NEIGHBOURS];
+    let mut count = 0;
     for (k, pieces) in groups.iter().enumerate() {
         if k == l {
             continue;
@@ -114,16 +116,17 @@ fn predict(
         };
         let d = dist(a, pk);
         let shift = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let at_pos = near.partition_point(|n| n.0 <= d);
+        let at_pos = near[..count].partition_point(|n| n.0 <= d);
         if at_pos < NEIGHBOURS {
-            near.insert(at_pos, (d, shift));
-            near.truncate(NEIGHBOURS);
+            near.copy_within(at_pos..NEIGHBOURS - 1, at_pos + 1);
+            near[at_pos] = (d, shift);
+            count = (count + 1).min(NEIGHBOURS);
         }
     }
-    if !near.is_empty() {
-        let n = near.len() as f64;
+    if count > 0 {
+        let n = count as f64;
         let mut m = [0.0; 3];
-        for (_, s) in &near {
+        for (_, s) in &near[..count] {
             for c in 0..3 {
                 m[c] += s[c] / n;
             }
@@ -313,6 +316,18 @@ mod tests {
         (pts, pieces.iter().map(|p| p.1).collect())
     }
 
+    /// Links with [`settings`]`(gap)`.
+    fn run(
+        pts: &Array3<f32>,
+        spans: &[Span],
+        label: &mut [Option<usize>],
+        conf: &mut [f32],
+        n_labels: usize,
+        gap: f64,
+    ) -> Vec<usize> {
+        link(&pts.view(), spans, label, conf, n_labels, &settings(gap))
+    }
+
     fn settings(gap: f64) -> AssignSettings {
         AssignSettings {
             link_gap: gap,
@@ -335,14 +350,7 @@ mod tests {
         ]);
         let mut label = vec![Some(0), None, Some(1), Some(2), None];
         let mut conf = [0.9, 0.0, 0.9, 0.9, 0.0];
-        let linked = link(
-            &pts.view(),
-            &spans,
-            &mut label,
-            &mut conf,
-            3,
-            &settings(20.0),
-        );
+        let linked = run(&pts, &spans, &mut label, &mut conf, 3, 20.0);
         assert_eq!(linked, vec![1]);
         assert_eq!(label, vec![Some(0), Some(0), Some(1), Some(2), None]);
         assert_eq!(
@@ -360,35 +368,14 @@ mod tests {
         ];
         let (pts, spans) = trial(&pieces);
         let mut label = vec![Some(0), None, Some(1)];
-        let linked = link(
-            &pts.view(),
-            &spans,
-            &mut label,
-            &mut [0.9, 0.0, 0.9],
-            2,
-            &settings(5.0),
-        );
+        let linked = run(&pts, &spans, &mut label, &mut [0.9, 0.0, 0.9], 2, 5.0);
         assert!(
             linked.is_empty(),
             "gap of 10 frames bridged with link_gap 5"
         );
-        let linked = link(
-            &pts.view(),
-            &spans,
-            &mut label,
-            &mut [0.3, 0.0, 0.9],
-            2,
-            &settings(20.0),
-        );
+        let linked = run(&pts, &spans, &mut label, &mut [0.3, 0.0, 0.9], 2, 20.0);
         assert!(linked.is_empty(), "continued a piece of confidence 0.3");
-        let linked = link(
-            &pts.view(),
-            &spans,
-            &mut label,
-            &mut [0.9, 0.0, 0.9],
-            2,
-            &settings(0.0),
-        );
+        let linked = run(&pts, &spans, &mut label, &mut [0.9, 0.0, 0.9], 2, 0.0);
         assert!(linked.is_empty(), "link_gap 0 must turn linking off");
         assert_eq!(label, vec![Some(0), None, Some(1)]);
     }
@@ -402,14 +389,7 @@ mod tests {
             (1, sp(0, 99), 0.0),
         ]);
         let mut label = vec![Some(0), None, Some(1)];
-        let linked = link(
-            &pts.view(),
-            &spans,
-            &mut label,
-            &mut [0.9, 0.0, 0.9],
-            2,
-            &settings(20.0),
-        );
+        let linked = run(&pts, &spans, &mut label, &mut [0.9, 0.0, 0.9], 2, 20.0);
         assert!(linked.is_empty());
     }
 
@@ -425,14 +405,7 @@ mod tests {
             ]);
             let mut label = vec![Some(0), None, None, Some(1)];
             let mut conf = [0.9, 0.0, 0.0, 0.9];
-            link(
-                &pts.view(),
-                &spans,
-                &mut label,
-                &mut conf,
-                2,
-                &settings(20.0),
-            );
+            run(&pts, &spans, &mut label, &mut conf, 2, 20.0);
             label
         };
         assert_eq!(run(0.0), vec![Some(0), Some(0), None, Some(1)]);
@@ -448,14 +421,7 @@ mod tests {
             (0, sp(66, 99), 0.0),
         ]);
         let mut label = vec![Some(0), None, None];
-        let linked = link(
-            &pts.view(),
-            &spans,
-            &mut label,
-            &mut [0.9, 0.0, 0.0],
-            1,
-            &settings(20.0),
-        );
+        let linked = run(&pts, &spans, &mut label, &mut [0.9, 0.0, 0.0], 1, 20.0);
         assert_eq!(linked, vec![1, 2]);
         assert_eq!(label, vec![Some(0), Some(0), Some(0)]);
         // Standing still instead of moving 10 mm per frame: 60 mm off after the gap.
@@ -464,14 +430,7 @@ mod tests {
             still[[f, 1, 0]] = 290.0;
         }
         let mut label = vec![Some(0), None, None];
-        let linked = link(
-            &still.view(),
-            &spans,
-            &mut label,
-            &mut [0.9, 0.0, 0.0],
-            1,
-            &settings(20.0),
-        );
+        let linked = run(&still, &spans, &mut label, &mut [0.9, 0.0, 0.0], 1, 20.0);
         assert!(
             linked.is_empty(),
             "linked a piece 60 mm from the prediction"
