@@ -38,6 +38,12 @@ pub struct Placed {
     pub breath: V3,
 }
 
+/// A random unit direction tangent to the skin of unit normal `n` (one draw).
+fn tangent<R: Rng>(n: V3, rng: &mut R) -> V3 {
+    let e: [f64; 3] = UnitSphere.sample(rng);
+    math::normalize(math::sub(e, math::scale(n, math::dot(e, n))))
+}
+
 /// Places every marker of `set` on `subject`. Markers are found by their built-in
 /// landmark (by label) first, else by `MarkerDef::segment` + `offset` (an OpenSim marker
 /// location, scaled with the segment). A marker with neither is an error naming it.
@@ -113,20 +119,18 @@ pub fn place<R: Rng>(
         }
         if spread > 0.0 {
             // Placed by eye: uniform over a disc of radius `spread` on the skin.
-            let e: [f64; 3] = UnitSphere.sample(rng);
-            let e = math::normalize(math::sub(e, math::scale(n, math::dot(e, n))));
+            let e = tangent(n, rng);
             let r = spread * rng.random_range(0.0..=1.0f64).sqrt();
             local = math::add(local, math::scale(e, r));
         }
         // Placement error: mostly tangential to the skin (palpation), clamped to 20 mm.
-        let e: [f64; 3] = UnitSphere.sample(rng);
+        let e = tangent(n, rng);
         let mag = Normal::new(0.0, err_sd)
             .map(|d| d.sample(rng))
             .unwrap_or(0.0)
             .abs()
             .min(0.02);
-        let e = math::sub(e, math::scale(n, math::dot(e, n)));
-        local = math::add(local, math::scale(math::normalize(e), mag));
+        local = math::add(local, math::scale(e, mag));
         let side = body::side_of(segment);
         let (sta_coord, amp) = sta_source(segment, region, &m.label);
         let amp = amp * subject.skin_motion * (0.5 + subject.tissue * 0.5);

@@ -26,7 +26,7 @@
 
 use ndarray::ArrayView3;
 
-use super::{AssignSettings, Span};
+use super::{pieces_by_label, point, AssignSettings, Span};
 
 /// Labelled markers whose displacement over the gap predicts the hidden marker's.
 pub const NEIGHBOURS: usize = 3;
@@ -38,41 +38,8 @@ pub const AMBIGUITY: f64 = 2.0;
 /// Rounds of linking (each can extend the chains of the previous one by a piece).
 pub const MAX_ROUNDS: usize = 8;
 
-/// The point of piece `p` at frame `f`, when it has one there.
-fn at(points: &ArrayView3<f32>, p: usize, f: usize) -> Option<[f64; 3]> {
-    if f >= points.shape()[0] || p >= points.shape()[1] {
-        return None;
-    }
-    let v = [
-        points[[f, p, 0]] as f64,
-        points[[f, p, 1]] as f64,
-        points[[f, p, 2]] as f64,
-    ];
-    v.iter().all(|x| x.is_finite()).then_some(v)
-}
-
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
-
-fn overlaps(a: Span, b: Span) -> bool {
-    a.first <= b.last && b.first <= a.last
-}
-
-/// Labelled pieces per label, sorted by first frame.
-fn by_label(label: &[Option<usize>], spans: &[Span], n_labels: usize) -> Vec<Vec<usize>> {
-    let mut out: Vec<Vec<usize>> = vec![Vec::new(); n_labels];
-    for (p, l) in label.iter().enumerate() {
-        if let Some(l) = *l {
-            if l < n_labels {
-                out[l].push(p);
-            }
-        }
-    }
-    for ps in &mut out {
-        ps.sort_by_key(|&p| (spans[p].first, p));
-    }
-    out
 }
 
 /// The point of label `l` at frame `f` (from any of its pieces).
@@ -85,7 +52,7 @@ fn label_at(
     pieces
         .iter()
         .filter(|&&p| spans[p].first <= f && f <= spans[p].last)
-        .find_map(|&p| at(points, p, f))
+        .find_map(|&p| point(points, p, f))
 }
 
 /// Where the marker of piece `known` (label `l`), seen at frame `fk`, is predicted to be
@@ -99,7 +66,7 @@ fn predict(
     fk: usize,
     fu: usize,
 ) -> Option<[f64; 3]> {
-    let pk = at(points, known, fk)?;
+    let pk = point(points, known, fk)?;
     // The nearest labelled markers with a point at both frames, nearest first (on the
     // stack: this runs for every candidate link).
     let mut near = [(f64::INFINITY, [0.0f64; 3]); NEIGHBOURS];
@@ -143,7 +110,7 @@ fn predict(
         if g < span.first as i64 || g > span.last as i64 {
             continue;
         }
-        if let Some(q) = at(points, known, g as usize) {
+        if let Some(q) = point(points, known, g as usize) {
             for c in 0..3 {
                 v[c] = (pk[c] - q[c]) / k as f64;
             }
@@ -169,6 +136,9 @@ pub fn link(
     s: &AssignSettings,
 ) -> Vec<usize> {
     let mut linked = Vec::new();
+    if !(s.link_gap >= 1.0 && s.link_distance > 0.0) {
+        return linked;
+    }
     // A linked piece is as trustworthy as the piece it continues.
     let mut trust: Vec<f64> = (0..spans.len())
         .map(|p| {
@@ -179,14 +149,11 @@ pub fn link(
             }
         })
         .collect();
-    if !(s.link_gap >= 1.0 && s.link_distance > 0.0) {
-        return linked;
-    }
     let max_gap = s.link_gap.floor() as usize;
     let n = spans.len().min(label.len());
     let mut matches: Vec<(f64, usize, usize)> = Vec::new();
     for _ in 0..MAX_ROUNDS {
-        let groups = by_label(label, spans, n_labels);
+        let groups = pieces_by_label(label, spans, n_labels);
         let mut found: Vec<(f64, usize, usize, usize)> = Vec::new();
         for b in 0..n {
             let sb = spans[b];
@@ -195,7 +162,7 @@ pub fn link(
             }
             matches.clear();
             for (l, pieces) in groups.iter().enumerate() {
-                if pieces.is_empty() || pieces.iter().any(|&p| overlaps(spans[p], sb)) {
+                if pieces.is_empty() || pieces.iter().any(|&p| spans[p].overlaps(&sb)) {
                     continue;
                 }
                 let before = pieces
@@ -210,7 +177,7 @@ pub fn link(
                 if let Some(&a) = before.filter(|&&a| trust[a] >= s.link_min_confidence) {
                     if sb.first - spans[a].last - 1 <= max_gap {
                         let pred = predict(points, spans, &groups, l, a, spans[a].last, sb.first);
-                        if let (Some(p), Some(q)) = (pred, at(points, b, sb.first)) {
+                        if let (Some(p), Some(q)) = (pred, point(points, b, sb.first)) {
                             best = (dist(p, q), a);
                         }
                     }
@@ -218,7 +185,7 @@ pub fn link(
                 if let Some(&c) = after.filter(|&&c| trust[c] >= s.link_min_confidence) {
                     if spans[c].first - sb.last - 1 <= max_gap {
                         let pred = predict(points, spans, &groups, l, c, spans[c].first, sb.last);
-                        if let (Some(p), Some(q)) = (pred, at(points, b, sb.last)) {
+                        if let (Some(p), Some(q)) = (pred, point(points, b, sb.last)) {
                             let d = dist(p, q);
                             if d < best.0 {
                                 best = (d, c);
@@ -250,13 +217,16 @@ pub fn link(
             for i in start..end {
                 let (d, b, _, _) = found[i];
                 contested[i] = found[start..end].iter().any(|&(d2, b2, _, _)| {
-                    b2 != b && overlaps(spans[b], spans[b2]) && d2 < AMBIGUITY * d
+                    b2 != b && spans[b].overlaps(&spans[b2]) && d2 < AMBIGUITY * d
                 });
             }
             start = end;
         }
-        let mut keep = contested.iter().map(|c| !c);
-        found.retain(|_| keep.next().unwrap_or(false));
+        let mut found: Vec<_> = found
+            .into_iter()
+            .zip(contested)
+            .filter_map(|(f, c)| (!c).then_some(f))
+            .collect();
         if found.is_empty() {
             break;
         }
@@ -266,7 +236,7 @@ pub fn link(
         for (_, b, l, src) in found {
             if taken
                 .iter()
-                .any(|&(tl, ts)| tl == l && overlaps(ts, spans[b]))
+                .any(|&(tl, ts)| tl == l && ts.overlaps(&spans[b]))
             {
                 continue;
             }

@@ -52,6 +52,45 @@ impl Span {
     pub fn is_empty(&self) -> bool {
         self.last < self.first
     }
+    /// Whether the two spans share a frame.
+    pub fn overlaps(&self, other: &Span) -> bool {
+        self.first <= other.last && other.first <= self.last
+    }
+}
+
+/// The point of piece `p` at frame `f` in frames x pieces x 3 `points`, when it has a
+/// finite one there.
+pub(crate) fn point(points: &ArrayView3<f32>, p: usize, f: usize) -> Option<[f64; 3]> {
+    if f >= points.shape()[0] || p >= points.shape()[1] {
+        return None;
+    }
+    let v = [
+        points[[f, p, 0]] as f64,
+        points[[f, p, 1]] as f64,
+        points[[f, p, 2]] as f64,
+    ];
+    v.iter().all(|x| x.is_finite()).then_some(v)
+}
+
+/// The labelled pieces of each of the `n_labels` labels, sorted by first frame (then
+/// index).
+pub(crate) fn pieces_by_label(
+    label: &[Option<usize>],
+    spans: &[Span],
+    n_labels: usize,
+) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = vec![Vec::new(); n_labels];
+    for (p, l) in label.iter().enumerate() {
+        if let Some(l) = *l {
+            if l < n_labels {
+                out[l].push(p);
+            }
+        }
+    }
+    for ps in &mut out {
+        ps.sort_by_key(|&p| (spans[p].first, p));
+    }
+    out
 }
 
 /// The frames one window of a piece covers, `first..=last`.
@@ -210,18 +249,10 @@ fn duplicates(
     n_labels: usize,
     s: &AssignSettings,
 ) -> (Pairs, Pairs) {
-    let mut by_label: Vec<Vec<usize>> = vec![Vec::new(); n_labels];
-    for (p, l) in label.iter().enumerate() {
-        if let Some(l) = *l {
-            if l < n_labels {
-                by_label[l].push(p);
-            }
-        }
-    }
+    let by_label = pieces_by_label(label, spans, n_labels);
     let mut ghosts = Vec::new();
     let mut conflicts = Vec::new();
-    for ps in &mut by_label {
-        ps.sort_by_key(|&p| (spans[p].first, p));
+    for ps in &by_label {
         for i in 0..ps.len() {
             for j in i + 1..ps.len() {
                 let (a, b) = (ps[i], ps[j]);

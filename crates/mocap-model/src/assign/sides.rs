@@ -136,15 +136,7 @@ pub(crate) fn wrong_side(
             }
         }
     }
-    let pos = |f: usize, p: u32| -> Option<[f64; 3]> {
-        let p = p as usize;
-        let v = [
-            points[[f, p, 0]] as f64,
-            points[[f, p, 1]] as f64,
-            points[[f, p, 2]] as f64,
-        ];
-        v.iter().all(|x| x.is_finite()).then_some(v)
-    };
+    let pos = |f: usize, p: u32| super::point(points, p as usize, f);
     // Per pair and frame: the unit right-to-left vector (zero when a member is absent).
     let unit = |k: usize, f: usize| -> [f64; 3] {
         let (a, b) = (occ[2 * k * frames + f], occ[(2 * k + 1) * frames + f]);
