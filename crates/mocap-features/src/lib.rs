@@ -93,7 +93,7 @@ pub use features::{compute_array, FeatureExtractor, ScaleAccumulator};
 pub use pieces::{split_pieces, split_pieces_with_gap, Piece};
 pub use preprocess::{prepare, Prepared};
 pub use reorder::{model_output_points, reorder, without_points, Reordered};
-pub use windows::{windows, Window};
+pub use windows::{labelling_windows, windows, Window};
 
 /// Everything that can go wrong in this crate.
 #[derive(Debug, thiserror::Error)]

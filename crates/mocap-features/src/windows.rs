@@ -67,6 +67,66 @@ pub fn cut_run(
     }
 }
 
+/// Cuts `first..=last`, a continuous run, into windows of `window` frames spread evenly
+/// over it, at most `max_step` frames apart, appending them to `out`: the first starts at
+/// the run's first frame and the last ends at its last frame, so both ends are seen and
+/// no window is partial. A run shorter than `window` gets one window over all of it.
+/// With `max_step` at least `window`, frames between windows go unseen; with
+/// `max_step == window` and a run of `k * window` frames this is [`cut_run`]'s cutting.
+/// `window` and `max_step` of 0 are taken as 1.
+pub fn cut_run_even(
+    trial: u32,
+    marker: u32,
+    first: usize,
+    last: usize,
+    window: usize,
+    max_step: usize,
+    out: &mut Vec<Window>,
+) {
+    if last < first {
+        return;
+    }
+    let (t, s) = (window.max(1), max_step.max(1));
+    let len = last - first + 1;
+    if len <= t {
+        out.push(Window {
+            trial,
+            marker,
+            first: first as u32,
+            last: last as u32,
+        });
+        return;
+    }
+    let room = len - t;
+    let gaps = room.div_ceil(s);
+    for i in 0..=gaps {
+        // Integer rounding of i * room / gaps: starts ascend, the last is `first + room`.
+        let a = first + (i * room + gaps / 2) / gaps;
+        out.push(Window {
+            trial,
+            marker,
+            first: a as u32,
+            last: (a + t - 1) as u32,
+        });
+    }
+}
+
+/// The windows a labelling run sees: every continuous run of every point cut by
+/// [`cut_run_even`] with `cfg.window` frames at most `max_step` apart, ordered by point
+/// then frame. Training exports use [`windows`]; labelling spreads its windows evenly so
+/// that a coarser step still sees the ends of every run.
+pub fn labelling_windows(prepared: &Prepared, cfg: &FeatureConfig, max_step: usize) -> Vec<Window> {
+    let mut out = Vec::new();
+    let nf = prepared.frames();
+    for p in 0..prepared.n_points() {
+        let rs = crate::preprocess::runs((0..nf).map(|f| prepared.points[[f, p, 0]].is_finite()));
+        for (a, b) in rs {
+            cut_run_even(0, p as u32, a, b, cfg.window, max_step, &mut out);
+        }
+    }
+    out
+}
+
 /// All windows of every point of a prepared trial, ordered by point then frame.
 pub fn windows(prepared: &Prepared, trial_index: u32, cfg: &FeatureConfig) -> Vec<Window> {
     let mut out = Vec::new();
@@ -113,5 +173,32 @@ mod tests {
         assert_eq!(cut(0, 19, 10, 10), vec![(0, 9), (10, 19)]);
         assert_eq!(cut(0, 9, 10, 5), vec![(0, 9)]);
         assert_eq!(cut(0, 30, 10, 15), vec![(0, 9), (15, 24), (30, 30)]);
+    }
+
+    fn even(first: usize, last: usize, t: usize, s: usize) -> Vec<(u32, u32)> {
+        let mut v = Vec::new();
+        cut_run_even(0, 0, first, last, t, s, &mut v);
+        v.iter().map(|w| (w.first, w.last)).collect()
+    }
+
+    #[test]
+    fn even_cutting_sees_both_ends_with_whole_windows() {
+        assert_eq!(even(0, 19, 10, 10), vec![(0, 9), (10, 19)]);
+        assert_eq!(even(0, 22, 10, 10), vec![(0, 9), (7, 16), (13, 22)]);
+        assert_eq!(even(0, 30, 10, 15), vec![(0, 9), (11, 20), (21, 30)]);
+        assert_eq!(even(0, 999, 10, 15).len(), 67);
+        assert_eq!(even(3, 5, 10, 15), vec![(3, 5)]);
+        assert_eq!(even(7, 7, 10, 5), vec![(7, 7)]);
+        assert!(even(5, 4, 10, 5).is_empty());
+        for (len, s) in [(11, 10), (57, 15), (1000, 20), (333, 7)] {
+            let v = even(100, 100 + len - 1, 10, s);
+            assert_eq!(v[0].0, 100);
+            assert_eq!(v.last().unwrap().1 as usize, 100 + len - 1);
+            for w in v.windows(2) {
+                let step = (w[1].0 - w[0].0) as usize;
+                assert!(step >= 1 && step <= s, "step {step} for len {len} s {s}");
+            }
+            assert!(v.iter().all(|w| w.1 - w.0 == 9));
+        }
     }
 }

@@ -4,8 +4,8 @@
 use std::time::Instant;
 
 use mocap_features::{
-    model_output_points, prepare, split_pieces_with_gap, windows, without_points, FeatureConfig,
-    FeatureExtractor, Piece,
+    labelling_windows, model_output_points, prepare, split_pieces_with_gap, without_points,
+    FeatureConfig, FeatureExtractor, Piece,
 };
 use mocap_io::Trial;
 use ndarray::Array3;
@@ -37,6 +37,13 @@ pub struct LabelSettings {
     /// second time with the direction the first pass's labels face (see
     /// [`Labeler::label`]). On by default; off labels once.
     pub refine_still: bool,
+    /// Most frames between the starts of a piece's windows; the windows are spread evenly
+    /// over each piece so that its first and last frames are seen
+    /// ([`mocap_features::labelling_windows`]). 0 (the default) = one and a half window
+    /// lengths, 15 frames for the built-in models: every frame but the middle third of
+    /// the gaps between window starts is seen, and the network runs on two thirds of the
+    /// windows of a step of one window length, with the same accuracy (see the README).
+    pub step: usize,
 }
 
 impl Default for LabelSettings {
@@ -47,6 +54,7 @@ impl Default for LabelSettings {
             backend: Backend::Fused,
             batch: 4096,
             refine_still: true,
+            step: 0,
         }
     }
 }
@@ -232,10 +240,9 @@ impl Labeler {
             return Err(ModelError::Setting("batch must be at least 1".into()));
         }
         let meta = model.meta();
-        let mut cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
-        // Training sets may use a sparse step (one window per trajectory piece or so);
-        // labelling covers every frame: at most one window length between window starts.
-        cfg.step = cfg.step.min(cfg.window).max(1);
+        // The saved step is the training export's; labelling cuts its own windows
+        // (`LabelSettings::step`).
+        let cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
         cfg.validate()
             .map_err(|e| ModelError::Features(e.to_string()))?;
         if cfg.n_features() != meta.architecture.input_size {
@@ -322,7 +329,12 @@ impl Labeler {
         tm.preprocess_ms = ms(t0);
 
         let t1 = Instant::now();
-        let wins = windows(&prepared, 0, &self.cfg);
+        let step = if self.settings.step == 0 {
+            self.cfg.window + self.cfg.window / 2
+        } else {
+            self.settings.step
+        };
+        let wins = labelling_windows(&prepared, &self.cfg, step);
         let mut extractor = FeatureExtractor::new(&self.cfg);
         tm.features_ms = ms(t1);
 

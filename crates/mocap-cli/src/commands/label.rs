@@ -69,6 +69,11 @@ pub struct LabelOptions {
     /// trial's network time grows by about an eighth).
     #[arg(long)]
     pub single_pass: bool,
+    /// Most frames between the starts of a trajectory's windows. Windows are spread evenly
+    /// so each trajectory's ends are seen; a larger step runs the network on fewer windows
+    /// [default: 0 = one and a half window lengths, 15 frames for the built-in models].
+    #[arg(long)]
+    pub step: Option<usize>,
 }
 
 impl LabelOptions {
@@ -86,6 +91,9 @@ impl LabelOptions {
             s.assign.link_gap = g;
         }
         s.refine_still = !self.single_pass;
+        if let Some(step) = self.step {
+            s.step = step;
+        }
         s
     }
 }
