@@ -18,7 +18,7 @@ from safetensors.torch import load_file, save_file
 
 def main() -> int:
     args = sys.argv[1:]
-    step = 10
+    step = 15
     if "--step" in args:
         i = args.index("--step")
         step = int(args[i + 1])
@@ -38,7 +38,9 @@ def main() -> int:
             out[k] = v.contiguous()
     meta = json.loads((src / "model.json").read_text())
     # The step only places windows (features do not depend on it): training used a sparse
-    # step (one window per trajectory piece or so), labelling covers every frame.
+    # step (one window per trajectory piece or so); labelling spreads windows of 10 frames
+    # at most 15 apart over every piece (both ends seen; same accuracy as a step of 10 with
+    # a third fewer windows).
     trained_step = meta["features"].get("step")
     meta["features"]["step"] = step
     meta.setdefault("training", {})["shipped"] = {

@@ -39,10 +39,12 @@ pub struct LabelSettings {
     pub refine_still: bool,
     /// Most frames between the starts of a piece's windows; the windows are spread evenly
     /// over each piece so that its first and last frames are seen
-    /// ([`mocap_features::labelling_windows`]). 0 (the default) = one and a half window
-    /// lengths, 15 frames for the built-in models: every frame but the middle third of
-    /// the gaps between window starts is seen, and the network runs on two thirds of the
-    /// windows of a step of one window length, with the same accuracy (see the README).
+    /// ([`mocap_features::labelling_windows`]). 0 (the default) = the model's labelling
+    /// step, its saved `features.step` but at most one and a half window lengths (a
+    /// training export's sparse step is not a labelling step): 15 frames for the built-in
+    /// models, where every frame but the middle third of the gaps between window starts
+    /// is seen and the network runs on two thirds of the windows of a 10-frame step, with
+    /// the same accuracy (see the README).
     pub step: usize,
 }
 
@@ -240,8 +242,8 @@ impl Labeler {
             return Err(ModelError::Setting("batch must be at least 1".into()));
         }
         let meta = model.meta();
-        // The saved step is the training export's; labelling cuts its own windows
-        // (`LabelSettings::step`).
+        // The saved step is the labelling step of a shipped model, the export's step of a
+        // freshly trained one (see `LabelSettings::step`).
         let cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
         cfg.validate()
             .map_err(|e| ModelError::Features(e.to_string()))?;
@@ -330,7 +332,7 @@ impl Labeler {
 
         let t1 = Instant::now();
         let step = if self.settings.step == 0 {
-            self.cfg.window + self.cfg.window / 2
+            self.cfg.step.min(self.cfg.window + self.cfg.window / 2)
         } else {
             self.settings.step
         };

@@ -71,7 +71,8 @@ pub struct LabelOptions {
     pub single_pass: bool,
     /// Most frames between the starts of a trajectory's windows. Windows are spread evenly
     /// so each trajectory's ends are seen; a larger step runs the network on fewer windows
-    /// [default: 0 = one and a half window lengths, 15 frames for the built-in models].
+    /// [default: 0 = the model's labelling step, at most 1.5 window lengths; 15 frames for
+    /// the built-in models].
     #[arg(long)]
     pub step: Option<usize>,
 }
