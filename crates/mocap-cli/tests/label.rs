@@ -226,6 +226,11 @@ fn batch_goes_on_after_a_corrupt_trial_and_resumes() {
     assert!(out.join("sub/c.labelled.c3d").exists());
     let csv = std::fs::read_to_string(out.join("batch-report.csv")).unwrap();
     assert!(csv.starts_with("input,output,status,error,labels"));
+    assert!(csv.lines().next().unwrap().ends_with(",time_ms,linked"));
+    assert!(
+        rows[0]["linked"].is_u64(),
+        "each row counts its linked pieces"
+    );
     assert_eq!(csv.lines().count(), 4);
     // Resume: done trials are skipped, the broken one is tried again.
     let o = run(&[&args[..], &["--resume"]].concat());

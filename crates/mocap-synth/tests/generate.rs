@@ -574,3 +574,52 @@ fn fifth_metatarsal_markers_sit_outside_both_feet() {
     }
     assert!(seen >= 2, "no fifth metatarsal in 20 trials");
 }
+
+/// The plug-in-gait training recipe (`training/configs/plug-in-gait-synth.json`, read by
+/// `scripts/train-default-models`) changes the occlusion only: more and longer gaps and
+/// more reduced and heel-less protocols than the generator's defaults.
+#[test]
+fn the_plug_in_gait_training_recipe_occludes_more_and_changes_nothing_else() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../training/configs/plug-in-gait-synth.json"
+    );
+    let recipe: SynthConfig =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let base = SynthConfig::default();
+    let mut same_but_occlusion = recipe.clone();
+    same_but_occlusion.occlusion = base.occlusion.clone();
+    assert_eq!(
+        same_but_occlusion, base,
+        "only the occlusion section differs"
+    );
+    let (o, d) = (&recipe.occlusion, &base.occlusion);
+    assert!(o.rate_per_s > d.rate_per_s && o.median_s > d.median_s);
+    assert!(o.reduced_protocol_prob > d.reduced_protocol_prob);
+    assert!(o.no_heels_prob > d.no_heels_prob);
+    // Missing marker-frames of the set's markers over the same gait trials.
+    let missing = |c: &SynthConfig| -> usize {
+        (0..8u64)
+            .map(|seed| {
+                let mut c = c.clone();
+                c.tasks = vec![TaskWeight {
+                    task: Task::Gait,
+                    weight: 1.0,
+                }];
+                c.frames = 400;
+                c.rate = 100.0;
+                let t = generate(&c, 900 + seed).unwrap().trial;
+                let n = c.markerset.len().min(t.n_points());
+                let vis = t.visibility();
+                (0..t.frames())
+                    .map(|f| (0..n).filter(|&p| !vis[[f, p]]).count())
+                    .sum::<usize>()
+            })
+            .sum()
+    };
+    let (heavy, light) = (missing(&recipe), missing(&base));
+    assert!(
+        4 * heavy > 5 * light,
+        "recipe {heavy} missing marker-frames, defaults {light}"
+    );
+}
