@@ -158,10 +158,17 @@ pub fn windows_of_point(
 mod tests {
     use super::*;
 
-    fn cut(first: usize, last: usize, t: usize, s: usize) -> Vec<(u32, u32)> {
+    type Cutter = fn(u32, u32, usize, usize, usize, usize, &mut Vec<Window>);
+
+    /// The (first, last) frames of the windows `cutter` cuts over `first..=last`.
+    fn spans(cutter: Cutter, first: usize, last: usize, t: usize, s: usize) -> Vec<(u32, u32)> {
         let mut v = Vec::new();
-        cut_run(0, 0, first, last, t, s, &mut v);
+        cutter(0, 0, first, last, t, s, &mut v);
         v.iter().map(|w| (w.first, w.last)).collect()
+    }
+
+    fn cut(first: usize, last: usize, t: usize, s: usize) -> Vec<(u32, u32)> {
+        spans(cut_run, first, last, t, s)
     }
 
     #[test]
@@ -176,9 +183,7 @@ mod tests {
     }
 
     fn even(first: usize, last: usize, t: usize, s: usize) -> Vec<(u32, u32)> {
-        let mut v = Vec::new();
-        cut_run_even(0, 0, first, last, t, s, &mut v);
-        v.iter().map(|w| (w.first, w.last)).collect()
+        spans(cut_run_even, first, last, t, s)
     }
 
     #[test]

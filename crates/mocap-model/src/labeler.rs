@@ -42,9 +42,10 @@ pub struct LabelSettings {
     /// ([`mocap_features::labelling_windows`]). 0 (the default) = the model's labelling
     /// step, its saved `features.step` but at most one and a half window lengths (a
     /// training export's sparse step is not a labelling step): 15 frames for the built-in
-    /// models, where every frame but the middle third of the gaps between window starts
-    /// is seen and the network runs on two thirds of the windows of a 10-frame step, with
-    /// the same accuracy (see the README).
+    /// models, whose 10-frame windows then leave about one frame in three between windows
+    /// (labelled from the windows around it, [`crate::assign`]) and the network runs on
+    /// two thirds of the windows of a 10-frame step, with the same accuracy (see the
+    /// README).
     pub step: usize,
 }
 
