@@ -201,6 +201,10 @@ pub struct OcclusionConfig {
     /// without it (a model trained with 0.15 labelled FlatFoot's elbows but measured
     /// lower on the real trials as a whole; see training/README.md).
     pub no_arm_wands_prob: f64,
+    /// Probability that a trial has no RBAK (Plug-in Gait's optional asymmetry marker on
+    /// the right scapula) at all, as test1 and Vicon_analysis do. Default 0: the shipped
+    /// plug-in-gait model was trained without it.
+    pub no_rbak_prob: f64,
 }
 
 impl Default for OcclusionConfig {
@@ -218,6 +222,7 @@ impl Default for OcclusionConfig {
             sacrum_prob: 0.15,
             no_heels_prob: 0.15,
             no_arm_wands_prob: 0.0,
+            no_rbak_prob: 0.0,
         }
     }
 }

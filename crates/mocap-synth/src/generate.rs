@@ -903,7 +903,8 @@ impl Protocol {
 
     /// A sacrum marker for the PSIS with probability `sacrum_prob` (when the set has
     /// LPSI and RPSI and no SACR), no heel markers with probability `no_heels_prob`, no
-    /// upper-arm and forearm wands with probability `no_arm_wands_prob`.
+    /// upper-arm and forearm wands with probability `no_arm_wands_prob`, no RBAK with
+    /// probability `no_rbak_prob`.
     fn draw(cfg: &SynthConfig, placed: &[Placed], rng: &mut ChaCha8Rng) -> Protocol {
         let o = &cfg.occlusion;
         let mut p = Protocol::full(placed);
@@ -932,6 +933,13 @@ impl Protocol {
                 if m.label.ends_with("UPA") || m.label.ends_with("FRM") {
                     *a = true;
                 }
+            }
+        }
+        // Likewise from the sacrum draw's low-order digits.
+        let u_rbak = (u_sacrum * 1_048_576.0).fract();
+        if let Some(r) = find("RBAK") {
+            if u_rbak < o.no_rbak_prob {
+                p.absent[r] = true;
             }
         }
         p

@@ -252,6 +252,7 @@ fn reduced_protocols_leave_whole_regions_out() {
     c.occlusion.sacrum_prob = 0.0;
     c.occlusion.no_heels_prob = 0.0;
     c.occlusion.no_arm_wands_prob = 0.0;
+    c.occlusion.no_rbak_prob = 0.0;
     let t = generate(&c, 1).unwrap().trial;
     let m = c.markerset.len();
     assert!((0..m).all(|j| (0..t.frames()).any(|f| t.is_visible(f, j))));
@@ -272,10 +273,12 @@ fn a_sacrum_marker_replaces_the_psis_and_heels_can_be_left_off() {
     c.occlusion.sacrum_prob = 0.0;
     c.occlusion.no_heels_prob = 0.0;
     c.occlusion.no_arm_wands_prob = 0.0;
+    c.occlusion.no_rbak_prob = 0.0;
     let full = generate(&c, 5).unwrap();
     c.occlusion.sacrum_prob = 1.0;
     c.occlusion.no_heels_prob = 1.0;
     c.occlusion.no_arm_wands_prob = 1.0;
+    c.occlusion.no_rbak_prob = 1.0;
     let s = generate(&c, 5).unwrap();
     let (a, t) = (&full.trial, &s.trial);
     assert_eq!(t.n_points(), a.n_points() + 1, "one extra point");
@@ -284,13 +287,13 @@ fn a_sacrum_marker_replaces_the_psis_and_heels_can_be_left_off() {
     assert_eq!(pt.kind, Kind::Extraneous);
     let never = |l: &str| (0..t.frames()).all(|f| !t.is_visible(f, idx(t, l)));
     for l in [
-        "LPSI", "RPSI", "LHEE", "RHEE", "LUPA", "RUPA", "LFRM", "RFRM",
+        "LPSI", "RPSI", "LHEE", "RHEE", "LUPA", "RUPA", "LFRM", "RFRM", "RBAK",
     ] {
         assert!(never(l), "{l} worn");
     }
     assert!(
-        !never("LELB") && !never("RWRA"),
-        "the arms' other markers are worn"
+        !never("LELB") && !never("RWRA") && !never("T10"),
+        "the arms' other markers and the trunk's are worn"
     );
     // The SACR sits midway between where the PSIS would be; every other marker is
     // where it is in the full protocol.

@@ -178,6 +178,7 @@ fn synthetic(task: Task, n: u64) -> Vec<Trial> {
             cfg.occlusion.sacrum_prob = 0.0;
             cfg.occlusion.no_heels_prob = 0.0;
             cfg.occlusion.no_arm_wands_prob = 0.0;
+            cfg.occlusion.no_rbak_prob = 0.0;
             generate(&cfg, 1000 + s).expect("generation").trial
         })
         .collect()
