@@ -113,8 +113,8 @@ fn builtin_plug_in_gait_labels_the_real_sample() {
 /// The built-in plug-in-gait model has the facing feature. The real sample is a standing
 /// trial (no direction of motion), so every window is labelled a second time knowing
 /// which way the first pass's labels face; that labels it better than the first pass
-/// alone (measured 1.000 against 0.868 when the model was shipped: the head markers
-/// turned by half a turn, LFHD for RBHD, are put right).
+/// alone (the shipped model: 1.000 against 0.974; the one before it, 1.000 against 0.842,
+/// the head markers turned by half a turn, LFHD for RBHD, put right).
 #[test]
 fn builtin_plug_in_gait_labels_a_standing_trial_twice() {
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/samples/nexgen-walk.c3d");
@@ -151,7 +151,9 @@ fn builtin_plug_in_gait_labels_a_standing_trial_twice() {
         label_and_score(&once, &trial, &c).accuracy,
     );
     eprintln!("standing sample: {a2:.4} labelled twice, {a1:.4} once");
-    assert!(a2 >= a1 + 0.05, "twice {a2} once {a1}");
+    // The shipped model labels the standing sample right twice (1.000) and nearly so once
+    // (0.974): the second pass must still add, and leave at most one marker in 40 wrong.
+    assert!(a2 > a1 && a2 >= 0.975, "twice {a2} once {a1}");
 }
 
 /// Floors set below the figures measured when the models were shipped (README, "Models"),

@@ -197,13 +197,12 @@ pub struct OcclusionConfig {
     pub no_heels_prob: f64,
     /// Probability that a trial has no upper-arm and forearm wand markers (labels ending
     /// in UPA and FRM) at all, as some Plug-in Gait trials do (FlatFoot: elbows, wrists
-    /// and fingers without them). Default 0: the shipped plug-in-gait model was trained
-    /// without it (a model trained with 0.15 labelled FlatFoot's elbows but measured
-    /// lower on the real trials as a whole; see training/README.md).
+    /// and fingers without them). Default 0; the plug-in-gait training recipe
+    /// (`training/configs/plug-in-gait-synth.json`) uses 0.15.
     pub no_arm_wands_prob: f64,
     /// Probability that a trial has no RBAK (Plug-in Gait's optional asymmetry marker on
-    /// the right scapula) at all, as test1 and Vicon_analysis do. Default 0: the shipped
-    /// plug-in-gait model was trained without it.
+    /// the right scapula) at all, as test1 and Vicon_analysis do. Default 0; the
+    /// plug-in-gait training recipe uses 0.3.
     pub no_rbak_prob: f64,
 }
 
