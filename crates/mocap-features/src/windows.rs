@@ -117,14 +117,17 @@ pub fn cut_run_even(
 /// that a coarser step still sees the ends of every run.
 pub fn labelling_windows(prepared: &Prepared, cfg: &FeatureConfig, max_step: usize) -> Vec<Window> {
     let mut out = Vec::new();
-    let nf = prepared.frames();
     for p in 0..prepared.n_points() {
-        let rs = crate::preprocess::runs((0..nf).map(|f| prepared.points[[f, p, 0]].is_finite()));
-        for (a, b) in rs {
+        for (a, b) in runs_of_point(prepared, p) {
             cut_run_even(0, p as u32, a, b, cfg.window, max_step, &mut out);
         }
     }
     out
+}
+
+/// The continuous runs `(first, last)` of point `p`'s samples in the prepared trial.
+fn runs_of_point(prepared: &Prepared, p: usize) -> Vec<(usize, usize)> {
+    crate::preprocess::runs((0..prepared.frames()).map(|f| prepared.points[[f, p, 0]].is_finite()))
 }
 
 /// All windows of every point of a prepared trial, ordered by point then frame.
@@ -147,9 +150,7 @@ pub fn windows_of_point(
     if p >= prepared.n_points() {
         return;
     }
-    let nf = prepared.frames();
-    let rs = crate::preprocess::runs((0..nf).map(|f| prepared.points[[f, p, 0]].is_finite()));
-    for (a, b) in rs {
+    for (a, b) in runs_of_point(prepared, p) {
         cut_run(trial_index, p as u32, a, b, cfg.window, cfg.step, out);
     }
 }

@@ -917,31 +917,24 @@ impl Protocol {
                 p.sacrum = Some((a, b));
             }
         }
-        if u_heels < o.no_heels_prob {
-            for (m, a) in placed.iter().zip(p.absent.iter_mut()) {
-                if m.label.ends_with("HEE") {
-                    *a = true;
+        // The wand and RBAK draws are the heel and sacrum draws' low-order digits (uniform
+        // and independent of their high-order ones), so that every other draw of a trial
+        // stays what it was before these options existed.
+        let low_digits = |u: f64| (u * 1_048_576.0).fract();
+        let mut leave_off = |absent: bool, off: &dyn Fn(&str) -> bool| {
+            if absent {
+                for (m, a) in placed.iter().zip(p.absent.iter_mut()) {
+                    if off(&m.label) {
+                        *a = true;
+                    }
                 }
             }
-        }
-        // The wand draw is the heel draw's low-order digits (uniform and independent of
-        // its high-order ones), so that every other draw of a trial stays what it was
-        // before this option existed.
-        let u_wands = (u_heels * 1_048_576.0).fract();
-        if u_wands < o.no_arm_wands_prob {
-            for (m, a) in placed.iter().zip(p.absent.iter_mut()) {
-                if m.label.ends_with("UPA") || m.label.ends_with("FRM") {
-                    *a = true;
-                }
-            }
-        }
-        // Likewise from the sacrum draw's low-order digits.
-        let u_rbak = (u_sacrum * 1_048_576.0).fract();
-        if let Some(r) = find("RBAK") {
-            if u_rbak < o.no_rbak_prob {
-                p.absent[r] = true;
-            }
-        }
+        };
+        leave_off(u_heels < o.no_heels_prob, &|l| l.ends_with("HEE"));
+        leave_off(low_digits(u_heels) < o.no_arm_wands_prob, &|l| {
+            l.ends_with("UPA") || l.ends_with("FRM")
+        });
+        leave_off(low_digits(u_sacrum) < o.no_rbak_prob, &|l| l == "RBAK");
         p
     }
 }
