@@ -392,6 +392,9 @@ impl Labeler {
         };
         s.ghost_distance = self.settings.assign.ghost_distance * 0.001 / unit_scale;
         s.link_distance = self.settings.assign.link_distance * 0.001 / unit_scale;
+        s.rigid_spread = self.settings.assign.rigid_spread * 0.001 / unit_scale;
+        s.rigid_tolerance = self.settings.assign.rigid_tolerance * 0.001 / unit_scale;
+        s.rigid_max_distance = self.settings.assign.rigid_max_distance * 0.001 / unit_scale;
         // Bilateral pairs by name; each pair's direction averaged over +-0.5 s; a lone
         // piece must be 30 mm off the midline to count.
         let rate = if trial.rate.is_finite() && trial.rate > 0.0 {

@@ -58,6 +58,11 @@ pub struct LabelOptions {
     /// are exchanged; on by default).
     #[arg(long)]
     pub no_side_check: bool,
+    /// Turn off the rigid check (the distances the trial's labels keep between markers of
+    /// one segment: a piece far from where its label's partners say it should be loses
+    /// the label, an unlabelled piece that fits a free label takes it; on by default).
+    #[arg(long)]
+    pub no_rigid_check: bool,
     /// Longest gap, in seconds, across which an unlabelled piece takes the label of the
     /// trajectory it continues (its end within 25 mm of where the labelled markers
     /// around it say that marker went; 0 turns this off) [default: 0.5].
@@ -88,6 +93,7 @@ impl LabelOptions {
             s.assign.ghost_distance = d;
         }
         s.assign.side_check = !self.no_side_check;
+        s.assign.rigid_check = !self.no_rigid_check;
         if let Some(g) = self.link_gap {
             s.assign.link_gap = g;
         }

@@ -15,11 +15,15 @@
 //!    get their left/right probabilities exchanged and steps 3-5 run again for them.
 //! 7. [`links`]: unlabelled pieces that continue a labelled trajectory across a short gap
 //!    take its label.
-//! 8. [`join`]: the pieces of each label become one trajectory.
+//! 8. [`rigid`]: the distances the trial's labels keep check them: a piece far from
+//!    where its label's rigid partners say it should be loses the label, and an unlabelled
+//!    piece that fits a free label takes it; then step 7 runs again.
+//! 9. [`join`]: the pieces of each label become one trajectory.
 
 mod coverage;
 mod join;
 pub mod links;
+pub mod rigid;
 mod segments;
 mod settings;
 pub mod sides;
@@ -159,8 +163,11 @@ pub struct Assignment {
     pub demoted: Vec<usize>,
     /// Re-solve rounds run.
     pub rounds: usize,
-    /// Pieces labelled by continuity (step 7, [`links`]), in the order they were linked.
+    /// Pieces labelled by continuity (step 7, [`links`]), in the order they were linked
+    /// (both runs of the step).
     pub linked: Vec<usize>,
+    /// What the rigid check (step 8, [`rigid`]) changed.
+    pub rigid: rigid::RigidChanges,
 }
 
 /// Mean distance between two pieces over common frames where both have data, or `None`.
@@ -374,7 +381,7 @@ pub fn assign_with_sides(
             ghosts = st.settle(&mut fa, &points, spans, classes, s);
         }
     }
-    let linked = links::link(
+    let mut linked = links::link(
         &points,
         spans,
         &mut st.label,
@@ -382,6 +389,41 @@ pub fn assign_with_sides(
         classes.labels,
         s,
     );
+    let mut rigid = rigid::RigidChanges::default();
+    if s.rigid_check {
+        let segs = &fa.segments;
+        let thresholds = rigid::RigidThresholds {
+            spread: s.rigid_spread,
+            tolerance: s.rigid_tolerance,
+            near: 2.0 * s.rigid_tolerance,
+            max_distance: s.rigid_max_distance,
+        };
+        // Each round learns the distances again from the labels the last one left.
+        for _ in 0..rigid::ROUNDS {
+            let changes = rigid::check(
+                &points,
+                spans,
+                &mut st.label,
+                &mut st.conf,
+                classes.labels,
+                thresholds,
+                |p, l| segs.mean_prob(p, l, width),
+            );
+            if changes.rejected.is_empty() && changes.relabelled.is_empty() {
+                break;
+            }
+            linked.extend(links::link(
+                &points,
+                spans,
+                &mut st.label,
+                &mut st.conf,
+                classes.labels,
+                s,
+            ));
+            rigid.rejected.extend(changes.rejected);
+            rigid.relabelled.extend(changes.relabelled);
+        }
+    }
     st.demoted.sort_unstable();
     st.demoted.dedup();
     Assignment {
@@ -392,6 +434,7 @@ pub fn assign_with_sides(
         demoted: st.demoted,
         rounds: st.rounds,
         linked,
+        rigid,
     }
 }
 

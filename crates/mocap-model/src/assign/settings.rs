@@ -59,6 +59,21 @@ pub struct AssignSettings {
     /// needs the marker set's left/right pairs ([`crate::assign::Sides`]) and does nothing
     /// without them.
     pub side_check: bool,
+    /// Whether the rigid check runs (default true; see [`crate::assign::rigid`]).
+    pub rigid_check: bool,
+    /// Rigid check: a pair of labels is rigid when the spread of its distance over the
+    /// trial is at most this, in the trial's length unit as given to
+    /// [`crate::assign::assign`] (the Labeler converts from mm; default 12 mm: markers
+    /// of one segment move by a few mm over skin, markers two segments apart by tens of
+    /// mm).
+    pub rigid_spread: f64,
+    /// Rigid check: a piece's distance to a rigid partner passes when within this (or 3
+    /// spreads, if more) of the pair's median, same unit (default 15 mm: below the 40 mm
+    /// between distinct markers of one segment).
+    pub rigid_tolerance: f64,
+    /// Rigid check: pairs of labels farther apart than this (median over the trial), same
+    /// unit, are not checked (default 450 mm: a segment's length).
+    pub rigid_max_distance: f64,
 }
 
 impl Default for AssignSettings {
@@ -74,6 +89,10 @@ impl Default for AssignSettings {
             ghost_policy: GhostPolicy::KeepBoth,
             max_rounds: 8,
             side_check: true,
+            rigid_check: true,
+            rigid_spread: 12.0,
+            rigid_tolerance: 15.0,
+            rigid_max_distance: 450.0,
         }
     }
 }
@@ -105,6 +124,15 @@ impl AssignSettings {
             return Err(format!(
                 "link_gap {} and link_distance {} must be >= 0",
                 self.link_gap, self.link_distance
+            ));
+        }
+        if !(self.rigid_spread >= 0.0
+            && self.rigid_tolerance >= 0.0
+            && self.rigid_max_distance >= 0.0)
+        {
+            return Err(format!(
+                "rigid_spread {}, rigid_tolerance {} and rigid_max_distance {} must be >= 0",
+                self.rigid_spread, self.rigid_tolerance, self.rigid_max_distance
             ));
         }
         if !(0.0..=1.0).contains(&self.link_min_confidence) {

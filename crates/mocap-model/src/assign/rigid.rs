@@ -1,0 +1,409 @@
+//! Step 8: the trial's own rigid structure checks the labels.
+//!
+//! Markers on one body segment keep their distances: over a trial, the distance between
+//! RASI and LPSI, or between a wrist bar's two ends, varies by a few millimetres. The
+//! network labels each piece from a window of its neighbourhood; when many markers are
+//! hidden at once it can give a piece a label whose segment partners are nowhere near
+//! the distances the rest of the trial shows, or leave a piece unlabelled that fits one
+//! free label exactly. This step learns the distances from the trial's own labels and
+//! uses them, as labelling skeletons in tracking software do, but with no template:
+//!
+//! 1. **Distances.** For every pair of labels seen together in at least
+//!    [`MIN_PAIR_SAMPLES`] of [`PAIR_FRAMES`] sampled frames, the median distance and the
+//!    spread (median absolute deviation x 1.4826). Pairs at most `max_distance` apart whose
+//!    spread is at most `spread`, and whose third quartile of deviation is at most
+//!    [`QUARTILE_SPREAD`] x `spread`, are *rigid*; each label's rigid partners are its
+//!    checks.
+//! 2. **Fit.** A piece fits a label at a sampled frame and partner when its distance to
+//!    the partner's piece there is within `max(rigid_tolerance, 3 x spread)` of the
+//!    median. Its fit is the share of such checks that pass (at most [`SAMPLES`] frames of
+//!    the piece are sampled, evenly).
+//! 3. **Verify.** A labelled piece with at least [`MIN_CHECKS`] checks and a fit below
+//!    [`REJECT_FIT`] loses its label (all such pieces at once, before anything is
+//!    relabelled).
+//! 4. **Relabel.** Unlabelled pieces of at least [`MIN_FRAMES`] frames, longest first,
+//!    take a label that is free over all their frames, has at least [`MIN_CHECKS`] checks
+//!    and a fit of at least [`ACCEPT_FIT`], and that the network gave a mean probability
+//!    of at least [`MIN_PROB`]. Of several, the one the network found most probable among
+//!    those whose fit is within [`FIT_MARGIN`] of the best. A piece that follows an
+//!    overlapping labelled (or longer) piece closely is its ghost and is skipped. A
+//!    relabelled piece's
+//!    confidence is the network's mean probability of its new label.
+//!
+//! The distances are learned from the labels as the earlier steps left them; one wrong
+//! piece of a label is outvoted by the median of the right ones. A label the network got
+//! wrong for most of the trial has no rigid partners and is left as it is. The caller
+//! ([`crate::assign::assign_with_sides`]) runs the step up to [`ROUNDS`] times, linking
+//! (step 7) after each, so the second round learns from the first's corrections.
+//!
+//! Measured on the five real Plug-in Gait trials with `mocap-label eval --occlude 5
+//! --ghosts 3`, eval seeds 1-6: accuracy 0.926 without the step, 0.958 with it; clean
+//! trials are unchanged (1.000), held-out synthetic ones gain (0.998 -> 1.000 clean).
+
+use ndarray::ArrayView3;
+
+use super::{point, Span};
+
+/// A rigid pair's third quartile of absolute deviation from the median is at most this
+/// many times the spread threshold (so a pose held in most frames does not make two
+/// markers a joint apart look rigid, while up to a quarter of wrong labels does not hide
+/// a rigid pair).
+pub const QUARTILE_SPREAD: f64 = 1.5;
+
+/// Rounds of the step the assignment runs (each after the last one's links).
+pub const ROUNDS: usize = 2;
+
+/// Pairs need this many sampled frames with both labels to have a distance.
+pub const MIN_PAIR_SAMPLES: usize = 20;
+
+/// At most this many frames of the trial are sampled for the pair distances.
+pub const PAIR_FRAMES: usize = 600;
+
+/// At most this many frames of a piece are sampled for its fit.
+pub const SAMPLES: usize = 40;
+
+/// A fit needs this many checks (sampled frames x rigid partners present) to count.
+pub const MIN_CHECKS: usize = 8;
+
+/// A labelled piece with a fit below this loses its label.
+pub const REJECT_FIT: f64 = 0.5;
+
+/// An unlabelled piece takes a free label with at least this fit.
+pub const ACCEPT_FIT: f64 = 0.8;
+
+/// Labels whose fits are within this of the best are told apart by the network.
+pub const FIT_MARGIN: f64 = 0.1;
+
+/// The network's mean probability a relabelled piece's new label needs.
+pub const MIN_PROB: f64 = 0.001;
+
+/// Relabelling considers pieces of at least this many frames.
+pub const MIN_FRAMES: usize = 3;
+
+const NONE: u32 = u32::MAX;
+
+/// One rigid partner of a label: the partner label, the median distance and the
+/// tolerance.
+#[derive(Debug, Clone, Copy)]
+struct Partner {
+    label: usize,
+    median: f32,
+    tol: f32,
+}
+
+/// Which piece holds each label at each frame (the one with the most evidence, when a
+/// ghost pair shares it).
+struct Occupancy {
+    n_labels: usize,
+    frames: usize,
+    piece: Vec<u32>,
+}
+
+impl Occupancy {
+    fn new(frames: usize, n_labels: usize) -> Occupancy {
+        Occupancy {
+            n_labels,
+            frames,
+            piece: vec![NONE; frames * n_labels],
+        }
+    }
+
+    fn get(&self, f: usize, l: usize) -> Option<usize> {
+        let p = self.piece[f * self.n_labels + l];
+        (p != NONE).then_some(p as usize)
+    }
+
+    fn set(&mut self, span: Span, l: usize, p: Option<usize>) {
+        let v = p.map_or(NONE, |p| p as u32);
+        for f in span.first..=span.last.min(self.frames.saturating_sub(1)) {
+            self.piece[f * self.n_labels + l] = v;
+        }
+    }
+
+    /// Whether no piece holds `l` in any frame of `span`.
+    fn free(&self, span: Span, l: usize) -> bool {
+        (span.first..=span.last.min(self.frames.saturating_sub(1)))
+            .all(|f| self.piece[f * self.n_labels + l] == NONE)
+    }
+}
+
+/// The thresholds of the step, in the trial's length unit.
+#[derive(Debug, Clone, Copy)]
+pub struct RigidThresholds {
+    /// A pair of labels is rigid when its distance's spread is at most this.
+    pub spread: f64,
+    /// A check passes when the distance is within `max(tolerance, 3 x spread)` of the
+    /// median.
+    pub tolerance: f64,
+    /// Pairs farther apart than this (median) are not checked: the more joints between
+    /// two markers, the less a held pose says about their distance.
+    pub max_distance: f64,
+    /// A piece within this mean distance of an overlapping piece that is labelled, or
+    /// longer, is taken for its ghost and not relabelled.
+    pub near: f64,
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn median(v: &mut [f32]) -> f32 {
+    let k = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+    *m
+}
+
+/// Frames `first..=last` sampled evenly, at most `n` of them.
+fn sampled(first: usize, last: usize, n: usize) -> impl Iterator<Item = usize> {
+    let len = last + 1 - first;
+    let stride = len.div_ceil(n.max(1)).max(1);
+    (first..=last).step_by(stride)
+}
+
+/// The rigid partners of every label, from the occupancy.
+fn partners(points: &ArrayView3<f32>, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Partner>> {
+    let nl = occ.n_labels;
+    let mut dists: Vec<Vec<f32>> = vec![Vec::new(); nl * nl];
+    let mut here: Vec<(usize, [f64; 3])> = Vec::with_capacity(nl);
+    if occ.frames > 0 {
+        for f in sampled(0, occ.frames - 1, PAIR_FRAMES) {
+            here.clear();
+            for l in 0..nl {
+                if let Some(x) = occ.get(f, l).and_then(|p| point(points, p, f)) {
+                    here.push((l, x));
+                }
+            }
+            for i in 0..here.len() {
+                for j in i + 1..here.len() {
+                    let (a, b) = (here[i].0, here[j].0);
+                    dists[a * nl + b].push(dist(here[i].1, here[j].1) as f32);
+                }
+            }
+        }
+    }
+    let mut out: Vec<Vec<Partner>> = vec![Vec::new(); nl];
+    for a in 0..nl {
+        for b in a + 1..nl {
+            let d = &mut dists[a * nl + b];
+            if d.len() < MIN_PAIR_SAMPLES {
+                continue;
+            }
+            let m = median(d);
+            if m as f64 > t.max_distance {
+                continue;
+            }
+            for x in d.iter_mut() {
+                *x = (*x - m).abs();
+            }
+            let spread = median(d) as f64 * 1.4826;
+            let k = d.len() * 3 / 4;
+            let (_, q3, _) = d.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+            if spread <= t.spread && (*q3 as f64) <= QUARTILE_SPREAD * t.spread {
+                let tol = t.tolerance.max(3.0 * spread) as f32;
+                out[a].push(Partner {
+                    label: b,
+                    median: m,
+                    tol,
+                });
+                out[b].push(Partner {
+                    label: a,
+                    median: m,
+                    tol,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// (passed, checks) of piece `p` as label `l`: its distances to `l`'s rigid partners'
+/// pieces (other than `p`) at sampled frames.
+fn fit(
+    points: &ArrayView3<f32>,
+    occ: &Occupancy,
+    partners: &[Partner],
+    p: usize,
+    span: Span,
+) -> (usize, usize) {
+    let (mut good, mut checks) = (0, 0);
+    if span.is_empty() || partners.is_empty() {
+        return (0, 0);
+    }
+    let last = span.last.min(occ.frames.saturating_sub(1));
+    if last < span.first {
+        return (0, 0);
+    }
+    for f in sampled(span.first, last, SAMPLES) {
+        let Some(x) = point(points, p, f) else {
+            continue;
+        };
+        for q in partners {
+            let Some(o) = occ.get(f, q.label) else {
+                continue;
+            };
+            if o == p {
+                continue;
+            }
+            let Some(y) = point(points, o, f) else {
+                continue;
+            };
+            checks += 1;
+            if (dist(x, y) - q.median as f64).abs() <= q.tol as f64 {
+                good += 1;
+            }
+        }
+    }
+    (good, checks)
+}
+
+/// Whether piece `p` follows, within `near` on average over their common sampled frames,
+/// an overlapping piece that is labelled or longer (so `p` is likely its ghost).
+fn shadows(
+    points: &ArrayView3<f32>,
+    spans: &[Span],
+    label: &[Option<usize>],
+    p: usize,
+    near: f64,
+) -> bool {
+    let sp = spans[p];
+    spans.iter().enumerate().any(|(q, sq)| {
+        if q == p || !sq.overlaps(&sp) || (label[q].is_none() && sq.len() <= sp.len()) {
+            return false;
+        }
+        let (lo, hi) = (sp.first.max(sq.first), sp.last.min(sq.last));
+        let (mut sum, mut n) = (0.0, 0usize);
+        for f in sampled(lo, hi, SAMPLES) {
+            if let (Some(a), Some(b)) = (point(points, p, f), point(points, q, f)) {
+                sum += dist(a, b);
+                n += 1;
+            }
+        }
+        n > 0 && sum / (n as f64) < near
+    })
+}
+
+/// What the step changed.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RigidChanges {
+    /// Pieces that lost their label (step 3), whether or not they took another.
+    pub rejected: Vec<usize>,
+    /// Pieces that took a label (step 4), in the order they took it.
+    pub relabelled: Vec<usize>,
+}
+
+/// Runs the step on `label` / `conf` (one entry per piece of `spans`; `points` is frames
+/// x pieces x 3). `mean_prob(p, l)` is the network's mean probability of label `l` for
+/// piece `p`. See the module docs for what it does; it changes nothing when no pair of
+/// labels is rigid.
+pub fn check(
+    points: &ArrayView3<f32>,
+    spans: &[Span],
+    label: &mut [Option<usize>],
+    conf: &mut [f32],
+    n_labels: usize,
+    t: RigidThresholds,
+    mean_prob: impl Fn(usize, usize) -> f64,
+) -> RigidChanges {
+    let mut changes = RigidChanges::default();
+    let frames = points.shape()[0];
+    let n = spans.len().min(label.len()).min(conf.len());
+    if n_labels == 0 || frames == 0 || n == 0 {
+        return changes;
+    }
+    // Occupancy: the piece with the most evidence (confidence x frames) holds each frame.
+    let mut order: Vec<usize> = (0..n).filter(|&p| label[p].is_some()).collect();
+    order.sort_by(|&a, &b| {
+        let wa = conf[a] as f64 * spans[a].len() as f64;
+        let wb = conf[b] as f64 * spans[b].len() as f64;
+        wa.total_cmp(&wb).then(b.cmp(&a))
+    });
+    let mut occ = Occupancy::new(frames, n_labels);
+    for &p in &order {
+        if let Some(l) = label[p].filter(|&l| l < n_labels) {
+            occ.set(spans[p], l, Some(p));
+        }
+    }
+    let rigid = partners(points, &occ, t);
+    if rigid.iter().all(|r| r.is_empty()) {
+        return changes;
+    }
+
+    // Step 3: verify every labelled piece against the same occupancy.
+    for p in 0..n {
+        let Some(l) = label[p].filter(|&l| l < n_labels) else {
+            continue;
+        };
+        let (good, checks) = fit(points, &occ, &rigid[l], p, spans[p]);
+        if checks >= MIN_CHECKS && (good as f64) < REJECT_FIT * checks as f64 {
+            changes.rejected.push(p);
+        }
+    }
+    for &p in &changes.rejected {
+        if let Some(l) = label[p].take() {
+            conf[p] = 0.0;
+            // Frames where a ghost partner of the label remains keep it.
+            let s = spans[p];
+            for f in s.first..=s.last.min(frames - 1) {
+                if occ.get(f, l) == Some(p) {
+                    occ.set(Span { first: f, last: f }, l, None);
+                }
+            }
+            for &q in order.iter().rev() {
+                if label[q] == Some(l) && spans[q].overlaps(&s) {
+                    let o = spans[q];
+                    let lo = o.first.max(s.first);
+                    let hi = o.last.min(s.last);
+                    for f in lo..=hi.min(frames - 1) {
+                        if occ.get(f, l).is_none() {
+                            occ.set(Span { first: f, last: f }, l, Some(q));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    // Step 4: relabel, longest first.
+    let mut pool: Vec<usize> = (0..n)
+        .filter(|&p| label[p].is_none() && spans[p].len() >= MIN_FRAMES)
+        .collect();
+    pool.sort_by(|&a, &b| spans[b].len().cmp(&spans[a].len()).then(a.cmp(&b)));
+    let mut cands: Vec<(f64, f64, usize)> = Vec::with_capacity(n_labels);
+    for p in pool {
+        if shadows(points, spans, label, p, t.near) {
+            continue;
+        }
+        cands.clear();
+        for (l, partners) in rigid.iter().enumerate() {
+            if partners.is_empty() || !occ.free(spans[p], l) {
+                continue;
+            }
+            let (good, checks) = fit(points, &occ, partners, p, spans[p]);
+            if checks < MIN_CHECKS {
+                continue;
+            }
+            let f = good as f64 / checks as f64;
+            if f >= ACCEPT_FIT {
+                let prob = mean_prob(p, l);
+                if prob >= MIN_PROB {
+                    cands.push((f, prob, l));
+                }
+            }
+        }
+        let Some(best) = cands.iter().map(|c| c.0).reduce(f64::max) else {
+            continue;
+        };
+        let Some(&(_, prob, l)) = cands
+            .iter()
+            .filter(|c| c.0 >= best - FIT_MARGIN)
+            .max_by(|x, y| x.1.total_cmp(&y.1).then(y.2.cmp(&x.2)))
+        else {
+            continue;
+        };
+        label[p] = Some(l);
+        conf[p] = prob as f32;
+        occ.set(spans[p], l, Some(p));
+        changes.relabelled.push(p);
+    }
+    changes
+}
