@@ -110,6 +110,50 @@ fn builtin_plug_in_gait_labels_the_real_sample() {
     );
 }
 
+/// The rigid check (assignment step 8) on the real sample with added occlusions and
+/// ghosts: the distances its own labels keep between markers of one segment take wrong
+/// labels off and give free labels to pieces that fit them (the shipped model, seed 1:
+/// 0.965 against 0.956 without the check, ghost rejection 0.986 against 0.968).
+#[test]
+fn the_rigid_check_labels_the_occluded_real_sample_better() {
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/samples/nexgen-walk.c3d");
+    let trial = mocap_label::io::read_trial(&sample).unwrap();
+    let model = Model::builtin("plug-in-gait").expect("built in");
+    let with = one_thread(model.clone());
+    let mut settings = LabelSettings {
+        threads: 1,
+        ..LabelSettings::default()
+    };
+    settings.assign.rigid_check = false;
+    let without = Labeler::new(model, settings).unwrap();
+    let c = Corruption {
+        occlusions: 5.0,
+        ghosts: 3.0,
+        seed: 1,
+        ..Corruption::default()
+    };
+    let (a, b) = (
+        label_and_score(&with, &trial, &c),
+        label_and_score(&without, &trial, &c),
+    );
+    eprintln!(
+        "occluded real sample: accuracy {:.4} with the rigid check, {:.4} without; ghost rejection {:.4} / {:.4}",
+        a.accuracy, b.accuracy, a.ghost_rejection, b.ghost_rejection
+    );
+    assert!(
+        a.accuracy >= b.accuracy + 0.005,
+        "{} vs {}",
+        a.accuracy,
+        b.accuracy
+    );
+    assert!(a.accuracy >= 0.96, "accuracy {}", a.accuracy);
+    assert!(
+        a.ghost_rejection >= b.ghost_rejection,
+        "ghost rejection {}",
+        a.ghost_rejection
+    );
+}
+
 /// The built-in plug-in-gait model has the facing feature. The real sample is a standing
 /// trial (no direction of motion), so every window is labelled a second time knowing
 /// which way the first pass's labels face; that labels it better than the first pass

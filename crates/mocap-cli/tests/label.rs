@@ -226,10 +226,14 @@ fn batch_goes_on_after_a_corrupt_trial_and_resumes() {
     assert!(out.join("sub/c.labelled.c3d").exists());
     let csv = std::fs::read_to_string(out.join("batch-report.csv")).unwrap();
     assert!(csv.starts_with("input,output,status,error,labels"));
-    assert!(csv.lines().next().unwrap().ends_with(",time_ms,linked"));
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with(",time_ms,linked,rigid"));
     assert!(
-        rows[0]["linked"].is_u64(),
-        "each row counts its linked pieces"
+        rows[0]["linked"].is_u64() && rows[0]["rigid"].is_u64(),
+        "each row counts its linked and rigid-check pieces"
     );
     assert_eq!(csv.lines().count(), 4);
     // Resume: done trials are skipped, the broken one is tried again.

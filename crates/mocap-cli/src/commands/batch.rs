@@ -18,7 +18,7 @@ use super::CmdResult;
 #[command(
     after_help = "Folders are walked for .c3d, .tdf and .trc files. Each output goes to \
 OUT_DIR/<path relative to its input folder>/<stem>.labelled.c3d (or .tdf). The run writes \
-OUT_DIR/batch-report.json and batch-report.csv (per trial: status, error, labels, unlabelled and linked pieces, confidence, time). \
+OUT_DIR/batch-report.json and batch-report.csv (per trial: status, error, labels, unlabelled, linked and rigid-check pieces, confidence, time). \
 With --resume, trials whose output already exists are skipped (outputs are written atomically, so an \
 existing output is complete).\n\nExit code 0 when every trial was labelled or skipped, 1 when any failed.\n\n\
 Examples:\n  mocap-label batch data/ --out-dir labelled/ --jobs 2\n  \
@@ -55,6 +55,8 @@ struct Row {
     unlabelled: usize,
     /// Pieces labelled by continuity across a gap (the `linked` of `label`'s summary).
     linked: usize,
+    /// Pieces whose label the rigid check changed (the `rigid` of `label`'s summary).
+    rigid: usize,
     mean_confidence: Option<f64>,
     model: Option<String>,
     time_ms: f64,
@@ -108,6 +110,7 @@ fn run_one(
         labels: 0,
         unlabelled: 0,
         linked: 0,
+        rigid: 0,
         mean_confidence: None,
         model: None,
         time_ms: 0.0,
@@ -130,6 +133,7 @@ fn run_one(
             row.labels = s.labels.len();
             row.unlabelled = s.unlabelled;
             row.linked = s.linked;
+            row.rigid = s.rigid;
             row.mean_confidence = Some(s.mean_confidence);
             row.model = Some(s.model.name);
         }
@@ -156,11 +160,11 @@ fn csv(rows: &[Row]) -> String {
         }
     };
     let mut out = String::from(
-        "input,output,status,error,labels,unlabelled,mean_confidence,model,time_ms,linked\n",
+        "input,output,status,error,labels,unlabelled,mean_confidence,model,time_ms,linked,rigid\n",
     );
     for r in rows {
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{:.1},{}\n",
+            "{},{},{},{},{},{},{},{},{:.1},{},{}\n",
             f(&r.input),
             f(&r.output),
             r.status,
@@ -172,7 +176,8 @@ fn csv(rows: &[Row]) -> String {
                 .unwrap_or_default(),
             f(r.model.as_deref().unwrap_or("")),
             r.time_ms,
-            r.linked
+            r.linked,
+            r.rigid
         ));
     }
     out

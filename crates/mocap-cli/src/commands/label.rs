@@ -167,6 +167,8 @@ pub struct Summary {
     pub unlabelled: usize,
     /// Pieces labelled by continuity across a gap (`--link-gap`), not by the network.
     pub linked: usize,
+    /// Pieces whose label the rigid check changed (gave one, took it off or exchanged it).
+    pub rigid: usize,
     /// Trajectory pieces labelled in all.
     pub pieces: usize,
     /// Mean confidence over labelled pieces, weighted by frames.
@@ -309,6 +311,7 @@ fn summarise(
             .iter()
             .filter(|&&p| l.pieces.get(p).is_some_and(|p| p.label.is_some()))
             .count(),
+        rigid: l.assignment.rigid.changed.len(),
         pieces: l.pieces.len(),
         mean_confidence: if wsum > 0.0 { csum / wsum } else { 0.0 },
         windows: l.windows,
@@ -412,10 +415,11 @@ pub fn print_summary(s: &Summary) {
         }
     );
     outln!(
-        "  pieces      {} ({} unlabelled, {} linked across gaps), {} windows{}",
+        "  pieces      {} ({} unlabelled, {} linked across gaps, {} changed by the rigid check), {} windows{}",
         s.pieces,
         s.unlabelled,
         s.linked,
+        s.rigid,
         s.windows,
         if s.refined_windows > 0 {
             format!(" ({} again with the direction faced)", s.refined_windows)

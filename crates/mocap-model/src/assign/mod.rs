@@ -398,6 +398,7 @@ pub fn assign_with_sides(
             near: 2.0 * s.rigid_tolerance,
             max_distance: s.rigid_max_distance,
         };
+        let before = st.label.clone();
         // Each round learns the distances again from the labels the last one left.
         for _ in 0..rigid::ROUNDS {
             let changes = rigid::check(
@@ -423,6 +424,10 @@ pub fn assign_with_sides(
             rigid.rejected.extend(changes.rejected);
             rigid.relabelled.extend(changes.relabelled);
         }
+        rigid.changed = (0..n).filter(|&p| st.label[p] != before[p]).collect();
+        // A piece linked, then rejected and linked again, is listed once.
+        let mut seen = vec![false; n];
+        linked.retain(|&p| !std::mem::replace(&mut seen[p], true));
     }
     st.demoted.sort_unstable();
     st.demoted.dedup();

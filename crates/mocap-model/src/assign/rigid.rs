@@ -163,55 +163,66 @@ fn sampled(first: usize, last: usize, n: usize) -> impl Iterator<Item = usize> {
 /// The rigid partners of every label, from the occupancy.
 fn partners(points: &ArrayView3<f32>, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Partner>> {
     let nl = occ.n_labels;
-    let mut dists: Vec<Vec<f32>> = vec![Vec::new(); nl * nl];
-    let mut here: Vec<(usize, [f64; 3])> = Vec::with_capacity(nl);
-    if occ.frames > 0 {
-        for f in sampled(0, occ.frames - 1, PAIR_FRAMES) {
-            here.clear();
-            for l in 0..nl {
-                if let Some(x) = occ.get(f, l).and_then(|p| point(points, p, f)) {
-                    here.push((l, x));
-                }
-            }
-            for i in 0..here.len() {
-                for j in i + 1..here.len() {
-                    let (a, b) = (here[i].0, here[j].0);
-                    dists[a * nl + b].push(dist(here[i].1, here[j].1) as f32);
-                }
+    // Every label's point at the sampled frames (NaN where none), then each pair's
+    // distances in one flat buffer: no allocation per frame or pair.
+    let frames: Vec<usize> = if occ.frames > 0 {
+        sampled(0, occ.frames - 1, PAIR_FRAMES).collect()
+    } else {
+        Vec::new()
+    };
+    let nan = [f32::NAN; 3];
+    let mut pos = vec![nan; frames.len() * nl];
+    for (i, &f) in frames.iter().enumerate() {
+        for l in 0..nl {
+            if let Some(x) = occ.get(f, l).and_then(|p| point(points, p, f)) {
+                pos[i * nl + l] = [x[0] as f32, x[1] as f32, x[2] as f32];
             }
         }
     }
-    let mut out: Vec<Vec<Partner>> = vec![Vec::new(); nl];
+    let mut d: Vec<f32> = Vec::with_capacity(frames.len());
+    let mut pairs: Vec<(usize, usize, f32, f64)> = Vec::new();
     for a in 0..nl {
         for b in a + 1..nl {
-            let d = &mut dists[a * nl + b];
+            d.clear();
+            for row in pos.chunks_exact(nl) {
+                let (x, y) = (row[a], row[b]);
+                let dd =
+                    ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt();
+                if dd.is_finite() {
+                    d.push(dd);
+                }
+            }
             if d.len() < MIN_PAIR_SAMPLES {
                 continue;
             }
-            let m = median(d);
+            let m = median(&mut d);
             if m as f64 > t.max_distance {
                 continue;
             }
             for x in d.iter_mut() {
                 *x = (*x - m).abs();
             }
-            let spread = median(d) as f64 * 1.4826;
+            let spread = median(&mut d) as f64 * 1.4826;
             let k = d.len() * 3 / 4;
             let (_, q3, _) = d.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
             if spread <= t.spread && (*q3 as f64) <= QUARTILE_SPREAD * t.spread {
-                let tol = t.tolerance.max(3.0 * spread) as f32;
-                out[a].push(Partner {
-                    label: b,
-                    median: m,
-                    tol,
-                });
-                out[b].push(Partner {
-                    label: a,
-                    median: m,
-                    tol,
-                });
+                pairs.push((a, b, m, spread));
             }
         }
+    }
+    let mut out: Vec<Vec<Partner>> = vec![Vec::new(); nl];
+    for (a, b, median, spread) in pairs {
+        let tol = t.tolerance.max(3.0 * spread) as f32;
+        out[a].push(Partner {
+            label: b,
+            median,
+            tol,
+        });
+        out[b].push(Partner {
+            label: a,
+            median,
+            tol,
+        });
     }
     out
 }
@@ -289,6 +300,10 @@ pub struct RigidChanges {
     pub rejected: Vec<usize>,
     /// Pieces that took a label (step 4), in the order they took it.
     pub relabelled: Vec<usize>,
+    /// Pieces whose label, or lack of one, differs after all rounds of the step and the
+    /// links that follow them from what it was before (set by the caller,
+    /// [`crate::assign::assign_with_sides`]; [`check`] leaves it empty).
+    pub changed: Vec<usize>,
 }
 
 /// Runs the step on `label` / `conf` (one entry per piece of `spans`; `points` is frames
@@ -406,4 +421,178 @@ pub fn check(
         changes.relabelled.push(p);
     }
     changes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::Array3;
+
+    /// A piece: its frames and where it is at each.
+    type Track<'a> = (Span, &'a dyn Fn(usize) -> [f64; 3]);
+
+    const T: RigidThresholds = RigidThresholds {
+        spread: 12.0,
+        tolerance: 15.0,
+        near: 30.0,
+        max_distance: 450.0,
+    };
+
+    /// Frames x pieces x 3, NaN outside each piece's span.
+    fn points(frames: usize, pieces: &[Track]) -> Array3<f32> {
+        let mut a = Array3::from_elem((frames, pieces.len(), 3), f32::NAN);
+        for (p, (s, at)) in pieces.iter().enumerate() {
+            for f in s.first..=s.last {
+                let x = at(f);
+                for c in 0..3 {
+                    a[[f, p, c]] = x[c] as f32;
+                }
+            }
+        }
+        a
+    }
+
+    /// A body of four markers (labels 0-3) turning and walking over 200 frames, in mm.
+    fn body(l: usize, f: usize) -> [f64; 3] {
+        let local = [
+            [0.0, 0.0, 0.0],
+            [100.0, 0.0, 0.0],
+            [0.0, 120.0, 0.0],
+            [60.0, 60.0, 80.0],
+        ];
+        let (c, s) = ((f as f64 * 0.02).cos(), (f as f64 * 0.02).sin());
+        let [x, y, z] = local[l];
+        [5.0 * f as f64 + c * x - s * y, s * x + c * y, 900.0 + z]
+    }
+
+    /// A hand (label 4) circling the body, its distances to it changing all the time.
+    fn hand(f: usize) -> [f64; 3] {
+        let b = body(0, f);
+        let a = f as f64 * 0.05;
+        [
+            b[0] + 300.0 * a.cos(),
+            b[1] + 300.0 * a.sin() + 200.0,
+            1200.0,
+        ]
+    }
+
+    fn span(first: usize, last: usize) -> Span {
+        Span { first, last }
+    }
+
+    #[test]
+    fn a_label_its_partners_contradict_goes_to_the_piece_that_fits_it() {
+        // Label 2's marker is seen as two pieces; the hand's middle piece was labelled 2
+        // over the second (frames 140-179), which was left unlabelled.
+        let b = |l: usize| move |f: usize| body(l, f);
+        let (b0, b1, b2, b3) = (b(0), b(1), b(2), b(3));
+        let pieces: Vec<Track> = vec![
+            (span(0, 199), &b0),
+            (span(0, 199), &b1),
+            (span(0, 139), &b2),
+            (span(140, 199), &b2),
+            (span(0, 199), &b3),
+            (span(0, 139), &hand),
+            (span(140, 179), &hand),
+            (span(180, 199), &hand),
+        ];
+        let pts = points(200, &pieces);
+        let spans: Vec<Span> = pieces.iter().map(|p| p.0).collect();
+        let mut label = vec![
+            Some(0),
+            Some(1),
+            Some(2),
+            None,
+            Some(3),
+            Some(4),
+            Some(2),
+            Some(4),
+        ];
+        let mut conf = vec![0.9f32; 8];
+        conf[3] = 0.0;
+        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 5, T, |_, l| {
+            if l == 2 {
+                0.3
+            } else {
+                0.1
+            }
+        });
+        assert_eq!(ch.rejected, vec![6]);
+        assert_eq!(ch.relabelled, vec![3]);
+        assert_eq!(label[3], Some(2));
+        assert_eq!(label[6], None, "the hand has no rigid partner to fit");
+        assert!((conf[3] - 0.3).abs() < 1e-6, "the network's probability");
+        // The right labels are untouched.
+        for p in [0, 1, 2, 4, 5, 7] {
+            assert!(label[p].is_some());
+        }
+    }
+
+    #[test]
+    fn a_ghost_of_the_piece_that_takes_a_label_stays_unlabelled() {
+        let b = |l: usize| move |f: usize| body(l, f);
+        let (b0, b1, b2, b3) = (b(0), b(1), b(2), b(3));
+        let ghost = |f: usize| {
+            let x = body(2, f);
+            [x[0] + 8.0, x[1], x[2] + 5.0]
+        };
+        let pieces: Vec<Track> = vec![
+            (span(0, 199), &b0),
+            (span(0, 199), &b1),
+            (span(0, 99), &b2),
+            (span(100, 199), &b2),
+            (span(120, 150), &ghost),
+            (span(0, 199), &b3),
+        ];
+        let pts = points(200, &pieces);
+        let spans: Vec<Span> = pieces.iter().map(|p| p.0).collect();
+        let mut label = vec![Some(0), Some(1), Some(2), None, None, Some(3)];
+        let mut conf = vec![0.9f32, 0.9, 0.9, 0.0, 0.0, 0.9];
+        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 4, T, |_, _| 0.2);
+        assert!(ch.rejected.is_empty());
+        assert_eq!(
+            ch.relabelled,
+            vec![3],
+            "the longer piece first; its ghost is skipped"
+        );
+        assert_eq!(label[4], None);
+    }
+
+    #[test]
+    fn a_pose_held_in_most_frames_does_not_make_a_moving_pair_rigid() {
+        // Labels 0 and 1 keep 200 mm for 130 of 200 frames, then 1 swings 60 mm away:
+        // the median absolute deviation is 0, the third quartile is not, so the pair is
+        // not rigid and the swinging piece keeps its label.
+        let still = |_: usize| [0.0, 0.0, 1000.0];
+        let swing = |f: usize| {
+            let d = if f < 130 { 200.0 } else { 260.0 };
+            [d, 0.0, 1000.0]
+        };
+        let pieces: Vec<Track> = vec![
+            (span(0, 199), &still),
+            (span(0, 129), &swing),
+            (span(130, 199), &swing),
+        ];
+        let pts = points(200, &pieces);
+        let spans: Vec<Span> = pieces.iter().map(|p| p.0).collect();
+        let mut label = vec![Some(0), Some(1), Some(1)];
+        let mut conf = vec![0.9f32; 3];
+        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 2, T, |_, _| 0.5);
+        assert_eq!(ch, RigidChanges::default());
+        assert_eq!(label, vec![Some(0), Some(1), Some(1)]);
+        // Held in all frames but one quarter, the pair is rigid and the piece is rejected.
+        let swing_late = |f: usize| {
+            let d = if f < 160 { 200.0 } else { 260.0 };
+            [d, 0.0, 1000.0]
+        };
+        let pieces: Vec<Track> = vec![
+            (span(0, 199), &still),
+            (span(0, 159), &swing_late),
+            (span(160, 199), &swing_late),
+        ];
+        let pts = points(200, &pieces);
+        let spans: Vec<Span> = pieces.iter().map(|p| p.0).collect();
+        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 2, T, |_, _| 0.5);
+        assert_eq!(ch.rejected, vec![2]);
+    }
 }
