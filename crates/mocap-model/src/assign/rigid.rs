@@ -57,7 +57,7 @@ pub const ROUNDS: usize = 2;
 pub const MIN_PAIR_SAMPLES: usize = 20;
 
 /// At most this many frames of the trial are sampled for the pair distances.
-pub const PAIR_FRAMES: usize = 600;
+pub const PAIR_FRAMES: usize = 300;
 
 /// At most this many frames of a piece are sampled for its fit.
 pub const SAMPLES: usize = 40;
@@ -390,7 +390,12 @@ pub fn check(
         }
         cands.clear();
         for (l, partners) in rigid.iter().enumerate() {
-            if partners.is_empty() || !occ.free(spans[p], l) {
+            if partners.is_empty() {
+                continue;
+            }
+            // Cheapest test first: the network's probability, then the frames, then the fit.
+            let prob = mean_prob(p, l);
+            if prob < MIN_PROB || !occ.free(spans[p], l) {
                 continue;
             }
             let (good, checks) = fit(points, &occ, partners, p, spans[p]);
@@ -399,10 +404,7 @@ pub fn check(
             }
             let f = good as f64 / checks as f64;
             if f >= ACCEPT_FIT {
-                let prob = mean_prob(p, l);
-                if prob >= MIN_PROB {
-                    cands.push((f, prob, l));
-                }
+                cands.push((f, prob, l));
             }
         }
         let Some(best) = cands.iter().map(|c| c.0).reduce(f64::max) else {
