@@ -26,7 +26,7 @@
 
 use ndarray::ArrayView3;
 
-use super::{pieces_by_label, point, AssignSettings, Span};
+use super::{dist, pieces_by_label, point, AssignSettings, Span};
 
 /// Labelled markers whose displacement over the gap predicts the hidden marker's.
 pub const NEIGHBOURS: usize = 3;
@@ -37,10 +37,6 @@ pub const AMBIGUITY: f64 = 2.0;
 
 /// Rounds of linking (each can extend the chains of the previous one by a piece).
 pub const MAX_ROUNDS: usize = 8;
-
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-}
 
 /// The point of label `l` at frame `f` (from any of its pieces).
 fn label_at(

@@ -76,6 +76,11 @@ pub(crate) fn point(points: &ArrayView3<f32>, p: usize, f: usize) -> Option<[f64
     v.iter().all(|x| x.is_finite()).then_some(v)
 }
 
+/// Euclidean distance between two points.
+pub(crate) fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
 /// The labelled pieces of each of the `n_labels` labels, sorted by first frame (then
 /// index).
 pub(crate) fn pieces_by_label(

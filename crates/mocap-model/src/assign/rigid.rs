@@ -42,7 +42,7 @@
 
 use ndarray::ArrayView3;
 
-use super::{point, Span};
+use super::{dist, point, Span};
 
 /// A rigid pair's third quartile of absolute deviation from the median is at most this
 /// many times the spread threshold (so a pose held in most frames does not make two
@@ -141,10 +141,6 @@ pub struct RigidThresholds {
     /// A piece within this mean distance of an overlapping piece that is labelled, or
     /// longer, is taken for its ghost and not relabelled.
     pub near: f64,
-}
-
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 fn median(v: &mut [f32]) -> f32 {
