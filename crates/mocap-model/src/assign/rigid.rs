@@ -593,4 +593,50 @@ mod tests {
         let ch = check(&pts.view(), &spans, &mut label, &mut conf, 2, T, |_, _| 0.5);
         assert_eq!(ch.rejected, vec![2]);
     }
+
+    #[test]
+    fn odd_input_changes_nothing_and_does_not_panic() {
+        // Spans past the points' frames, an empty span, all-NaN pieces, a label out of
+        // range, no labels at all, and no frames.
+        let b0 = |f: usize| body(0, f);
+        let b1 = |f: usize| body(1, f);
+        let pieces: Vec<Track> = vec![(span(0, 49), &b0), (span(0, 49), &b1)];
+        let pts = points(50, &pieces);
+        let spans = vec![span(0, 49), span(0, 49), span(40, 120), span(30, 29)];
+        let mut label = vec![Some(0), Some(7), Some(1), None];
+        let mut conf = vec![0.9f32, 0.9, 0.9, 0.0];
+        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 2, T, |_, _| 0.5);
+        assert!(ch
+            .rejected
+            .iter()
+            .chain(&ch.relabelled)
+            .all(|&p| p < spans.len()));
+        let nan = Array3::<f32>::from_elem((50, 4, 3), f32::NAN);
+        let ch = check(&nan.view(), &spans, &mut label, &mut conf, 2, T, |_, _| 0.5);
+        assert_eq!(ch, RigidChanges::default());
+        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 0, T, |_, _| 0.5);
+        assert_eq!(ch, RigidChanges::default());
+        let empty = Array3::<f32>::zeros((0, 4, 3));
+        let ch = check(
+            &empty.view(),
+            &spans,
+            &mut label,
+            &mut conf,
+            2,
+            T,
+            |_, _| 0.5,
+        );
+        assert_eq!(ch, RigidChanges::default());
+        // Fewer labels and confidences than spans.
+        let ch = check(
+            &pts.view(),
+            &spans,
+            &mut label[..1],
+            &mut conf[..1],
+            2,
+            T,
+            |_, _| 0.5,
+        );
+        assert_eq!(ch, RigidChanges::default());
+    }
 }
