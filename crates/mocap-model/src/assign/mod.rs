@@ -176,7 +176,7 @@ pub struct Assignment {
 }
 
 /// Mean distance between two pieces over common frames where both have data, or `None`.
-fn mean_distance(
+pub(crate) fn mean_distance(
     points: &ArrayView3<f32>,
     a: usize,
     b: usize,

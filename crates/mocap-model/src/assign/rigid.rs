@@ -42,7 +42,7 @@
 
 use ndarray::ArrayView3;
 
-use super::{dist, point, Span};
+use super::{dist, mean_distance, point, Span};
 
 /// A rigid pair's third quartile of absolute deviation from the median is at most this
 /// many times the spread threshold (so a pose held in most frames does not make two
@@ -113,10 +113,20 @@ impl Occupancy {
         (p != NONE).then_some(p as usize)
     }
 
-    fn set(&mut self, span: Span, l: usize, p: Option<usize>) {
-        let v = p.map_or(NONE, |p| p as u32);
+    fn set(&mut self, span: Span, l: usize, p: usize) {
+        let v = p as u32;
         for f in span.first..=span.last.min(self.frames.saturating_sub(1)) {
             self.piece[f * self.n_labels + l] = v;
+        }
+    }
+
+    /// Gives each labelled piece of `order` (lightest first) its label's frames, so the
+    /// heaviest piece holds a frame that several share.
+    fn fill(&mut self, spans: &[Span], label: &[Option<usize>], order: &[usize]) {
+        for &p in order {
+            if let Some(l) = label[p].filter(|&l| l < self.n_labels) {
+                self.set(spans[p], l, p);
+            }
         }
     }
 
@@ -263,7 +273,7 @@ fn fit(
     (good, checks)
 }
 
-/// Whether piece `p` follows, within `near` on average over their common sampled frames,
+/// Whether piece `p` follows, within `near` on average over their common frames,
 /// an overlapping piece that is labelled or longer (so `p` is likely its ghost).
 fn shadows(
     points: &ArrayView3<f32>,
@@ -278,14 +288,7 @@ fn shadows(
             return false;
         }
         let (lo, hi) = (sp.first.max(sq.first), sp.last.min(sq.last));
-        let (mut sum, mut n) = (0.0, 0usize);
-        for f in sampled(lo, hi, SAMPLES) {
-            if let (Some(a), Some(b)) = (point(points, p, f), point(points, q, f)) {
-                sum += dist(a, b);
-                n += 1;
-            }
-        }
-        n > 0 && sum / (n as f64) < near
+        mean_distance(points, p, q, lo, hi).is_some_and(|d| d < near)
     })
 }
 
@@ -329,11 +332,7 @@ pub fn check(
         wa.total_cmp(&wb).then(b.cmp(&a))
     });
     let mut occ = Occupancy::new(frames, n_labels);
-    for &p in &order {
-        if let Some(l) = label[p].filter(|&l| l < n_labels) {
-            occ.set(spans[p], l, Some(p));
-        }
-    }
+    occ.fill(spans, label, &order);
     let rigid = partners(points, &occ, t);
     if rigid.iter().all(|r| r.is_empty()) {
         return changes;
@@ -350,28 +349,13 @@ pub fn check(
         }
     }
     for &p in &changes.rejected {
-        if let Some(l) = label[p].take() {
-            conf[p] = 0.0;
-            // Frames where a ghost partner of the label remains keep it.
-            let s = spans[p];
-            for f in s.first..=s.last.min(frames - 1) {
-                if occ.get(f, l) == Some(p) {
-                    occ.set(Span { first: f, last: f }, l, None);
-                }
-            }
-            for &q in order.iter().rev() {
-                if label[q] == Some(l) && spans[q].overlaps(&s) {
-                    let o = spans[q];
-                    let lo = o.first.max(s.first);
-                    let hi = o.last.min(s.last);
-                    for f in lo..=hi.min(frames - 1) {
-                        if occ.get(f, l).is_none() {
-                            occ.set(Span { first: f, last: f }, l, Some(q));
-                        }
-                    }
-                }
-            }
-        }
+        label[p] = None;
+        conf[p] = 0.0;
+    }
+    if !changes.rejected.is_empty() {
+        // The rejected pieces' frames go to the labels' other pieces (ghost partners).
+        occ = Occupancy::new(frames, n_labels);
+        occ.fill(spans, label, &order);
     }
 
     // Step 4: relabel, longest first.
@@ -415,7 +399,7 @@ pub fn check(
         };
         label[p] = Some(l);
         conf[p] = prob as f32;
-        occ.set(spans[p], l, Some(p));
+        occ.set(spans[p], l, p);
         changes.relabelled.push(p);
     }
     changes
