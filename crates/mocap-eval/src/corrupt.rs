@@ -90,8 +90,14 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
     } else {
         1.0
     };
-    // Visibility and positions in f64, with class of every source point.
+    // Visibility and positions in f64, with class of every source point. Gaps coded by
+    // value ((0,0,0), Vicon's unsigned -1 word) are gaps, as the labeller reads them.
     let mut vis: Array2<bool> = truth.visibility();
+    for ((f, p), v) in vis.indexed_iter_mut() {
+        if *v && truth.is_coded_gap(f, p) {
+            *v = false;
+        }
+    }
     let classes: Vec<Option<usize>> = truth
         .labels
         .iter()

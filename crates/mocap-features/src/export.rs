@@ -193,6 +193,7 @@ fn load_one(
     cfg: &FeatureConfig,
 ) -> Result<Loaded, mocap_io::Error> {
     let mut trial = src.load(i)?;
+    trial.hide_coded_gaps();
     if cfg.exclude_model_outputs {
         let drop = model_output_points(&trial);
         if !drop.is_empty() {

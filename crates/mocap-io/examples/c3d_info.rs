@@ -28,13 +28,13 @@ fn main() {
                 );
                 if let mocap_io::FormatExtra::C3d(i) = &t.extra {
                     println!(
-                        "  {} {:?} scale {} data_start {} claimed {} zeros {}",
+                        "  {} {:?} scale {} data_start {} claimed {} coded gaps {}",
                         i.processor.name(),
                         i.storage,
                         i.point_scale,
                         i.data_start,
                         i.frames_claimed,
-                        i.zeros_as_missing
+                        i.coded_gaps
                     );
                     for w in &i.warnings {
                         println!("  warning: {w}");

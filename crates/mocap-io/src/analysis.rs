@@ -34,7 +34,17 @@ pub struct TrialStats {
 }
 
 /// Computes [`TrialStats`] for a trial, matching its labels against the built-in sets.
+/// Gaps coded by value ([`Trial::is_coded_gap`]) count as gaps, as in labelling.
 pub fn analyze(trial: &Trial) -> TrialStats {
+    let hidden;
+    let trial = if trial.coded_gaps() > 0 {
+        let mut t = trial.clone();
+        t.hide_coded_gaps();
+        hidden = t;
+        &hidden
+    } else {
+        trial
+    };
     let counts = trial.visible_per_frame();
     let frames = trial.frames();
     let frames_with_markers = counts.iter().filter(|c| **c > 0).count();

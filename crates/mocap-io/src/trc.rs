@@ -15,11 +15,13 @@
 //! blank field or `NaN`; a row may stop early (its remaining markers are missing).
 //!
 //! # Reading
-//! The trial gets one point per marker column: the header's `NumMarkers`, or more when
-//! the names row or the data rows hold more columns (Cortex exports add unnamed
-//! trajectories after the named ones; they read as points with empty labels). Frames are
-//! the data rows present (a `NumFrames` that disagrees is ignored). `first_frame` is the
-//! first row's `Frame#`, `rate` is `DataRate` (else `CameraRate`), `units` is `Units`
+//! The trial gets one point per marker named in the fourth line, as BTK and OpenSim
+//! read it. `NumMarkers` is used only when that line names no marker. Columns past the
+//! named markers (Cortex and BTK exports leave unnamed trajectories there) are not
+//! points: the reader counts their samples and says so in [`TrcInfo::warnings`], as it
+//! does when `NumMarkers` disagrees with the names. Frames are the data rows present (a
+//! `NumFrames` that disagrees is ignored, with a warning). `first_frame` is the first
+//! row's `Frame#`, `rate` is `DataRate` (else `CameraRate`), `units` is `Units`
 //! (default `mm`). Allocation is bounded by the file size: at most `file size + 65,536`
 //! samples.
 //!
@@ -33,6 +35,18 @@
 use ndarray::{Array2, Array3};
 
 use crate::{Error, Result, Trial};
+
+/// What the TRC reader saw beyond the points ([`crate::FormatExtra::Trc`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TrcInfo {
+    /// The header's `NumMarkers` (0 when absent).
+    pub declared_markers: usize,
+    /// Marker columns past the named markers that hold at least one sample (not read as
+    /// points).
+    pub unnamed_columns: usize,
+    /// What the reader ignored or derived, for `info`.
+    pub warnings: Vec<String>,
+}
 
 /// Samples (frames x markers) a TRC may hold beyond its size in bytes.
 const SAMPLE_SLACK: usize = 1 << 16;
@@ -123,27 +137,24 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
         .step_by(3)
         .map(|i| names[i].trim().to_string())
         .collect();
-    while labels.last().is_some_and(|l| l.is_empty()) {
-        labels.pop();
-    }
+    // Whole marker slots of the names row (three fields each), and the named ones.
+    let named = labels
+        .iter()
+        .rposition(|l| !l.is_empty())
+        .map_or(0, |i| i + 1);
+    let slots = (names.len().saturating_sub(2) / 3).max(named);
     let (_, _xyz) = next("coordinate names")?;
 
     // Data rows: blank lines skipped.
     let rows: Vec<(usize, &str)> = lines.filter(|(_, l)| !l.trim().is_empty()).collect();
-    let widest = rows
-        .iter()
-        .map(|(_, l)| {
-            // Trailing blank fields carry no marker.
-            let used = row_fields(l)
-                .enumerate()
-                .filter(|(_, v)| !v.trim().is_empty())
-                .last()
-                .map_or(0, |(i, _)| i + 1);
-            used.saturating_sub(2).div_ceil(3)
-        })
-        .max()
-        .unwrap_or(0);
-    let np = (declared as usize).max(labels.len()).max(widest);
+    let declared = declared as usize;
+    // The named markers, and unnamed slots of the names row up to NumMarkers (a writer
+    // may leave a point's name empty); NumMarkers alone when nothing is named.
+    let np = if named == 0 {
+        declared
+    } else {
+        named.max(declared.min(slots))
+    };
     let nf = rows.len();
     if nf.saturating_mul(np) > bytes.len() + SAMPLE_SLACK {
         return Err(invalid(
@@ -155,10 +166,24 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
         ));
     }
     labels.resize(np, String::new());
+    let mut warnings = Vec::new();
+    if named > 0 && declared != np && declared != 0 {
+        warnings.push(format!(
+            "NumMarkers says {declared}, the names row names {np}; {np} markers read"
+        ));
+    }
+    if let Some(claimed) = num("NumFrames")?.filter(|c| *c != nf as f64) {
+        warnings.push(format!(
+            "NumFrames says {claimed}, the file holds {nf} data rows; {nf} read"
+        ));
+    }
 
     let mut points = Array3::from_elem((nf, np, 3), f32::NAN);
     let mut residuals = Array2::from_elem((nf, np), -1.0f32);
     let mut first_frame = None;
+    // Which marker columns past the named ones hold data.
+    let mut unnamed: Vec<bool> = Vec::new();
+    let mut unnamed_values = 0usize;
     for (f, (n, line)) in rows.iter().enumerate() {
         let mut it = row_fields(line);
         let frame = it.next().unwrap_or("");
@@ -175,13 +200,23 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
                 v = [f32::NAN; 3];
             }
             let s = s.trim();
-            if !s.is_empty() {
-                v[d] = match parse_value(s) {
-                    Some(x) => x,
-                    None => return Err(invalid(*n, format!("{s:?} is not a number"))),
-                };
+            if s.is_empty() {
+                continue;
             }
-            if d == 2 && p < np && v.iter().all(|x| x.is_finite()) {
+            if p >= np {
+                let u = p - np;
+                if u >= unnamed.len() {
+                    unnamed.resize(u + 1, false);
+                }
+                unnamed[u] = true;
+                unnamed_values += 1;
+                continue;
+            }
+            v[d] = match parse_value(s) {
+                Some(x) => x,
+                None => return Err(invalid(*n, format!("{s:?} is not a number"))),
+            };
+            if d == 2 && v.iter().all(|x| x.is_finite()) {
                 for (c, x) in v.iter().enumerate() {
                     points[[f, p, c]] = *x;
                 }
@@ -205,6 +240,17 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
     t.descriptions = vec![String::new(); np];
     t.units = units;
     t.first_frame = first_frame;
+    let unnamed_columns = unnamed.iter().filter(|u| **u).count();
+    if unnamed_columns > 0 {
+        warnings.push(format!(
+            "{unnamed_columns} unnamed marker columns past the {np} named markers hold {unnamed_values} values; not read as points"
+        ));
+    }
+    t.extra = crate::FormatExtra::Trc(TrcInfo {
+        declared_markers: declared,
+        unnamed_columns,
+        warnings,
+    });
     Ok(t)
 }
 

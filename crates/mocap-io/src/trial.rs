@@ -73,6 +73,8 @@ pub enum FormatExtra {
     C3d(crate::c3d::C3dInfo),
     /// The blocks of the TDF file the trial came from.
     Tdf(crate::tdf::TdfInfo),
+    /// What the TRC reader saw beyond the points.
+    Trc(crate::trc::TrcInfo),
 }
 
 /// One motion-capture trial: 3D points over frames, plus analog data, events and the
@@ -183,6 +185,45 @@ impl Trial {
                 self.camera_masks[[f, p]] = 0;
             }
         }
+    }
+
+    /// Whether the sample of point `p` at frame `f` is a gap coded by value: a sample at
+    /// exactly (0, 0, 0), or one whose camera mask has bit 7 set (the sign bit of a 16-bit
+    /// residual word stored unsigned, as Vicon writes the invalid word -1 in float C3D
+    /// files: 65535.0). Readers keep such samples as the file stores them so that a
+    /// conversion writes them back unchanged; a real marker exactly at the lab origin
+    /// is far less likely than such a gap. False for missing samples and out of range.
+    pub fn is_coded_gap(&self, f: usize, p: usize) -> bool {
+        match self.point(f, p) {
+            Some(v) => v == [0.0; 3] || self.camera_masks[[f, p]] & 0x80 != 0,
+            None => false,
+        }
+    }
+
+    /// Turns every gap coded by value ([`Trial::is_coded_gap`]) into a missing sample
+    /// (NaN, residual -1, camera mask 0) and returns how many there were. Labelling,
+    /// evaluation, training export and the dataset analysis call it on their copy of a
+    /// trial; conversions do not.
+    pub fn hide_coded_gaps(&mut self) -> usize {
+        let (nf, np) = (self.frames(), self.n_points());
+        let mut n = 0;
+        for f in 0..nf {
+            for p in 0..np {
+                if self.is_coded_gap(f, p) {
+                    self.set_point(f, p, None);
+                    n += 1;
+                }
+            }
+        }
+        n
+    }
+
+    /// The number of gaps coded by value ([`Trial::is_coded_gap`]).
+    pub fn coded_gaps(&self) -> usize {
+        let (nf, np) = (self.frames(), self.n_points());
+        (0..nf)
+            .map(|f| (0..np).filter(|&p| self.is_coded_gap(f, p)).count())
+            .sum()
     }
 
     /// Whether point `p` has data at frame `f`.
@@ -296,6 +337,16 @@ impl Trial {
             return bad(format!("analog metadata does not match {nc} channels"));
         }
         Ok(())
+    }
+
+    /// What the reader of the source file repaired, derived or ignored (C3D and TRC;
+    /// empty for other sources).
+    pub fn reader_warnings(&self) -> &[String] {
+        match &self.extra {
+            FormatExtra::C3d(i) => &i.warnings,
+            FormatExtra::Trc(i) => &i.warnings,
+            _ => &[],
+        }
     }
 
     /// The label of point `p` without a `Subject:` prefix, or "" when out of range.

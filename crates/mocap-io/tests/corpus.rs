@@ -241,8 +241,10 @@ fn processors_agree_on_the_same_trial() {
 }
 
 /// Vicon exports that store a gap as (0, 0, 0) with the residual word -1 written unsigned
-/// (65535.0): those samples are missing, the others keep their data. Vicon_analysis.c3d
-/// starts with 114 frames in which no marker was reconstructed.
+/// (65535.0): the reader keeps those samples as stored (a conversion writes them back),
+/// and labelling's view of the trial ([`Trial::hide_coded_gaps`]) makes them gaps, the
+/// others keeping their data. Vicon_analysis.c3d starts with 114 frames in which no
+/// marker was reconstructed.
 #[test]
 fn unsigned_invalid_residual_words_are_gaps() {
     let Some(dir) = common::realdata_dir() else {
@@ -254,8 +256,12 @@ fn unsigned_invalid_residual_words_are_gaps() {
         println!("SKIP: {} not found", path.display());
         return;
     }
-    let t = mocap_io::read_trial(&path).unwrap();
+    let mut t = mocap_io::read_trial(&path).unwrap();
     let lasi = t.labels.iter().position(|l| l == "LASI").unwrap();
+    assert!(t.is_visible(0, lasi) && t.is_coded_gap(0, lasi));
+    let coded = t.coded_gaps();
+    assert_eq!(t.hide_coded_gaps(), coded);
+    assert!(coded > 20_000, "{coded}");
     let visible = |f: usize| (0..t.n_points()).filter(|&p| t.is_visible(f, p)).count();
     assert_eq!(visible(0), 0, "frame 1 has no reconstructed marker");
     assert_eq!(visible(113), 0);

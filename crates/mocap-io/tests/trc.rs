@@ -76,21 +76,35 @@ fn opensim_gait2354_files() {
 }
 
 #[test]
-fn btk_gait_trc_keeps_unnamed_columns() {
+fn btk_gait_trc_reads_the_named_markers() {
     let Some(bytes) = real_file("BTKData/TRC/Gait.trc") else {
         return;
     };
     let t = trc::read(&bytes).unwrap();
     assert_eq!(t.frames(), 487);
     assert_eq!(t.rate, 100.0);
-    // The header says 66 markers and names 33; data rows hold up to 105 marker columns
-    // (unnamed trajectories): all are kept, the unnamed ones with empty labels.
+    // The header says 66 markers and the names row names 33; 59 of the 72 marker columns
+    // past them hold data. BTK reads 33 points: the named ones. The unnamed columns are a
+    // warning, not points.
+    assert_eq!(t.n_points(), 33);
     assert_eq!(t.labels.iter().filter(|l| !l.is_empty()).count(), 33);
     assert_eq!(t.labels[32], "PX");
-    assert_eq!(t.n_points(), 105);
-    // Frame 1: only two (unnamed) markers are present, in columns 67 and 68.
-    assert_eq!(t.visible_per_frame()[0], 2);
-    assert_eq!(t.point(0, 66), Some([4012.05127, 112.96879, 1347.57288]));
+    let mocap_io::FormatExtra::Trc(info) = &t.extra else {
+        panic!("no TRC info");
+    };
+    assert_eq!(info.declared_markers, 66);
+    assert_eq!(info.unnamed_columns, 59);
+    assert!(info
+        .warnings
+        .iter()
+        .any(|w| w.contains("NumMarkers says 66")));
+    assert!(info
+        .warnings
+        .iter()
+        .any(|w| w.contains("59 unnamed marker columns")));
+    // Frame 1: no named marker is present (only unnamed columns 67 and 68 hold data).
+    assert_eq!(t.visible_per_frame()[0], 0);
+    assert!(t.visible_per_frame()[293] > 30);
     assert_round_trip(&t, "Gait.trc");
 }
 

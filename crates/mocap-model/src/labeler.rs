@@ -322,7 +322,10 @@ impl Labeler {
         } else {
             Vec::new()
         };
-        let (work, kept) = without_points(trial, &outputs);
+        let (mut work, kept) = without_points(trial, &outputs);
+        // Samples stored as data that code a gap ((0,0,0), Vicon's unsigned -1 word) are
+        // gaps here; the input keeps them, and so do the model outputs written back.
+        work.hide_coded_gaps();
         let (split, mut pieces): (Trial, Vec<Piece>) =
             split_pieces_with_gap(&work, self.cfg.max_gap);
         for p in &mut pieces {

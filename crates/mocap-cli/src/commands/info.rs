@@ -23,7 +23,7 @@ pub struct Args {
 }
 
 /// What `info` reports about one file.
-#[derive(Serialize)]
+#[derive(Serialize, Default)]
 struct Info {
     path: String,
     format: String,
@@ -40,6 +40,11 @@ struct Info {
     events: usize,
     first_frame: Option<u64>,
     last_frame: Option<u64>,
+    /// Samples the file stores as data that code a gap by value (at (0,0,0), or Vicon's
+    /// invalid residual word stored unsigned): kept by `convert`, gaps when labelling.
+    coded_gaps: usize,
+    /// What the reader repaired, derived or ignored.
+    warnings: Vec<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     error: Option<String>,
 }
@@ -83,6 +88,8 @@ fn describe(path: &std::path::Path, trial: &Trial, format: Format) -> Info {
         events: trial.events.len(),
         first_frame: range.map(|(a, _)| ff + a as u64),
         last_frame: range.map(|(_, b)| ff + b as u64),
+        coded_gaps: trial.coded_gaps(),
+        warnings: trial.reader_warnings().to_vec(),
         error: None,
     }
 }
@@ -106,20 +113,8 @@ pub fn run(args: Args) -> CmdResult {
                         format: Format::from_path(path)
                             .map(|f| f.name().to_string())
                             .unwrap_or_default(),
-                        processor: None,
-                        storage: None,
-                        frames: 0,
-                        rate: 0.0,
-                        points: 0,
-                        labels: vec![],
-                        labelled_points: 0,
-                        units: String::new(),
-                        analog_channels: 0,
-                        analog_rate: 0.0,
-                        events: 0,
-                        first_frame: None,
-                        last_frame: None,
                         error: Some(e.to_string()),
+                        ..Info::default()
                     });
                 }
             }
@@ -159,6 +154,15 @@ pub fn run(args: Args) -> CmdResult {
             match (i.first_frame, i.last_frame) {
                 (Some(a), Some(b)) => outln!("  data        frames {a}..={b}"),
                 _ => outln!("  data        none"),
+            }
+            if i.coded_gaps > 0 {
+                outln!(
+                    "  coded gaps  {} samples stored at (0,0,0) or with an invalid residual word stored unsigned: kept by convert, gaps when labelling",
+                    i.coded_gaps
+                );
+            }
+            for w in &i.warnings {
+                outln!("  warning     {w}");
             }
         }
     }

@@ -5,12 +5,11 @@ use ndarray::{Array2, Array3};
 use super::floats::Codec;
 use super::Storage;
 
-/// A float residual word from this to 65535 is a 16-bit word with its sign bit set,
-/// stored unsigned: the sample is missing (as a negative word is). Larger values are not
-/// 16-bit words at all (some writers put an integer word's bytes there) and keep the
-/// sample.
-const SIGN_BIT_WORD: f32 = 32768.0;
-/// One past the largest 16-bit residual word.
+/// One past the largest 16-bit residual word. A float residual word from 32,768 to 65,535
+/// is a 16-bit word with its sign bit set, stored unsigned (Vicon's gap: -1 as 65535.0):
+/// it is kept as stored (camera mask bit 7 set) and [`crate::Trial::hide_coded_gaps`]
+/// treats it as a gap. Larger values are not 16-bit words at all (some writers put an
+/// integer word's bytes there).
 const WORD_END: f32 = 65536.0;
 
 /// How the data section is laid out.
@@ -72,8 +71,9 @@ pub struct Decoded {
     pub masks: Array2<u8>,
     /// (frames x samples per frame) x channels.
     pub analog: Array2<f32>,
-    /// Samples stored as (0,0,0) with residual word 0.
-    pub zeros: usize,
+    /// Samples kept as stored that code a gap by value: at (0,0,0), or with a float
+    /// residual word whose sign bit is set (see [`crate::Trial::is_coded_gap`]).
+    pub coded_gaps: usize,
 }
 
 /// Decodes `layout.frames` frames. The caller guarantees that
@@ -93,7 +93,7 @@ pub fn decode(
     let nc = analog.channels;
     let spf = if nc == 0 { 0 } else { analog.samples_per_frame };
     let mut an = Array2::zeros((nf * spf, nc));
-    let mut zeros = 0usize;
+    let mut coded_gaps = 0usize;
     let vs = Layout::value_size(layout.storage);
     let fb = Layout::frame_bytes(np, layout.analog_per_frame, layout.storage).unwrap_or(0);
     let res_scale = point_scale.abs();
@@ -116,9 +116,8 @@ pub fn decode(
                     if w < 0 {
                         continue;
                     }
-                    if w == 0 && x == 0 && y == 0 && z == 0 {
-                        zeros += 1;
-                        continue;
+                    if x == 0 && y == 0 && z == 0 {
+                        coded_gaps += 1;
                     }
                     points[[f, p, 0]] = x as f32 * point_scale;
                     points[[f, p, 1]] = y as f32 * point_scale;
@@ -133,17 +132,11 @@ pub fn decode(
                     let y = codec.f32_from([c[4], c[5], c[6], c[7]]);
                     let z = codec.f32_from([c[8], c[9], c[10], c[11]]);
                     let w = codec.f32_from([c[12], c[13], c[14], c[15]]);
-                    // The float holds the 16-bit residual word; some writers store an
-                    // invalid word (-1) unsigned, as 65535.0: its sign bit is set too.
-                    if w.is_nan()
-                        || w < 0.0
-                        || (SIGN_BIT_WORD..WORD_END).contains(&w)
-                        || !(x.is_finite() && y.is_finite() && z.is_finite())
-                    {
-                        continue;
-                    }
-                    if w == 0.0 && x == 0.0 && y == 0.0 && z == 0.0 {
-                        zeros += 1;
+                    // The float holds the 16-bit residual word: negative is a gap (the
+                    // specification's, and the peers'). A word stored unsigned with its
+                    // sign bit set (65535.0) and a sample at the origin are kept as
+                    // stored, so that a conversion writes them back unchanged.
+                    if w.is_nan() || w < 0.0 || !(x.is_finite() && y.is_finite() && z.is_finite()) {
                         continue;
                     }
                     // Beyond 16 bits the float is not a word at all: some writers put the
@@ -154,6 +147,9 @@ pub fn decode(
                     } else {
                         w.to_bits() & 0x7fff
                     };
+                    if word >= 0x8000 || (x == 0.0 && y == 0.0 && z == 0.0) {
+                        coded_gaps += 1;
+                    }
                     points[[f, p, 0]] = x;
                     points[[f, p, 1]] = y;
                     points[[f, p, 2]] = z;
@@ -194,7 +190,7 @@ pub fn decode(
         residuals,
         masks,
         analog: an,
-        zeros,
+        coded_gaps,
     }
 }
 

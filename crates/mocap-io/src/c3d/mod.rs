@@ -24,14 +24,15 @@
 //!   the header's 16-bit range) or the header's, clipped to the frames the data block
 //!   actually holds, so that no allocation exceeds what the file's bytes can fill.
 //!
-//! Missing samples: a sample is missing when its residual word is negative (in float
-//! files also a word from 32768 to 65535: 65535.0 is the 16-bit word -1 stored unsigned, as
-//! some Vicon exports do, at (0, 0, 0)), when a
-//! coordinate is not finite, or when it is stored as (0, 0, 0) with a residual word of 0
-//! (some writers mark gaps that way; a real marker exactly at the origin with no residual
-//! information is far less likely than such a gap). Missing samples are NaN in
-//! [`Trial::points`] with residual -1; the count of zero-coded gaps is in
-//! [`C3dInfo::zeros_as_missing`].
+//! Missing samples: a sample is missing when its residual word is negative or a
+//! coordinate is not finite (the specification's rule, and the one ezc3d and py-c3d
+//! follow); it is NaN in [`Trial::points`] with residual -1. Two kinds of samples that
+//! files store as data but that mean a gap are kept exactly as stored, so that a
+//! conversion writes them back unchanged: samples at (0, 0, 0) (some writers mark gaps
+//! that way), and float residual words from 32,768 to 65,535 (the word -1 stored
+//! unsigned, 65535.0, as Vicon exports do; camera mask bit 7 set). Labelling, evaluation,
+//! training export and the dataset analysis treat both as gaps
+//! ([`Trial::hide_coded_gaps`]); their count is [`C3dInfo::coded_gaps`].
 //!
 //! # Writing
 //! [`to_bytes`] writes Intel float files by default ([`WriteOptions`] selects DEC or MIPS
@@ -154,8 +155,9 @@ pub struct C3dInfo {
     pub data_start: usize,
     /// Frame count the file's header/parameters claimed (before clipping to the data).
     pub frames_claimed: usize,
-    /// Number of samples stored as (0,0,0) with residual word 0, read as missing.
-    pub zeros_as_missing: usize,
+    /// Number of samples kept as stored that code a gap by value (at (0,0,0), or a float
+    /// residual word with its sign bit set); see [`Trial::is_coded_gap`].
+    pub coded_gaps: usize,
     /// What the reader derived, clipped or ignored (missing parameters, lying counts).
     pub warnings: Vec<String>,
 }

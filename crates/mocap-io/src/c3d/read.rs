@@ -238,12 +238,6 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
         dec.residuals = ndarray::Array2::from_elem((frames, n_points), -1.0);
         dec.masks = ndarray::Array2::zeros((frames, n_points));
     }
-    if dec.zeros > 0 {
-        warnings.push(format!(
-            "{} samples stored as (0,0,0) with residual 0 read as missing",
-            dec.zeros
-        ));
-    }
 
     let rate = ps
         .get("POINT", "RATE")
@@ -303,7 +297,7 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
         param_blocks,
         data_start,
         frames_claimed: claimed,
-        zeros_as_missing: dec.zeros,
+        coded_gaps: dec.coded_gaps,
         warnings,
     };
     Ok(Trial {

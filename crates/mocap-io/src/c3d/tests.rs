@@ -309,12 +309,12 @@ fn unsigned_analog_with_offsets_and_gen_scale() {
 }
 
 #[test]
-fn zeros_as_missing_and_negative_residuals() {
+fn coded_gaps_are_kept_as_stored_and_negative_residuals_are_gaps() {
     let t = synthetic(3, 4, 0);
     let mut b = to_bytes(&t, &WriteOptions::default()).unwrap();
     let r = read(&b).unwrap();
     let ds = (info(&r).data_start - 1) * 512;
-    // Frame 1, point 2 (valid in the synthetic trial?) -> write 0,0,0,0.
+    // Frame 1, point 1 (valid in the synthetic trial) -> 0,0,0 with residual word 0.
     let (f, p) = (1usize, 1usize);
     assert!(t.is_visible(f, p));
     let at = ds + (f * 3 + p) * 16;
@@ -336,15 +336,33 @@ fn zeros_as_missing_and_negative_residuals() {
     let r = read(&b).unwrap();
     assert!(r.is_visible(3, 0));
     assert_eq!((r.camera_masks[[3, 0]], r.residuals[[3, 0]]), (127, 0.0));
-    let back = read(&to_bytes(&r, &WriteOptions::default()).unwrap()).unwrap();
-    assert!(back.is_visible(3, 0));
-    assert!(!r.is_visible(f, p));
+    // A negative word is a gap, as for every peer.
     assert!(!r.is_visible(2, 0));
-    assert!(!r.is_visible(0, 2));
-    assert!(r.is_visible(0, 1));
+    assert_eq!(r.residuals[[2, 0]], -1.0);
+    // Gaps coded by value are kept as the file stores them...
+    assert_eq!(r.point(f, p), Some([0.0; 3]));
+    assert_eq!(r.residuals[[f, p]], 0.0);
+    assert_eq!(r.point(0, 2), Some([0.0; 3]));
+    assert_eq!(r.camera_masks[[0, 2]], 255);
+    assert!(r.is_coded_gap(f, p) && r.is_coded_gap(0, 2));
+    assert!(r.is_visible(0, 1) && !r.is_coded_gap(0, 1));
     assert_eq!(r.camera_masks[[0, 1]], 127);
-    assert_eq!(r.residuals[[f, p]], -1.0);
-    assert_eq!(info(&r).zeros_as_missing, 1);
+    assert_eq!(info(&r).coded_gaps, 2);
+    assert_eq!(r.coded_gaps(), 2);
+    // ... and written back word for word.
+    let out = to_bytes(&r, &WriteOptions::default()).unwrap();
+    let ods = (info(&read(&out).unwrap()).data_start - 1) * 512;
+    assert_eq!(&out[ods + (f * 3 + p) * 16..][..16], &[0u8; 16]);
+    assert_eq!(&out[ods + 2 * 16 + 12..][..4], &65535.0f32.to_le_bytes());
+    assert_eq!(&out[ods + 16 + 12..][..4], &32767.0f32.to_le_bytes());
+    let back = read(&out).unwrap();
+    assert!(back.is_visible(3, 0));
+    // Labelling's view: both are gaps.
+    let mut hidden = r.clone();
+    assert_eq!(hidden.hide_coded_gaps(), 2);
+    assert!(!hidden.is_visible(f, p) && !hidden.is_visible(0, 2));
+    assert_eq!(hidden.residuals[[f, p]], -1.0);
+    assert!(hidden.is_visible(0, 1) && hidden.is_visible(3, 0));
 }
 
 #[test]

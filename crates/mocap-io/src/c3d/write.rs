@@ -61,14 +61,7 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
     let nc = trial.analog.channels();
     let ns = trial.analog.samples();
     let spf = if nc == 0 {
-        info.map(|i| i.analog_samples_per_frame)
-            .filter(|s| *s > 0)
-            .or_else(|| {
-                (trial.rate > 0.0 && trial.analog.rate > 0.0)
-                    .then(|| (trial.analog.rate / trial.rate).round() as usize)
-            })
-            .unwrap_or(1)
-            .max(1)
+        no_analog_samples_per_frame(trial.rate, trial.analog.rate)
     } else if nf == 0 {
         if ns > 0 {
             return Err(Error::invalid(
@@ -145,9 +138,11 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
     set_numbered_strings(&mut ps, "POINT", "DESCRIPTIONS", &trial.descriptions);
 
     let a = &trial.analog;
-    // With no channels the rate is written as it is (possibly 0), so that it reads back
-    // unchanged.
-    let analog_rate = if a.rate > 0.0 || nc == 0 {
+    // With no channels, header word 10 and ANALOG:RATE must still agree (py-c3d checks
+    // word 10 == ANALOG:RATE / POINT:RATE): both 0, or the rate a whole multiple.
+    let analog_rate = if nc == 0 {
+        trial.rate * spf as f64
+    } else if a.rate > 0.0 {
         a.rate
     } else {
         trial.rate * spf as f64
@@ -232,6 +227,22 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
         out.resize(out.len().div_ceil(512) * 512, 0);
     }
     Ok(out)
+}
+
+/// Header word 10 of a trial without analog channels: the analog rate's whole multiple
+/// of the point rate when it is one (Vicon's older exports write 1 with ANALOG:RATE =
+/// POINT:RATE), else 0 with ANALOG:RATE 0 (Vicon Nexus, and every trial that never had
+/// analog data: generated, TRC, TDF).
+fn no_analog_samples_per_frame(rate: f64, analog_rate: f64) -> usize {
+    if !(rate > 0.0 && analog_rate > 0.0 && rate.is_finite() && analog_rate.is_finite()) {
+        return 0;
+    }
+    let ratio = analog_rate / rate;
+    if ratio >= 1.0 && ratio <= 65535.0 && (ratio - ratio.round()).abs() < 1e-6 {
+        ratio.round() as usize
+    } else {
+        0
+    }
 }
 
 /// A count stored as a 16-bit integer (values above 32,767 keep their unsigned bits).
