@@ -2,8 +2,8 @@
 """Round trip of every corpus C3D file through `mocap-label convert`, judged by two
 independent readers (py-c3d and ezc3d, pinned in requirements.txt).
 
-Usage: python peer_roundtrip.py --bin MOCAP_LABEL --corpus DIR [--known FILE]
-                                [--only SUBSTRING] [--jobs N] [--keep DIR]
+Usage: python peer_roundtrip.py --bin MOCAP_LABEL [--corpus DIR] [--generated]
+                                [--known FILE] [--only SUBSTRING] [--jobs N] [--keep DIR]
 
 For every *.c3d under DIR (sorted), each peer reads the source in a child process
 (peer_read.py; ezc3d can abort its process). A source that no peer reads is counted as
@@ -12,6 +12,11 @@ peer that read the source must read OUT and see the same thing: frame count, fir
 point labels, point rate, analog channel count, labels and rate, the pattern of valid
 samples, coordinates of valid samples within 1e-3 of the file's unit, analog values within
 1e-4 (relative, at least 1e-4 absolute).
+
+With --generated, the files our commands write from the repository's own data (a
+`synth` trial, `label` outputs of the C3D sample, of a TRC and of a TDF trial, `convert`
+outputs of a TRC and a TDF trial) must open in both peers with the frames, points,
+labels and point rate our `info --json` reports; this part needs no corpus.
 
 Intended differences are listed in the known-differences file (JSON: path relative to DIR
 -> {"peer": "c3d"|"ezc3d"|"both", "checks": [...], "reason": "..."}). A listed difference
@@ -144,15 +149,81 @@ def check_file(args, path, rel, known):
     return ("known" if lines else "identical"), lines
 
 
+REPO = HERE.parent.parent
+
+
+def generated_outputs(args, tmp):
+    """Writes what our commands write, from the repository's data; yields (name, path)."""
+    sample = REPO / "data/samples/nexgen-walk.c3d"
+    trc = REPO / "crates/mocap-io/tests/data/walk1-excerpt.trc"
+    tdf = REPO / "crates/mocap-io/tests/data/gait9-small.tdf"
+    jobs = [
+        ("synth plug-in-gait gait", ["synth", "--markerset", "plug-in-gait", "--task", "gait",
+                                     "--frames", "120", "--seed", "5", "-o", "synth.c3d"], "synth.c3d"),
+        ("synth ior-full static 50 Hz", ["synth", "--markerset", "ior-full", "--task", "static",
+                                         "--frames", "60", "--rate", "50", "--seed", "6", "-o", "synth50.c3d"], "synth50.c3d"),
+        ("label C3D sample", ["label", str(sample), "-o", "label.c3d"], "label.c3d"),
+        ("label TRC", ["label", str(trc), "-o", "label-trc.c3d"], "label-trc.c3d"),
+        ("label TDF (metres)", ["label", str(tdf), "--model", "ior-full", "-o", "label-tdf.c3d"], "label-tdf.c3d"),
+        ("convert TRC", ["convert", str(trc), "trc.c3d"], "trc.c3d"),
+        ("convert TDF", ["convert", str(tdf), "tdf.c3d"], "tdf.c3d"),
+    ]
+    for name, cmd, out in jobs:
+        r = subprocess.run([args.bin] + cmd, capture_output=True, text=True, cwd=tmp)
+        yield name, (tmp / out if r.returncode == 0 else None), r.stderr.strip()[-300:]
+
+
+def check_generated(args):
+    problems, ok = [], 0
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        for name, path, err in generated_outputs(args, tmp):
+            if path is None:
+                problems.append(f"generated {name}: the command failed: {err}")
+                continue
+            r = subprocess.run([args.bin, "info", "--json", str(path)], capture_output=True, text=True)
+            info = json.loads(r.stdout)
+            bad = []
+            for peer in PEERS:
+                data, perr = peer_read(peer, path, tmp / f"{path.stem}-{peer}.npz")
+                if data is None:
+                    bad.append(f"[{peer}] cannot read it: {perr}")
+                    continue
+                m = data["meta"]
+                if data["valid"].shape != (info["frames"], info["points"]):
+                    bad.append(f"[{peer}] frames x points {data['valid'].shape}, info says {(info['frames'], info['points'])}")
+                if m["labels"] != [l.strip() for l in info["labels"]]:
+                    bad.append(f"[{peer}] labels differ from info's")
+                if not np.isclose(m["rate"], info["rate"], rtol=1e-6):
+                    bad.append(f"[{peer}] rate {m['rate']}, info says {info['rate']}")
+            if bad:
+                problems += [f"generated {name}: {b}" for b in bad]
+            else:
+                ok += 1
+                print(f"  generated {name}: both peers read {info['frames']} frames x {info['points']} points")
+    for p in problems:
+        print("PROBLEM " + p)
+    return ok, len(problems)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bin", required=True)
-    ap.add_argument("--corpus", required=True)
+    ap.add_argument("--corpus", default="")
+    ap.add_argument("--generated", action="store_true")
     ap.add_argument("--known", default=str(HERE / "peer_roundtrip_known.json"))
     ap.add_argument("--only", default="")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--keep", default="")
     args = ap.parse_args()
+    args.bin = str(Path(args.bin).resolve())
+    gen_ok = gen_bad = 0
+    if args.generated:
+        gen_ok, gen_bad = check_generated(args)
+        print(f"generated outputs: {gen_ok} open in both peers, {gen_bad} problems")
+    if not args.corpus:
+        print(f"{gen_ok} passed, {gen_bad} failed")
+        sys.exit(1 if gen_bad else 0)
     corpus = Path(args.corpus)
     known = json.loads(Path(args.known).read_text()) if Path(args.known).exists() else {}
     known.pop("_comment", None)
@@ -176,8 +247,10 @@ def main():
         f"{counts['known']} with documented differences only, {counts['problem']} with problems; "
         f"{counts['unreadable']} not peer-readable"
     )
-    print(f"{counts['identical'] + counts['known']} passed, {counts['problem']} failed")
-    sys.exit(1 if counts["problem"] else 0)
+    passed = counts["identical"] + counts["known"] + gen_ok
+    failed = counts["problem"] + gen_bad
+    print(f"{passed} passed, {failed} failed")
+    sys.exit(1 if failed else 0)
 
 
 if __name__ == "__main__":

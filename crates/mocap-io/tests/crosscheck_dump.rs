@@ -183,6 +183,43 @@ fn write_crosscheck_files() {
         &no_analog,
         &WriteOptions::default(),
     );
+    // A trial that never had analog data (generated, TRC, TDF): analog rate 0.
+    let mut never_analog = synthetic(5, 30, 0);
+    never_analog.analog.rate = 0.0;
+    emit(
+        dir,
+        "synthetic_no_analog_rate_0",
+        &never_analog,
+        &WriteOptions::default(),
+    );
+    // No points, only analog data (an EMG-only acquisition).
+    emit(
+        dir,
+        "synthetic_no_points_analog_only",
+        &synthetic(0, 200, 4),
+        &WriteOptions::default(),
+    );
+    // No points and no analog: only frames, parameters and events.
+    let mut nothing = synthetic(0, 50, 0);
+    nothing.analog.rate = 0.0;
+    emit(
+        dir,
+        "synthetic_no_points_no_analog",
+        &nothing,
+        &WriteOptions::default(),
+    );
+    // A point rate that is not a whole number (ART's 60.0033 Hz) with 3 analog samples
+    // per frame: ANALOG:RATE / POINT:RATE must not fall below 3 in float arithmetic.
+    let mut odd = synthetic(4, 40, 2);
+    odd.rate = 60.003_288;
+    odd.analog.rate = 60.003_288 * 3.0;
+    odd.analog.data = ndarray::Array2::from_shape_fn((40 * 3, 2), |(s, c)| (s + c) as f32);
+    emit(
+        dir,
+        "synthetic_odd_rate_3_samples",
+        &odd,
+        &WriteOptions::default(),
+    );
     // More than 65,535 frames: TRIAL:ACTUAL_START_FIELD/END_FIELD and a float POINT:FRAMES.
     let mut long = synthetic(1, 70_000, 0);
     long.events.clear();

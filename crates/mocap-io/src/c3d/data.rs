@@ -194,6 +194,31 @@ pub fn decode(
     }
 }
 
+/// Whether any float analog value of the first `values_per_frame` of each frame lies
+/// beyond the signed 16-bit range (above 32,767), the mark of unsigned (offset-binary)
+/// samples stored as floats. Stops at the first such value.
+pub fn analog_exceeds_i16(
+    bytes: &[u8],
+    layout: &Layout,
+    codec: Codec,
+    values_per_frame: usize,
+) -> bool {
+    let Some(fb) = Layout::frame_bytes(layout.points, layout.analog_per_frame, layout.storage)
+    else {
+        return false;
+    };
+    let point_bytes = layout.points * 4 * Layout::value_size(layout.storage);
+    (0..layout.frames).any(|f| {
+        let start = layout.offset + f * fb + point_bytes;
+        bytes
+            .get(start..start + values_per_frame.min(layout.analog_per_frame) * 4)
+            .is_some_and(|a| {
+                a.chunks_exact(4)
+                    .any(|c| codec.f32_from([c[0], c[1], c[2], c[3]]) > 32767.0)
+            })
+    })
+}
+
 /// What the encoder writes.
 pub struct EncodeSpec<'a> {
     /// Storage.

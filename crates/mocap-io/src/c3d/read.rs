@@ -123,8 +123,23 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
     }
 
     // Analog layout.
-    let apf = header.analog_per_frame as usize;
+    let mut apf = header.analog_per_frame as usize;
     let used = ps.get("ANALOG", "USED").and_then(|p| p.as_count());
+    let header_frames = (header.last_frame as i64 - header.first_frame as i64 + 1).max(0) as usize;
+    if let Some(fixed) = channel_count_in_word_3(
+        &header,
+        used,
+        n_points,
+        storage,
+        header_frames,
+        bytes.len() - offset,
+    ) {
+        warnings.push(format!(
+            "header word 3 holds the analog channel count {apf}, not the values per frame; {fixed} used ({} samples per frame, as word 10 says and the data section's size confirms)",
+            header.analog_spf
+        ));
+        apf = fixed;
+    }
     let (mut channels, spf) = match used {
         _ if apf == 0 => (0, 0),
         Some(u) if u > 0 && u <= apf => {
@@ -148,7 +163,6 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
 
     // Frames: TRIAL:ACTUAL_*, else a POINT:FRAMES beyond 16 bits, else the header; clipped
     // to the frames present.
-    let header_frames = (header.last_frame as i64 - header.first_frame as i64 + 1).max(0) as usize;
     let mut first_frame = header.first_frame as u32;
     let actual = actual_field(ps, "ACTUAL_START_FIELD").zip(actual_field(ps, "ACTUAL_END_FIELD"));
     let point_frames = ps.get("POINT", "FRAMES").and_then(|p| p.as_count());
@@ -201,11 +215,36 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
         warnings.push("POINT:LABELS missing; labels left empty".into());
     }
 
-    // Analog scaling.
-    let unsigned = ps
-        .strings("ANALOG", "FORMAT")
-        .first()
-        .is_some_and(|f| f.eq_ignore_ascii_case("UNSIGNED"));
+    // Analog scaling. Without ANALOG:FORMAT the samples are signed, unless a float file
+    // stores 16-bit values beyond the signed range: then they come from an offset-binary
+    // converter and are unsigned (the c3d.org guide's exception), and so is OFFSET.
+    let format = ps.strings("ANALOG", "FORMAT");
+    let unsigned = match format.first() {
+        Some(f) => f.trim().eq_ignore_ascii_case("UNSIGNED"),
+        None => {
+            let wide = storage == Storage::Float
+                && channels > 0
+                && data::analog_exceeds_i16(
+                    bytes,
+                    &Layout {
+                        offset,
+                        frames,
+                        points: n_points,
+                        analog_per_frame: apf,
+                        storage,
+                    },
+                    codec,
+                    channels * spf,
+                );
+            if wide {
+                warnings.push(
+                    "ANALOG:FORMAT missing and analog samples beyond 32,767: read as UNSIGNED"
+                        .into(),
+                );
+            }
+            wide
+        }
+    };
     let gen_scale = ps
         .get("ANALOG", "GEN_SCALE")
         .and_then(|p| p.as_f64())
@@ -252,11 +291,23 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
                 0.0
             }
         });
-    let analog_rate = ps
+    // ANALOG:RATE must be POINT:RATE x the samples per frame the layout has; a file that
+    // says otherwise (1,000 Hz beside 60 Hz x 17) is read by its layout.
+    let layout_rate = rate * spf as f64;
+    let analog_rate = match ps
         .get("ANALOG", "RATE")
         .and_then(|p| p.as_f64())
         .filter(|r| r.is_finite() && *r > 0.0)
-        .unwrap_or(rate * spf as f64);
+    {
+        Some(r) if channels == 0 || (r - layout_rate).abs() <= 1e-6 * layout_rate => r,
+        Some(r) => {
+            warnings.push(format!(
+                "ANALOG:RATE {r} is not POINT:RATE {rate} x {spf} samples per frame; {layout_rate} used"
+            ));
+            layout_rate
+        }
+        None => layout_rate,
+    };
     let units = ps
         .strings("POINT", "UNITS")
         .into_iter()
@@ -314,6 +365,28 @@ pub fn read(bytes: &[u8]) -> Result<Trial> {
         parameters,
         extra: FormatExtra::C3d(info),
     })
+}
+
+/// Some writers (MotionMonitor) put the analog channel count in header word 3, which is
+/// the analog values per frame (channels x samples per frame). Returns the values per
+/// frame to use when word 3 equals ANALOG:USED, word 10 says more than one sample per
+/// frame, and only that layout fills the data section: `header frames x frame size`
+/// with `used x word 10` values per frame ends within the last 512-byte block.
+fn channel_count_in_word_3(
+    header: &Header,
+    used: Option<usize>,
+    points: usize,
+    storage: Storage,
+    frames: usize,
+    data_bytes: usize,
+) -> Option<usize> {
+    let (apf, spf) = (header.analog_per_frame as usize, header.analog_spf as usize);
+    if spf < 2 || apf == 0 || used != Some(apf) || frames == 0 {
+        return None;
+    }
+    let wide = apf.checked_mul(spf).filter(|w| *w <= 65535)?;
+    let need = Layout::frame_bytes(points, wide, storage)?.checked_mul(frames)?;
+    (need <= data_bytes && data_bytes - need < 512).then_some(wide)
 }
 
 /// TRIAL:ACTUAL_START_FIELD / ACTUAL_END_FIELD: two 16-bit words, low then high.

@@ -478,3 +478,50 @@ fn bad_files_fail_cleanly() {
     b[1] = 0x51;
     assert!(matches!(read(&b), Err(crate::Error::Invalid { .. })));
 }
+
+/// Header word 10 (analog samples per frame) and ANALOG:RATE / POINT:RATE agree in what
+/// we write, as py-c3d demands: with no analog at all, with the older Vicon convention
+/// (one sample per frame at the point rate), and at a point rate that is not a whole
+/// number with three samples per frame (the rate moves by units in the last place so
+/// that the quotient is exact, never below the sample count, which ezc3d truncates).
+#[test]
+fn analog_rate_agrees_with_header_word_10() {
+    let word10 = |b: &[u8]| u16::from_le_bytes([b[18], b[19]]) as f64;
+    let rates = |t: &Trial| {
+        let b = to_bytes(t, &WriteOptions::default()).unwrap();
+        let r = read(&b).unwrap();
+        let point = r.parameters.get("POINT", "RATE").unwrap().as_f64().unwrap();
+        let analog = r
+            .parameters
+            .get("ANALOG", "RATE")
+            .unwrap()
+            .as_f64()
+            .unwrap();
+        (word10(&b), point, analog, r)
+    };
+    let mut never = synthetic(3, 10, 0);
+    never.analog.rate = 0.0;
+    let (w, p, a, _) = rates(&never);
+    assert_eq!((w, p, a), (0.0, 100.0, 0.0));
+    let mut vicon = synthetic(3, 10, 0);
+    vicon.analog.rate = vicon.rate;
+    let (w, p, a, _) = rates(&vicon);
+    assert_eq!((w, a / p), (1.0, 1.0));
+    let mut odd = synthetic(3, 10, 2);
+    odd.rate = 60.003_288;
+    odd.analog.rate = odd.rate * 3.0;
+    odd.analog.data = ndarray::Array2::zeros((30, 2));
+    let (w, p, a, back) = rates(&odd);
+    assert_eq!(w, 3.0);
+    assert_eq!(a / p, 3.0, "ANALOG:RATE {a} / POINT:RATE {p}");
+    assert!((p - 60.003_288).abs() < 1e-4, "{p}");
+    assert_eq!(back.analog.samples(), 30);
+    // A source whose ANALOG:RATE disagrees with its layout (evart.c3d: 1,000 Hz beside
+    // 60 Hz x 17) is written with the layout's rate.
+    let mut liar = synthetic(2, 10, 1);
+    liar.rate = 60.0;
+    liar.analog.rate = 1000.0;
+    liar.analog.data = ndarray::Array2::zeros((170, 1));
+    let (w, p, a, _) = rates(&liar);
+    assert_eq!((w, p, a), (17.0, 60.0, 1020.0));
+}

@@ -103,6 +103,8 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
             .collect(),
     };
 
+    let point_rate = point_rate_param(trial.rate, spf);
+
     // Parameters.
     let mut ps = trial.parameters.clone();
     let header_events = match info {
@@ -116,10 +118,7 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
     };
     ps.set("POINT", count_param("USED", np));
     ps.set("POINT", Parameter::floats("SCALE", &[signed_scale], true));
-    ps.set(
-        "POINT",
-        Parameter::floats("RATE", &[trial.rate as f32], true),
-    );
+    ps.set("POINT", Parameter::floats("RATE", &[point_rate], true));
     ps.set(
         "POINT",
         // Beyond 16 bits: -1 (as ezc3d writes; strict readers demand an integer), the true
@@ -138,15 +137,12 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
     set_numbered_strings(&mut ps, "POINT", "DESCRIPTIONS", &trial.descriptions);
 
     let a = &trial.analog;
-    // With no channels, header word 10 and ANALOG:RATE must still agree (py-c3d checks
-    // word 10 == ANALOG:RATE / POINT:RATE): both 0, or the rate a whole multiple.
-    let analog_rate = if nc == 0 {
-        trial.rate * spf as f64
-    } else if a.rate > 0.0 {
-        a.rate
-    } else {
-        trial.rate * spf as f64
-    };
+    // Header word 10 and ANALOG:RATE agree even with no channels (py-c3d checks word
+    // 10 == ANALOG:RATE / POINT:RATE): both 0, or the rate a whole multiple. ANALOG:RATE
+    // is what the layout says, POINT:RATE x samples per frame: readers
+    // decode by it (a trial whose analog rate disagrees, as a file that said 1,000 Hz
+    // beside 60 Hz x 17, is written with the rate its samples have).
+    let analog_rate = analog_rate_param(point_rate, spf, point_rate as f64 * spf as f64);
     ps.set("ANALOG", count_param("USED", nc));
     set_numbered_strings(&mut ps, "ANALOG", "LABELS", &a.labels);
     set_numbered_strings(&mut ps, "ANALOG", "DESCRIPTIONS", &a.descriptions);
@@ -158,10 +154,7 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
         Parameter::ints(n, v, false)
     });
     ps.set("ANALOG", Parameter::floats("GEN_SCALE", &[1.0], true));
-    ps.set(
-        "ANALOG",
-        Parameter::floats("RATE", &[analog_rate as f32], true),
-    );
+    ps.set("ANALOG", Parameter::floats("RATE", &[analog_rate], true));
     ps.set("ANALOG", strings_param("FORMAT", &["SIGNED".to_string()]));
 
     let first = if nf == 0 {
@@ -207,7 +200,7 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
         scale: signed_scale,
         data_start: data_start as u16,
         analog_spf: spf as u16,
-        rate: trial.rate as f32,
+        rate: point_rate,
         events: header_events,
     };
     let fb = Layout::frame_bytes(np, apf, opts.storage).unwrap_or(0);
@@ -238,11 +231,54 @@ fn no_analog_samples_per_frame(rate: f64, analog_rate: f64) -> usize {
         return 0;
     }
     let ratio = analog_rate / rate;
-    if ratio >= 1.0 && ratio <= 65535.0 && (ratio - ratio.round()).abs() < 1e-6 {
+    if (1.0..=65535.0).contains(&ratio) && (ratio - ratio.round()).abs() < 1e-6 {
         ratio.round() as usize
     } else {
         0
     }
+}
+
+/// POINT:RATE (and the header's rate) as stored: `rate` as an `f32`, or, when `spf`
+/// times it is not an exact `f32`, the nearest `f32` (a few units in the last place
+/// away, at most 128) whose product with `spf` is. py-c3d demands that ANALOG:RATE /
+/// POINT:RATE equal header word 10 exactly, which no ANALOG:RATE can meet otherwise
+/// (60.003288 Hz x 3).
+fn point_rate_param(rate: f64, spf: usize) -> f32 {
+    let r = rate as f32;
+    let exact = |c: f32| {
+        let product = c as f64 * spf as f64;
+        (product as f32) as f64 == product
+    };
+    if spf <= 1 || !r.is_finite() || r <= 0.0 || exact(r) {
+        return r;
+    }
+    for k in 1..=128u32 {
+        for c in [r.to_bits() + k, r.to_bits() - k].map(f32::from_bits) {
+            if exact(c) {
+                return c;
+            }
+        }
+    }
+    r
+}
+
+/// ANALOG:RATE as stored: `rate` as an `f32`, raised by units in the last place until
+/// ANALOG:RATE / POINT:RATE is no smaller than `spf`. Readers derive the samples per
+/// frame from that quotient: ezc3d truncates it (2.9999999 reads as 2 samples per
+/// frame). With [`point_rate_param`]'s rate the quotient is exact.
+fn analog_rate_param(point_rate: f32, spf: usize, rate: f64) -> f32 {
+    let mut r = rate as f32;
+    if spf == 0 || !r.is_finite() || !point_rate.is_finite() || point_rate <= 0.0 {
+        return r;
+    }
+    let spf = spf as f64;
+    for _ in 0..4 {
+        if r as f64 / point_rate as f64 >= spf && r / point_rate >= spf as f32 {
+            break;
+        }
+        r = f32::from_bits(r.to_bits() + 1);
+    }
+    r
 }
 
 /// A count stored as a 16-bit integer (values above 32,767 keep their unsigned bits).

@@ -12,6 +12,7 @@ agree too (ezc3d does not read MIPS files: those are skipped for it). Exits 1 on
 difference, printing each; prints one line per file and reader otherwise.
 """
 import json
+import subprocess
 import sys
 from pathlib import Path
 
@@ -160,6 +161,13 @@ def check_ezc3d(path, d):
     if labels != d["labels"]:
         problem(name, "ezc3d", f"labels {labels[:5]}... vs {d['labels'][:5]}...")
     pts = e["data"]["points"]  # 4 x points x frames
+    if not d["labels"] and not d["analog_labels"]:
+        # Nothing is stored per frame: ezc3d counts no frame (the header's range is all
+        # that says how many there were; py-c3d and we read it).
+        if pts.shape[1:] != (0, 0):
+            problem(name, "ezc3d", f"points shape {pts.shape} for a file with nothing per frame")
+        print(f"{name:<40} ezc3d  ok (no data per frame: 0 frames)")
+        return
     if pts.shape[2] != d["frames"] or pts.shape[1] != len(d["labels"]):
         problem(name, "ezc3d", f"points shape {pts.shape}")
         return
@@ -202,7 +210,27 @@ def check_ezc3d(path, d):
     print(f"{name:<40} ezc3d  ok" if not any(p_.startswith(name + " [ezc3d]") for p_ in PROBLEMS) else f"{name:<40} ezc3d  DIFFERS")
 
 
+def check_one(json_path):
+    """Checks one dump with both readers in this process; returns the problem count."""
+    d = json.loads(Path(json_path).read_text())
+    path = Path(json_path).parent / d["file"]
+    try:
+        check_pyc3d(path, d)
+    except Exception as ex:  # noqa: BLE001
+        problem(path.name, "c3d", f"raised {type(ex).__name__}: {ex}")
+    if ezc3d is not None:
+        try:
+            check_ezc3d(path, d)
+        except Exception as ex:  # noqa: BLE001
+            problem(path.name, "ezc3d", f"raised {type(ex).__name__}: {ex}")
+    for p in PROBLEMS:
+        print("PROBLEM", p)
+    return len(PROBLEMS)
+
+
 def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "--one":
+        return 1 if check_one(sys.argv[2]) else 0
     if len(sys.argv) != 2:
         print(__doc__)
         return 2
@@ -211,24 +239,20 @@ def main():
     if not pairs:
         print(f"no .json dumps in {folder}")
         return 1
+    # Each file in a child process: ezc3d can abort the process (a C++ exception).
+    failed = 0
     for j in pairs:
-        d = json.loads(j.read_text())
-        path = folder / d["file"]
-        try:
-            check_pyc3d(path, d)
-        except Exception as ex:  # noqa: BLE001
-            problem(path.name, "c3d", f"raised {type(ex).__name__}: {ex}")
-        if ezc3d is not None:
-            try:
-                check_ezc3d(path, d)
-            except Exception as ex:  # noqa: BLE001
-                problem(path.name, "ezc3d", f"raised {type(ex).__name__}: {ex}")
+        r = subprocess.run([sys.executable, __file__, "--one", str(j)], capture_output=True, text=True)
+        sys.stdout.write(r.stdout)
+        if r.returncode != 0:
+            failed += 1
+            if not r.stdout.count("PROBLEM"):
+                tail = (r.stderr.strip().splitlines() or [f"exit {r.returncode}"])[-1]
+                print(f"PROBLEM {j.stem}: a reader aborted the process ({r.returncode}): {tail}")
     if ezc3d is None:
         print("ezc3d not installed: checked with py-c3d only")
-    for p in PROBLEMS:
-        print("PROBLEM", p)
-    print(f"{len(pairs)} files, {len(PROBLEMS)} problems")
-    return 1 if PROBLEMS else 0
+    print(f"{len(pairs)} files, {failed} with problems")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
