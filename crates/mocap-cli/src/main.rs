@@ -31,6 +31,7 @@ macro_rules! out {
 }
 
 mod commands;
+mod html;
 mod sidecar;
 
 use std::process::ExitCode;
@@ -60,6 +61,7 @@ enum Command {
     Info(commands::info::Args),
     Analyze(commands::analyze::Args),
     Report(commands::report::Args),
+    Relabel(commands::relabel::Args),
     Convert(commands::convert::Args),
     Windows(commands::windows::Args),
     Synth(Box<commands::synth::Args>),
@@ -83,6 +85,7 @@ fn main() -> ExitCode {
         Command::Info(a) => commands::info::run(a),
         Command::Analyze(a) => commands::analyze::run(a),
         Command::Report(a) => commands::report::run(a),
+        Command::Relabel(a) => commands::relabel::run(a),
         Command::Convert(a) => commands::convert::run(a),
         Command::Windows(a) => commands::windows::run(a),
         Command::Synth(a) => commands::synth::run(*a),

@@ -4,7 +4,8 @@
 //! `walk.labelled.c3d` -> `walk.labelled.json`. Schema (`format` = "mocap-label-result/1"):
 //! the summary of the run, and per output point its label (null when unlabelled), its
 //! confidence, and the frame ranges of the pieces it was joined from, each with the
-//! confidence of its assignment.
+//! confidence of its assignment and whether a person fixed it (`manual`, set by
+//! `relabel`, whose corrections are listed in `corrections`; absent in older sidecars).
 
 use std::path::{Path, PathBuf};
 
@@ -20,8 +21,11 @@ pub struct PieceRecord {
     pub first: usize,
     /// Last frame (inclusive).
     pub last: usize,
-    /// Confidence of the piece's label.
+    /// Confidence of the piece's label (1 for a piece a person fixed).
     pub confidence: f32,
+    /// The label was given by hand (`relabel`), not by the labeller.
+    #[serde(default)]
+    pub manual: bool,
 }
 
 /// One point of the labelled trial.
@@ -52,6 +56,9 @@ pub struct Sidecar {
     pub frames: usize,
     /// Output points.
     pub points: Vec<PointRecord>,
+    /// Corrections applied by hand (`relabel`), in order; empty for a labeller's output.
+    #[serde(default)]
+    pub corrections: Vec<mocap_io::corrections::Correction>,
 }
 
 /// The sidecar path of a labelled trial path.

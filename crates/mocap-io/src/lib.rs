@@ -21,6 +21,7 @@
 
 pub mod analysis;
 pub mod c3d;
+pub mod corrections;
 mod error;
 mod file;
 pub mod markerset;

@@ -352,6 +352,7 @@ fn sidecar_of(l: &Labelled, input: &Path, model: &str, out: &Trial) -> Sidecar {
                 first: p.first,
                 last: p.last,
                 confidence: p.confidence,
+                manual: false,
             })
             .collect();
         if pieces.is_empty() {
@@ -379,6 +380,7 @@ fn sidecar_of(l: &Labelled, input: &Path, model: &str, out: &Trial) -> Sidecar {
                 first: p.first,
                 last: p.last,
                 confidence: p.confidence,
+                manual: false,
             }],
         });
     }
@@ -389,6 +391,7 @@ fn sidecar_of(l: &Labelled, input: &Path, model: &str, out: &Trial) -> Sidecar {
         rate: out.rate,
         frames: out.frames(),
         points,
+        corrections: Vec::new(),
     }
 }
 
