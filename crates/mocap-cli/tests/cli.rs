@@ -174,3 +174,138 @@ fn report_writes_a_self_contained_page() {
         .is_none());
     assert!(!page.contains("<script src") && !page.contains("<link"));
 }
+
+/// `relabel` applies a corrections file: one correction swaps LKNE and RKNE over 100
+/// frames (both move), the output's sidecar marks the corrected pieces manual, a file
+/// made on another labelling is refused naming the problem, and a report of a trial
+/// whose label is markup carries it only as escaped text.
+#[test]
+fn relabel_applies_corrections_and_the_report_escapes_labels() {
+    let d = tempfile::tempdir().unwrap();
+    let s = sample();
+    let o = run(&["info", "--json", s.to_str().unwrap()]);
+    let info: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let labels: Vec<String> = info["labels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap().to_string())
+        .collect();
+    let lkne = labels.iter().position(|l| l == "LKNE").unwrap();
+    let fixes = d.path().join("fixes.json");
+    let write_fixes = |from: &str, to: &str| {
+        let j = serde_json::json!({"format": "mocap-label-fixes/1", "trial": "x", "frames": 721,
+            "corrections": [{"point": lkne, "first": 0, "last": 99, "from": from, "to": to}]});
+        std::fs::write(&fixes, j.to_string()).unwrap();
+    };
+    write_fixes("LKNE", "RKNE");
+    let out = d.path().join("fixed.c3d");
+    let o = run(&[
+        "relabel",
+        s.to_str().unwrap(),
+        fixes.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["corrections"][0]["moved"], 100);
+    assert_eq!(v["corrections"][0]["exchanged"], 100);
+    let side: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("fixed.json")).unwrap())
+            .unwrap();
+    assert_eq!(side["corrections"].as_array().unwrap().len(), 1);
+    let rkne = side["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["label"] == "RKNE")
+        .unwrap();
+    let manual: Vec<bool> = rkne["pieces"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["manual"].as_bool().unwrap())
+        .collect();
+    assert!(manual.contains(&true), "{rkne}");
+    // The swap is real: the knees' heights exchange over the first 100 frames only.
+    let trc = d.path().join("fixed.trc");
+    assert!(
+        run(&["convert", out.to_str().unwrap(), trc.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let src_trc = d.path().join("src.trc");
+    assert!(
+        run(&["convert", s.to_str().unwrap(), src_trc.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let row = |path: &Path, frame: usize| -> Vec<String> {
+        let text = std::fs::read_to_string(path).unwrap();
+        text.lines()
+            .nth(5 + frame)
+            .unwrap()
+            .split('\t')
+            .map(String::from)
+            .collect()
+    };
+    let rk = labels.iter().position(|l| l == "RKNE").unwrap();
+    let (a, b) = (row(&src_trc, 50), row(&trc, 50));
+    assert_eq!(b[2 + 3 * lkne..5 + 3 * lkne], a[2 + 3 * rk..5 + 3 * rk]);
+    assert_eq!(b[2 + 3 * rk..5 + 3 * rk], a[2 + 3 * lkne..5 + 3 * lkne]);
+    let (a, b) = (row(&src_trc, 300), row(&trc, 300));
+    assert_eq!(b[2 + 3 * lkne..5 + 3 * lkne], a[2 + 3 * lkne..5 + 3 * lkne]);
+    // Made on another labelling: refused, naming the correction.
+    write_fixes("RKNE", "LKNE");
+    let o = run(&[
+        "relabel",
+        s.to_str().unwrap(),
+        fixes.to_str().unwrap(),
+        "-o",
+        d.path().join("x.c3d").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("correction 0"), "{}", stderr(&o));
+    // Never over the input.
+    write_fixes("LKNE", "RKNE");
+    let o = run(&[
+        "relabel",
+        out.to_str().unwrap(),
+        fixes.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    // A label that is markup.
+    write_fixes("LKNE", "</script><img src=x onerror=alert(1)>");
+    let hostile = d.path().join("hostile.c3d");
+    assert!(run(&[
+        "relabel",
+        s.to_str().unwrap(),
+        fixes.to_str().unwrap(),
+        "-o",
+        hostile.to_str().unwrap()
+    ])
+    .status
+    .success());
+    let html = d.path().join("h.html");
+    assert!(run(&[
+        "report",
+        hostile.to_str().unwrap(),
+        "-o",
+        html.to_str().unwrap()
+    ])
+    .status
+    .success());
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(!page.contains("<img") && !page.contains("</script><img"));
+    assert!(page.contains("&lt;img src=x onerror=alert(1)&gt;"));
+    assert!(page.contains("<canvas id=\"view\"") && page.contains("id=\"mocap-data\""));
+    assert_eq!(
+        page.matches("</script>").count(),
+        2,
+        "only the page's own scripts end"
+    );
+}

@@ -6,7 +6,8 @@
 //! The caller labels that unlabelled trial with any labeller and gives back one label
 //! (or none) and a confidence per piece; [`score`] compares them with the truth on every
 //! marker-frame and returns [`Scores`] (accuracy, precision, recall, macro F1, ghost
-//! rejection, expected calibration error, per-label figures and the most confused pairs).
+//! rejection, expected calibration error with its reliability bins, per-label figures
+//! and the most confused pairs).
 //!
 //! The crate knows nothing of networks: it is the yardstick, so it depends only on
 //! `mocap-io`.
@@ -16,4 +17,6 @@ mod corrupt;
 mod score;
 
 pub use corrupt::{prepare, Corruption, EvalCase, PieceTruth};
-pub use score::{score, Accumulator, Confusion, Counts, LabelScore, Prediction, Scores};
+pub use score::{
+    score, Accumulator, Confusion, Counts, LabelScore, Prediction, ReliabilityBin, Scores,
+};

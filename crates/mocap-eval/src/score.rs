@@ -42,6 +42,22 @@ pub struct Confusion {
     pub frames: u64,
 }
 
+/// One bin of the reliability diagram: the marker-frames given a label whose confidence
+/// falls in `[lower, upper)` (the last bin includes 1).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ReliabilityBin {
+    /// Lower edge of the confidence bin.
+    pub lower: f64,
+    /// Upper edge of the confidence bin.
+    pub upper: f64,
+    /// Marker-frames given a label with a confidence in this bin.
+    pub frames: u64,
+    /// Their mean confidence (`None` when the bin is empty).
+    pub mean_confidence: Option<f64>,
+    /// The fraction of them labelled correctly (`None` when the bin is empty).
+    pub accuracy: Option<f64>,
+}
+
 /// All figures of an evaluation.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct Scores {
@@ -58,9 +74,11 @@ pub struct Scores {
     /// Expected calibration error of the confidences (10 equal-width bins) over the
     /// marker-frames given a label.
     pub ece: f64,
+    /// The 10 equal-width confidence bins behind `ece` (0-0.1, ..., 0.9-1), lowest first.
+    pub reliability: Vec<ReliabilityBin>,
     /// Per-label figures, by label.
     pub per_label: BTreeMap<String, LabelScore>,
-    /// The most confused pairs, most frames first (at most 10).
+    /// The most confused pairs, most frames first (at most 30).
     pub confused: Vec<Confusion>,
     /// Counts behind the figures.
     pub counts: Counts,
@@ -212,20 +230,29 @@ impl Accumulator {
             })
             .collect();
         confused.sort_by(|a, b| b.frames.cmp(&a.frames).then(a.truth.cmp(&b.truth)));
-        confused.truncate(10);
-        let total: u64 = self.bins.iter().map(|b| b.2).sum();
-        let ece = if total == 0 {
-            0.0
-        } else {
-            self.bins
-                .iter()
-                .filter(|b| b.2 > 0)
-                .map(|(conf, correct, n)| {
-                    let n = *n as f64;
-                    (n / total as f64) * (correct / n - conf / n).abs()
-                })
-                .sum()
-        };
+        confused.truncate(30);
+        let reliability: Vec<ReliabilityBin> = self
+            .bins
+            .iter()
+            .enumerate()
+            .map(|(i, (conf, correct, n))| ReliabilityBin {
+                lower: i as f64 / 10.0,
+                upper: (i + 1) as f64 / 10.0,
+                frames: *n,
+                mean_confidence: (*n > 0).then(|| conf / *n as f64),
+                accuracy: (*n > 0).then(|| correct / *n as f64),
+            })
+            .collect();
+        let total: u64 = reliability.iter().map(|b| b.frames).sum();
+        let ece = reliability
+            .iter()
+            .filter_map(|b| {
+                let (Some(conf), Some(acc)) = (b.mean_confidence, b.accuracy) else {
+                    return None;
+                };
+                Some(b.frames as f64 / total as f64 * (acc - conf).abs())
+            })
+            .sum();
         let c = &self.counts;
         let accuracy = ratio(c.correct, c.true_marker_frames);
         Scores {
@@ -239,6 +266,7 @@ impl Accumulator {
             },
             ghost_rejection: ratio(c.extraneous_rejected, c.extraneous_frames),
             ece,
+            reliability,
             per_label,
             confused,
             counts: c.clone(),
@@ -298,6 +326,62 @@ mod tests {
         // bin 3 (0.35, wrong): 0.35*5; total 25 labelled frames.
         let ece = (0.05 * 10.0 + 0.55 * 10.0 + 0.35 * 5.0) / 25.0;
         assert!((s.ece - ece).abs() < 1e-6, "{} vs {}", s.ece, ece);
+    }
+
+    #[test]
+    fn reliability_bins_known_answers() {
+        let classes: Vec<String> = ["A", "B"].iter().map(|s| s.to_string()).collect();
+        let truth = vec![
+            pt(Some(0), 0, 9),  // 10 frames, called A at 0.95: right
+            pt(Some(1), 0, 29), // 30 frames, called A at 0.91: wrong
+            pt(Some(1), 0, 19), // 20 frames, called B at 0.15: right
+            pt(None, 0, 9),     // 10 ghost frames, called B at 0.05: wrong
+            pt(Some(0), 0, 99), // 100 frames left unlabelled: in no bin
+            pt(Some(0), 0, 4),  // 5 frames, called A at 1.0: right, last bin
+        ];
+        let p = |c: Option<usize>, conf: f32| Prediction {
+            class: c,
+            confidence: conf,
+        };
+        let pred = vec![
+            p(Some(0), 0.95),
+            p(Some(0), 0.91),
+            p(Some(1), 0.15),
+            p(Some(1), 0.05),
+            p(None, 0.99),
+            p(Some(0), 1.0),
+        ];
+        let s = score(&classes, &truth, &pred);
+        let r = &s.reliability;
+        assert_eq!(r.len(), 10);
+        for (i, b) in r.iter().enumerate() {
+            assert!((b.lower - i as f64 * 0.1).abs() < 1e-12);
+            assert!((b.upper - (i + 1) as f64 * 0.1).abs() < 1e-12);
+        }
+        let frames: Vec<u64> = r.iter().map(|b| b.frames).collect();
+        assert_eq!(frames, [10, 20, 0, 0, 0, 0, 0, 0, 0, 45]);
+        assert_eq!(frames.iter().sum::<u64>(), s.counts.predicted);
+        // Bin 0: 10 ghost frames at 0.05, all wrong.
+        assert!((r[0].mean_confidence.unwrap() - 0.05).abs() < 1e-6);
+        assert_eq!(r[0].accuracy, Some(0.0));
+        // Bin 1: 20 frames at 0.15, all right.
+        assert!((r[1].mean_confidence.unwrap() - 0.15).abs() < 1e-6);
+        assert_eq!(r[1].accuracy, Some(1.0));
+        // Empty bins have no mean.
+        assert_eq!(r[5].mean_confidence, None);
+        assert_eq!(r[5].accuracy, None);
+        // Bin 9: 10 at 0.95 (right), 30 at 0.91 (wrong), 5 at 1.0 (right).
+        let conf9 = (10.0 * 0.95 + 30.0 * 0.91 + 5.0 * 1.0) / 45.0;
+        assert!((r[9].mean_confidence.unwrap() - conf9).abs() < 1e-6);
+        assert!((r[9].accuracy.unwrap() - 15.0 / 45.0).abs() < 1e-12);
+        // The ECE is the frame-weighted gap of these bins.
+        let ece = (10.0 * 0.05 + 20.0 * 0.85 + 45.0 * (conf9 - 15.0 / 45.0)) / 75.0;
+        assert!((s.ece - ece).abs() < 1e-6, "{} vs {}", s.ece, ece);
+        // Nothing labelled: ten empty bins and no calibration error.
+        let s = score(&classes, &truth[4..5], &pred[4..5]);
+        assert_eq!(s.reliability.len(), 10);
+        assert!(s.reliability.iter().all(|b| b.frames == 0));
+        assert_eq!(s.ece, 0.0);
     }
 
     #[test]

@@ -605,11 +605,38 @@ const RBAK: Landmark = spread(
     0.05,
 );
 
-/// The built-in landmark of a marker label (`LASI`, `RCA`, `C7`, `RBAK`, ... ;
+/// The CMU / HDM05 set's front waist marker: over the iliac spine like Plug-in Gait's
+/// ASI, 2 cm nearer the midline (a belt marker: 213 mm between the two front waist
+/// markers of CMU subject 85, against about 250 mm for ASI markers).
+const FWT: Landmark = lm(
+    seg::PELVIS,
+    [0.02, 0.03, 0.1],
+    [0.6, 0.1, 0.8],
+    0.012,
+    Pelvis,
+    false,
+);
+
+/// The CMU / HDM05 set's back waist marker: over the posterior iliac spine (105 mm
+/// between the two on CMU subject 85; Plug-in Gait's PSI markers about 100 mm).
+const BWT: Landmark = lm(
+    seg::PELVIS,
+    [-0.168, 0.045, 0.05],
+    [-1.0, 0.2, 0.3],
+    0.008,
+    Pelvis,
+    false,
+);
+
+/// Labels of other marker sets placed at a built-in landmark: the CMU / HDM05 set's
+/// shin (Plug-in Gait's tibia wand position, mid-shank) and right back (RBAK's).
+const SAME_PLACE: &[(&str, &str)] = &[("SHN", "TIB")];
+
+/// The built-in landmark of a marker label (`LASI`, `RCA`, `C7`, `RBAK`, `LFWT`, ... ;
 /// case-insensitive), mirrored for the left side, or `None` when unknown.
 pub fn landmark(label: &str) -> Option<Landmark> {
     let l = label.trim().to_ascii_uppercase();
-    if l == "RBAK" {
+    if l == "RBAK" || l == "RBAC" {
         return Some(RBAK);
     }
     if let Some((_, m)) = MIDLINE.iter().find(|(n, _)| *n == l) {
@@ -621,8 +648,16 @@ pub fn landmark(label: &str) -> Option<Landmark> {
         "L" => false,
         _ => return None,
     };
-    let (_, m) = BILATERAL.iter().find(|(n, _)| *n == rest)?;
-    let m = adjusted(*m);
+    let rest = SAME_PLACE
+        .iter()
+        .find(|(n, _)| *n == rest)
+        .map_or(rest, |(_, same)| *same);
+    let m = match rest {
+        "FWT" => FWT,
+        "BWT" => BWT,
+        _ => BILATERAL.iter().find(|(n, _)| *n == rest)?.1,
+    };
+    let m = adjusted(m);
     Some(if right { m } else { m.mirrored() })
 }
 

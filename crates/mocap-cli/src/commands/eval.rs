@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use mocap_eval::{prepare, Accumulator, Corruption, PieceTruth, Prediction, Scores};
-use mocap_io::{collect_trial_files, read_trial};
+use mocap_io::{atomic_write, collect_trial_files, read_trial, same_file};
 use mocap_model::{select, Labeler, Model};
 use serde::Serialize;
 
@@ -19,9 +19,12 @@ use super::CmdResult;
 #[command(
     after_help = "Truth labels outside the model's marker set count as extraneous (like ghosts). \
 A synthetic trial's <stem>.truth.json sidecar (from `mocap-label synth`) adds per-task figures.\n\n\
-JSON keys: accuracy, precision, recall, f1_macro, ghost_rejection, ece, per_label, confused, counts, \
-per_task, per_file, model, settings.\n\nExamples:\n  mocap-label eval --truth data/pig/*.c3d --json\n  \
-mocap-label eval --truth synth/ --model plug-in-gait --occlude 5 --ghosts 3 --seed 1"
+--html writes one self-contained page (inline SVG and CSS, no script, opens offline) of the same \
+figures: per-label accuracy, confused pairs, a reliability diagram and the per-trial table.\n\n\
+JSON keys: accuracy, precision, recall, f1_macro, ghost_rejection, ece, reliability, per_label, confused, \
+counts, per_task, per_file, model, markerset, settings.\n\nExamples:\n  mocap-label eval --truth data/pig/*.c3d --json\n  \
+mocap-label eval --truth synth/ --model plug-in-gait --occlude 5 --ghosts 3 --seed 1\n  \
+mocap-label eval --truth synth/ --occlude 2 --ghosts 1 --seed 1 --html eval.html"
 )]
 pub struct Args {
     /// Labelled trials (files or folders).
@@ -44,34 +47,42 @@ pub struct Args {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Also write a self-contained HTML page of the results (headline figures,
+    /// per-label accuracy, confused pairs, reliability diagram, per-trial table).
+    #[arg(long, value_name = "FILE")]
+    html: Option<PathBuf>,
 }
 
+/// One truth file's figures (`per_file` in the JSON).
 #[derive(Serialize)]
-struct FileRow {
-    path: String,
-    task: Option<String>,
-    accuracy: Option<f64>,
-    ghost_rejection: Option<f64>,
-    pieces: usize,
-    error: Option<String>,
+pub(crate) struct FileRow {
+    pub(crate) path: String,
+    pub(crate) task: Option<String>,
+    pub(crate) accuracy: Option<f64>,
+    pub(crate) ghost_rejection: Option<f64>,
+    pub(crate) pieces: usize,
+    pub(crate) error: Option<String>,
 }
 
+/// One task's figures (`per_task` in the JSON).
 #[derive(Serialize)]
-struct TaskRow {
-    trials: u64,
-    accuracy: f64,
-    ghost_rejection: f64,
-    f1_macro: f64,
+pub(crate) struct TaskRow {
+    pub(crate) trials: u64,
+    pub(crate) accuracy: f64,
+    pub(crate) ghost_rejection: f64,
+    pub(crate) f1_macro: f64,
 }
 
+/// Everything `eval --json` prints; `--html` draws the same.
 #[derive(Serialize)]
-struct Report {
+pub(crate) struct Report {
     #[serde(flatten)]
-    scores: Scores,
-    model: String,
-    per_task: BTreeMap<String, TaskRow>,
-    per_file: Vec<FileRow>,
-    settings: Corruption,
+    pub(crate) scores: Scores,
+    pub(crate) model: String,
+    pub(crate) markerset: String,
+    pub(crate) per_task: BTreeMap<String, TaskRow>,
+    pub(crate) per_file: Vec<FileRow>,
+    pub(crate) settings: Corruption,
 }
 
 fn task_of(path: &std::path::Path) -> Option<String> {
@@ -86,6 +97,11 @@ pub fn run(args: Args) -> CmdResult {
     let files = collect_trial_files(&args.truth);
     if files.is_empty() {
         return Err("no trial files found in --truth".into());
+    }
+    if let Some(out) = &args.html {
+        if files.iter().any(|f| same_file(f, out)) {
+            return Err(format!("refusing to overwrite the input file {}", out.display()).into());
+        }
     }
     let mut labeler: Option<Labeler> = None;
     let mut acc: Option<Accumulator> = None;
@@ -202,6 +218,7 @@ pub fn run(args: Args) -> CmdResult {
     let scores = acc.finish();
     let report = Report {
         model: lab.model().meta().name.clone(),
+        markerset: lab.model().meta().markerset.name.clone(),
         per_task: per_task
             .into_iter()
             .map(|(k, a)| {
@@ -226,6 +243,11 @@ pub fn run(args: Args) -> CmdResult {
         },
         scores,
     };
+    if let Some(out) = &args.html {
+        let page = super::eval_html::page(&report);
+        atomic_write(out, page.as_bytes()).map_err(|e| e.in_file(out))?;
+        eprintln!("wrote {}", out.display());
+    }
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -4,6 +4,7 @@ pub mod analyze;
 pub mod batch;
 pub mod convert;
 pub mod eval;
+pub mod eval_html;
 pub mod info;
 pub mod label;
 pub mod models;

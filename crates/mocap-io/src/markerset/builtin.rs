@@ -77,6 +77,66 @@ pub(super) const PLUG_IN_GAIT: &[(&str, &str)] = &[
     ("RTOE", "right toe (second metatarsal head)"),
 ];
 
+/// The 41-marker Vicon full-body set of the CMU Graphics Lab and HDM05 databases (and of
+/// many animation and sports labs): Plug-in Gait's head, trunk and arms with RBAC for
+/// RBAK, four waist markers for the iliac spines, the shank for the tibia and the fifth
+/// metatarsal. Order as the CMU marker placement guide lists them.
+pub(super) const CMU_41: &[(&str, &str)] = &[
+    ("LFHD", "left front head"),
+    ("RFHD", "right front head"),
+    ("LBHD", "left back head"),
+    ("RBHD", "right back head"),
+    ("C7", "seventh cervical vertebra"),
+    ("T10", "tenth thoracic vertebra"),
+    ("CLAV", "clavicle (jugular notch)"),
+    ("STRN", "sternum (xiphoid process)"),
+    ("RBAC", "right back (scapula, asymmetry marker)"),
+    ("LSHO", "left shoulder (acromio-clavicular joint)"),
+    ("LUPA", "left upper arm"),
+    ("LELB", "left elbow (lateral epicondyle)"),
+    ("LFRM", "left forearm"),
+    ("LWRA", "left wrist, thumb side"),
+    ("LWRB", "left wrist, little-finger side"),
+    ("LFIN", "left finger (second metacarpal head)"),
+    ("RSHO", "right shoulder (acromio-clavicular joint)"),
+    ("RUPA", "right upper arm"),
+    ("RELB", "right elbow (lateral epicondyle)"),
+    ("RFRM", "right forearm"),
+    ("RWRA", "right wrist, thumb side"),
+    ("RWRB", "right wrist, little-finger side"),
+    ("RFIN", "right finger (second metacarpal head)"),
+    (
+        "LFWT",
+        "left front waist (over the anterior superior iliac spine)",
+    ),
+    (
+        "RFWT",
+        "right front waist (over the anterior superior iliac spine)",
+    ),
+    (
+        "LBWT",
+        "left back waist (over the posterior superior iliac spine)",
+    ),
+    (
+        "RBWT",
+        "right back waist (over the posterior superior iliac spine)",
+    ),
+    ("LTHI", "left thigh (lateral, lower third)"),
+    ("LKNE", "left knee (lateral epicondyle)"),
+    ("LSHN", "left shin (lateral, mid-shank)"),
+    ("LANK", "left ankle (lateral malleolus)"),
+    ("LHEE", "left heel (calcaneus)"),
+    ("LMT5", "left fifth metatarsal head"),
+    ("LTOE", "left toe (second metatarsal head)"),
+    ("RTHI", "right thigh (lateral, lower third)"),
+    ("RKNE", "right knee (lateral epicondyle)"),
+    ("RSHN", "right shin (lateral, mid-shank)"),
+    ("RANK", "right ankle (lateral malleolus)"),
+    ("RHEE", "right heel (calcaneus)"),
+    ("RMT5", "right fifth metatarsal head"),
+    ("RTOE", "right toe (second metatarsal head)"),
+];
+
 /// Alternative spellings of built-in labels found in real files (e.g. the c3d.org NexGen
 /// Plug-in Gait sample writes LFRA/RFRA for the forearm markers; IOR exports drop the
 /// final S of the iliac spines).

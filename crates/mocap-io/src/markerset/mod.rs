@@ -131,7 +131,7 @@ pub struct MarkerSet {
 }
 
 /// Names of the built-in marker sets.
-pub const BUILTIN_SETS: &[&str] = &["ior-full", "ior-lower", "plug-in-gait"];
+pub const BUILTIN_SETS: &[&str] = &["ior-full", "ior-lower", "plug-in-gait", "cmu-41"];
 
 impl MarkerSet {
     /// A set of the given markers, without substitutes.
@@ -216,14 +216,15 @@ impl MarkerSet {
         Ok(())
     }
 
-    /// A built-in set by name (`ior-full`, `ior-lower`, `plug-in-gait`; `pig` is accepted
-    /// for `plug-in-gait`), case-insensitive.
+    /// A built-in set by name (`ior-full`, `ior-lower`, `plug-in-gait`, `cmu-41`; `pig`
+    /// is accepted for `plug-in-gait`, `cmu` for `cmu-41`), case-insensitive.
     pub fn builtin(name: &str) -> Result<MarkerSet> {
         let n = name.trim().to_ascii_lowercase();
         let defs: &[(&str, &str)] = match n.as_str() {
             "ior-full" => builtin::IOR_FULL,
             "ior-lower" => &builtin::IOR_FULL[..26],
             "plug-in-gait" | "pig" => builtin::PLUG_IN_GAIT,
+            "cmu-41" | "cmu" => builtin::CMU_41,
             _ => {
                 return Err(Error::MarkerSet(format!(
                     "unknown built-in marker set {name:?} (built-in: {})",
@@ -233,6 +234,7 @@ impl MarkerSet {
         };
         let canonical = match n.as_str() {
             "pig" => "plug-in-gait",
+            "cmu" => "cmu-41",
             other => other,
         };
         let mut set = MarkerSet::new(
