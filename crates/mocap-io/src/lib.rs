@@ -33,5 +33,7 @@ mod walk;
 
 pub use error::{Error, Result};
 pub use file::{atomic_write, read_trial, same_file, write_trial, write_trial_checked, Format};
-pub use trial::{bare_label, is_generic_label, AnalogData, Event, FormatExtra, Trial};
+pub use trial::{
+    bare_label, is_generic_label, subject_prefix, AnalogData, Event, FormatExtra, Trial,
+};
 pub use walk::collect_trial_files;

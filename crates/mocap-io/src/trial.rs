@@ -364,6 +364,29 @@ pub fn bare_label(label: &str) -> &str {
     }
 }
 
+/// The subject prefix that every prefixed label of a trial shares (`"Male"` for
+/// `Male:LFHD`, `Male:RFHD`, ...), or `None` when no label has one or the labels name
+/// several subjects. Labelling writes it back in front of the labels it gives.
+pub fn subject_prefix(labels: &[String]) -> Option<&str> {
+    let mut prefix: Option<&str> = None;
+    for l in labels {
+        let l = l.trim();
+        let Some(i) = l.rfind(':') else {
+            continue;
+        };
+        let p = l[..i].trim();
+        if p.is_empty() || is_generic_label(l) {
+            continue;
+        }
+        match prefix {
+            None => prefix = Some(p),
+            Some(q) if q == p => {}
+            Some(_) => return None,
+        }
+    }
+    prefix
+}
+
 /// Whether a label is generic (carries no marker identity): empty, "*12", "M003",
 /// "Unlabeled 3", "Channel012", "Mk19", "100000", "Point4", "V_..." not included.
 pub fn is_generic_label(label: &str) -> bool {
@@ -402,6 +425,17 @@ pub fn is_generic_label(label: &str) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn subject_prefixes() {
+        let l = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            subject_prefix(&l(&["Male:LFHD", "Male:RFHD", "*3"])),
+            Some("Male")
+        );
+        assert_eq!(subject_prefix(&l(&["LFHD", "RFHD"])), None);
+        assert_eq!(subject_prefix(&l(&["A:LFHD", "B:LFHD"])), None);
+    }
 
     #[test]
     fn labels() {

@@ -142,7 +142,8 @@ pub struct Labelled {
 
 impl Labelled {
     /// The labelled trial: one point per label that received a piece (marker-set order,
-    /// its pieces joined; samples, residuals and camera masks from the pieces), then one
+    /// its pieces joined; samples, residuals and camera masks from the pieces; with the
+    /// subject prefix the input's labels share, [`mocap_io::subject_prefix`]), then one
     /// point per unlabelled piece named `*1`, `*2`, ... Rate, units, first frame, analog
     /// data, events, parameters and format extras are those of the input trial.
     pub fn to_trial(&self) -> Trial {
@@ -170,6 +171,8 @@ impl Labelled {
             .collect();
         let frames = self.split.frames();
         let n = used.len() + unl.len();
+        // A single subject's prefix (`Male:LFHD`) is written back as the input had it.
+        let prefix = mocap_io::subject_prefix(&self.input.labels).map(|p| format!("{p}:"));
         let mut out = self.input.clone();
         out.points = Array3::from_elem((frames, n, 3), f32::NAN);
         out.residuals = ndarray::Array2::from_elem((frames, n), -1.0);
@@ -177,7 +180,10 @@ impl Labelled {
         out.labels = Vec::with_capacity(n);
         out.descriptions = Vec::with_capacity(n);
         for (k, &l) in used.iter().enumerate() {
-            out.labels.push(self.labels[l].clone());
+            out.labels.push(match &prefix {
+                Some(p) => format!("{p}{}", self.labels[l]),
+                None => self.labels[l].clone(),
+            });
             let desc = self
                 .pieces
                 .iter()

@@ -5,6 +5,7 @@ use mocap_io::Trial;
 
 use crate::builtin;
 use crate::error::{ModelError, Result};
+use crate::labeler::{LabelSettings, Labeler, Labelled};
 
 /// The built-in model chosen for a trial, and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,11 +19,13 @@ pub struct Choice {
 /// Chooses the built-in model whose marker set fits `trial` best.
 ///
 /// When the trial carries labels that name at least half the markers of some model's set,
-/// the model with the best label-match score wins ([`MarkerSet::match_labels`]). Otherwise
-/// the choice is by marker count: the median number of visible trajectories per frame
-/// (over frames with data; robust to short ghosts) is compared with each set's size and
-/// the closest set wins (on a tie, the larger set). `markerset`, when given, restricts
-/// the choice to models of that set.
+/// the model with the best label-match score wins ([`MarkerSet::match_labels`]).
+/// Otherwise the choice is by fit: every candidate labels the same sample of the trial
+/// (the [`FIT_SAMPLE_S`] seconds with the most visible markers, one pass) and the model
+/// that explains it best wins ([`fit_score`]: the share of the sample's marker-frames it
+/// labels, weighted by confidence, times the share of its set's labels it uses; marker
+/// counts alone cannot tell Plug-in Gait's 39 from the CMU set's 41). `markerset`, when
+/// given, restricts the choice to models of that set.
 pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> {
     let mut candidates: Vec<(String, MarkerSet)> = Vec::new();
     for name in builtin::names() {
@@ -57,32 +60,105 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
             reason: format!("its labels match the {} set (score {score:.2})", set.name),
         });
     }
-    // By marker count.
-    let mut counts: Vec<usize> = trial
-        .visible_per_frame()
-        .into_iter()
-        .filter(|c| *c > 0)
-        .collect();
-    counts.sort_unstable();
-    let median = counts.get(counts.len() / 2).copied().unwrap_or(0);
-    let (i, _) = candidates
+    // By fit.
+    if candidates.len() == 1 {
+        let (name, set) = &candidates[0];
+        return Ok(Choice {
+            name: name.clone(),
+            reason: format!("the only built-in model of the {} set", set.name),
+        });
+    }
+    let sample = fit_sample(trial);
+    let mut scored: Vec<(f64, usize)> = Vec::with_capacity(candidates.len());
+    for (i, (name, _)) in candidates.iter().enumerate() {
+        let settings = LabelSettings {
+            refine_still: false,
+            threads: 1,
+            ..LabelSettings::default()
+        };
+        let labeler = Labeler::new(builtin::load(name)?, settings)?;
+        let labelled = labeler.label(&sample)?;
+        scored.push((fit_score(&labelled, &sample), i));
+    }
+    scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let (best, i) = scored[0];
+    let others: Vec<String> = scored[1..]
         .iter()
-        .enumerate()
-        .map(|(i, (_, s))| {
-            (
-                i,
-                (s.len() as i64 - median as i64).abs() * 2 - (s.len() > median) as i64,
-            )
-        })
-        .min_by_key(|(_, d)| *d)
-        .unwrap_or((0, 0));
+        .map(|(s, j)| format!("{} {s:.2}", candidates[*j].0))
+        .collect();
     let (name, set) = &candidates[i];
+    let mut reason = format!(
+        "no labels name a set; of the built-in models it explains a {:.1} s sample best with its {} markers (fit {best:.2}",
+        sample.frames() as f64 / sample.rate.max(1e-9),
+        set.len()
+    );
+    if !others.is_empty() {
+        reason.push_str(&format!("; {}", others.join(", ")));
+    }
+    reason.push(')');
     Ok(Choice {
         name: name.clone(),
-        reason: format!(
-            "median {median} visible markers per frame, closest to the {} markers of {}",
-            set.len(),
-            set.name
-        ),
+        reason,
     })
+}
+
+/// Seconds of the trial that the candidate models label to judge their fit.
+pub const FIT_SAMPLE_S: f64 = 2.0;
+
+/// The [`FIT_SAMPLE_S`] seconds of `trial` with the most visible markers (the whole
+/// trial when shorter), labels cleared.
+fn fit_sample(trial: &Trial) -> Trial {
+    let nf = trial.frames();
+    let rate = if trial.rate.is_finite() && trial.rate > 0.0 {
+        trial.rate
+    } else {
+        100.0
+    };
+    let len = ((FIT_SAMPLE_S * rate).round() as usize).clamp(1, nf.max(1));
+    let counts = trial.visible_per_frame();
+    let mut best = (0usize, 0usize);
+    let mut sum: usize = counts.iter().take(len).sum();
+    best.1 = sum;
+    for start in 1..=nf.saturating_sub(len) {
+        sum = sum + counts[start + len - 1] - counts[start - 1];
+        if sum > best.1 {
+            best = (start, sum);
+        }
+    }
+    let end = (best.0 + len).min(nf);
+    let mut t = Trial::new(end - best.0, trial.n_points(), rate);
+    t.units = trial.units.clone();
+    t.points
+        .assign(&trial.points.slice(ndarray::s![best.0..end, .., ..]));
+    t.residuals
+        .assign(&trial.residuals.slice(ndarray::s![best.0..end, ..]));
+    t.camera_masks
+        .assign(&trial.camera_masks.slice(ndarray::s![best.0..end, ..]));
+    t
+}
+
+/// How well a labelling explains its trial, in [0, 1]: the confidence-weighted share of
+/// the visible marker-frames that got a label, times the share of the model's labels
+/// that were used. A model of another marker set labels fewer trajectories, or leaves
+/// labels of its set unused, or is less sure.
+pub fn fit_score(labelled: &Labelled, trial: &Trial) -> f64 {
+    let visible: usize = trial.visible_per_frame().iter().sum();
+    if visible == 0 || labelled.labels.is_empty() {
+        return 0.0;
+    }
+    let mut explained = 0.0f64;
+    let mut used = vec![false; labelled.labels.len()];
+    for p in &labelled.pieces {
+        if let Some(l) = p.label {
+            let frames = (p.first..=p.last)
+                .filter(|&f| trial.is_visible(f, p.source))
+                .count();
+            explained += frames as f64 * p.confidence as f64;
+            if let Some(u) = used.get_mut(l) {
+                *u = true;
+            }
+        }
+    }
+    let share_used = used.iter().filter(|u| **u).count() as f64 / used.len() as f64;
+    (explained / visible as f64).min(1.0) * share_used
 }

@@ -628,16 +628,45 @@ const BWT: Landmark = lm(
     false,
 );
 
-/// Labels of other marker sets placed at a built-in landmark: the CMU / HDM05 set's
-/// shin (Plug-in Gait's tibia wand position, mid-shank) and right back (RBAK's).
-const SAME_PLACE: &[(&str, &str)] = &[("SHN", "TIB")];
+/// The CMU / HDM05 set's shin marker: on the lateral shank, nearer the knee than
+/// Plug-in Gait's tibia wand (knee to shin 206 mm, shin to ankle 260 mm on CMU subject
+/// 85), placed by eye.
+const SHN: Landmark = free(
+    lm(
+        seg::TIBIA_R,
+        [0.005, -0.185, 0.06],
+        [0.2, 0.0, 1.0],
+        0.008,
+        Shank,
+        false,
+    ),
+    0.0,
+    0.05,
+);
+
+/// The CMU / HDM05 set's right back marker: on the scapula like RBAK, lower and
+/// further out (175 mm from C7 and 136 mm from RSHO on CMU subject 85).
+const RBAC: Landmark = spread(
+    lm(
+        seg::TORSO,
+        [-0.1, 0.3, 0.09],
+        [-1.0, 0.0, 0.3],
+        0.01,
+        Trunk,
+        false,
+    ),
+    0.05,
+);
 
 /// The built-in landmark of a marker label (`LASI`, `RCA`, `C7`, `RBAK`, `LFWT`, ... ;
 /// case-insensitive), mirrored for the left side, or `None` when unknown.
 pub fn landmark(label: &str) -> Option<Landmark> {
     let l = label.trim().to_ascii_uppercase();
-    if l == "RBAK" || l == "RBAC" {
+    if l == "RBAK" {
         return Some(RBAK);
+    }
+    if l == "RBAC" {
+        return Some(RBAC);
     }
     if let Some((_, m)) = MIDLINE.iter().find(|(n, _)| *n == l) {
         return Some(adjusted(*m));
@@ -648,13 +677,10 @@ pub fn landmark(label: &str) -> Option<Landmark> {
         "L" => false,
         _ => return None,
     };
-    let rest = SAME_PLACE
-        .iter()
-        .find(|(n, _)| *n == rest)
-        .map_or(rest, |(_, same)| *same);
     let m = match rest {
         "FWT" => FWT,
         "BWT" => BWT,
+        "SHN" => SHN,
         _ => BILATERAL.iter().find(|(n, _)| *n == rest)?.1,
     };
     let m = adjusted(m);
