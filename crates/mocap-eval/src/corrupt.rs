@@ -188,13 +188,14 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
     }
     runs.shuffle(&mut rng);
 
-    let mut out = Trial::new(nf, 0, truth.rate);
+    // Every piece becomes one point of the case; the arrays are made once (pushing
+    // point by point would copy the trial once per piece).
+    let mut out = Trial::new(nf, runs.len(), truth.rate);
     out.units = truth.units.clone();
     out.first_frame = truth.first_frame;
     let mut truth_out = Vec::with_capacity(runs.len());
-    let mut data = Array2::<f32>::from_elem((nf, 3), f32::NAN);
     for (i, r) in runs.iter().enumerate() {
-        data.fill(f32::NAN);
+        out.labels[i] = format!("*{i}");
         for f in r.first..=r.last {
             let (p, off, jitter) = match (r.source, r.ghost_of) {
                 (Some(p), _) => (p, [0.0; 3], c.noise_mm * mm),
@@ -202,18 +203,16 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
                 (None, None) => continue,
             };
             let Some(v) = truth.point(f, p) else { continue };
+            let mut sample = [0.0f32; 3];
             for k in 0..3 {
                 let noise = if jitter > 0.0 {
                     gauss(&mut rng) * jitter
                 } else {
                     0.0
                 };
-                data[[f, k]] = (v[k] as f64 + off[k] + noise) as f32;
+                sample[k] = (v[k] as f64 + off[k] + noise) as f32;
             }
-        }
-        // The push cannot fail: data has the trial's frame count.
-        if out.push_point(format!("*{i}"), data.view()).is_err() {
-            continue;
+            out.set_point(f, i, Some(sample));
         }
         truth_out.push(PieceTruth {
             class: r.source.and_then(|p| classes[p]),

@@ -28,6 +28,11 @@ pub const REGISTRY: &[Entry] = &[
         include_str!("../models/ior-lower/model.json"),
         include_bytes!("../models/ior-lower/model.safetensors"),
     ),
+    (
+        "cmu-41",
+        include_str!("../models/cmu-41/model.json"),
+        include_bytes!("../models/cmu-41/model.safetensors"),
+    ),
 ];
 
 /// Names of the built-in models.

@@ -73,7 +73,6 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     for (i, (name, _)) in candidates.iter().enumerate() {
         let settings = LabelSettings {
             refine_still: false,
-            threads: 1,
             ..LabelSettings::default()
         };
         let labeler = Labeler::new(builtin::load(name)?, settings)?;
@@ -102,8 +101,10 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     })
 }
 
-/// Seconds of the trial that the candidate models label to judge their fit.
-pub const FIT_SAMPLE_S: f64 = 2.0;
+/// Seconds of the trial that the candidate models label to judge their fit (about
+/// 0.1-0.15 s of labelling per candidate for a 40-marker trial on two cores; give
+/// `--model` to skip the choice).
+pub const FIT_SAMPLE_S: f64 = 1.0;
 
 /// The [`FIT_SAMPLE_S`] seconds of `trial` with the most visible markers (the whole
 /// trial when shorter), labels cleared.
