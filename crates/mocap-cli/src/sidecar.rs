@@ -28,6 +28,14 @@ pub struct PieceRecord {
     pub manual: bool,
 }
 
+/// The frame-weighted mean confidence of `pieces` (0 for none).
+pub fn weighted_confidence(pieces: &[PieceRecord]) -> f32 {
+    let frames = |q: &PieceRecord| (q.last + 1).saturating_sub(q.first) as f64;
+    let w: f64 = pieces.iter().map(frames).sum();
+    let sum: f64 = pieces.iter().map(|q| frames(q) * q.confidence as f64).sum();
+    (sum / w.max(1.0)) as f32
+}
+
 /// One point of the labelled trial.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct PointRecord {

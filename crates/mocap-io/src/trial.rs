@@ -231,6 +231,26 @@ impl Trial {
         self.point(f, p).is_some()
     }
 
+    /// The runs of consecutive frames in which point `p` is visible, as `(first, last)`
+    /// (inclusive, 0-based); empty when `p` is out of range.
+    pub fn visible_runs(&self, p: usize) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        let nf = self.frames();
+        let mut f = 0;
+        while f < nf {
+            if !self.is_visible(f, p) {
+                f += 1;
+                continue;
+            }
+            let a = f;
+            while f < nf && self.is_visible(f, p) {
+                f += 1;
+            }
+            out.push((a, f - 1));
+        }
+        out
+    }
+
     /// The frames x points visibility matrix.
     pub fn visibility(&self) -> Array2<bool> {
         let (nf, np) = (self.frames(), self.n_points());
@@ -459,6 +479,8 @@ mod tests {
         let p = t.push_point("A", d.view()).unwrap();
         assert_eq!(p, 0);
         assert_eq!(t.data_range(), Some((2, 3)));
+        assert_eq!(t.visible_runs(0), vec![(2, 3)]);
+        assert!(t.visible_runs(5).is_empty());
         assert_eq!(t.visible_per_frame(), vec![0, 0, 1, 1, 0]);
         assert_eq!(t.residuals[[2, 0]], 0.0);
         assert_eq!(t.residuals[[0, 0]], -1.0);

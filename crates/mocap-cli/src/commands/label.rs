@@ -358,16 +358,10 @@ fn sidecar_of(l: &Labelled, input: &Path, model: &str, out: &Trial) -> Sidecar {
         if pieces.is_empty() {
             continue;
         }
-        let w: f64 = pieces.iter().map(|p| (p.last + 1 - p.first) as f64).sum();
-        let conf = pieces
-            .iter()
-            .map(|p| (p.last + 1 - p.first) as f64 * p.confidence as f64)
-            .sum::<f64>()
-            / w.max(1.0);
         points.push(PointRecord {
             index: points.len(),
             label: Some(name.clone()),
-            confidence: conf as f32,
+            confidence: sidecar::weighted_confidence(&pieces),
             pieces,
         });
     }

@@ -35,24 +35,6 @@ pub struct Args {
     json: bool,
 }
 
-/// Visible runs `(first, last)` of point `p`.
-fn runs(trial: &Trial, p: usize) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    let mut f = 0;
-    while f < trial.frames() {
-        if !trial.is_visible(f, p) {
-            f += 1;
-            continue;
-        }
-        let a = f;
-        while f < trial.frames() && trial.is_visible(f, p) {
-            f += 1;
-        }
-        out.push((a, f - 1));
-    }
-    out
-}
-
 /// The sidecar of the corrected trial: per point its runs, those that corrections
 /// touched marked manual (confidence 1), the others with the confidence the input's
 /// sidecar gave that frame of that point.
@@ -77,7 +59,8 @@ fn corrected_sidecar(
     };
     let points = (0..out.n_points())
         .map(|p| {
-            let pieces: Vec<PieceRecord> = runs(out, p)
+            let pieces: Vec<PieceRecord> = out
+                .visible_runs(p)
                 .into_iter()
                 .map(|(first, last)| {
                     let prior = was_manual(p, first);
@@ -94,17 +77,11 @@ fn corrected_sidecar(
                     }
                 })
                 .collect();
-            let w: f64 = pieces.iter().map(|q| (q.last + 1 - q.first) as f64).sum();
-            let conf = pieces
-                .iter()
-                .map(|q| (q.last + 1 - q.first) as f64 * q.confidence as f64)
-                .sum::<f64>()
-                / w.max(1.0);
             let label = out.labels[p].trim();
             PointRecord {
                 index: p,
                 label: (!is_generic_label(label)).then(|| label.to_string()),
-                confidence: conf as f32,
+                confidence: sidecar::weighted_confidence(&pieces),
                 pieces,
             }
         })

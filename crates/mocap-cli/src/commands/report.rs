@@ -35,25 +35,6 @@ pub struct Args {
 
 use crate::html::escape as esc;
 
-/// Visible runs `(first, last)` of point `p`.
-fn runs(trial: &Trial, p: usize) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    let nf = trial.frames();
-    let mut f = 0;
-    while f < nf {
-        if !trial.is_visible(f, p) {
-            f += 1;
-            continue;
-        }
-        let a = f;
-        while f < nf && trial.is_visible(f, p) {
-            f += 1;
-        }
-        out.push((a, f - 1));
-    }
-    out
-}
-
 /// The record of point `p` from the trial alone: its label and visible runs.
 fn record_from_trial(trial: &Trial, p: usize) -> PointRecord {
     let label = trial.labels[p].trim().to_string();
@@ -61,7 +42,8 @@ fn record_from_trial(trial: &Trial, p: usize) -> PointRecord {
         index: p,
         label: (!is_generic_label(&label)).then_some(label),
         confidence: f32::NAN,
-        pieces: runs(trial, p)
+        pieces: trial
+            .visible_runs(p)
             .into_iter()
             .map(|(first, last)| PieceRecord {
                 first,
