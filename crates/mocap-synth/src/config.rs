@@ -28,11 +28,16 @@ pub enum Task {
     Pirouette,
     /// Running back and forth.
     Run,
+    /// Standing with the arms moving through their range: punching, reaching, waving,
+    /// overhead, with the trunk turning (`side`: which arm leads; `both` moves both).
+    /// Not in [`TASKS`]: named in a mix (`--tasks gait,arms`).
+    Arms,
     /// Replay of joint angles from an OpenSim .mot file.
     Replay,
 }
 
-/// All parametric tasks, in command-line order.
+/// The parametric tasks a trial is drawn from when no mix is given, in command-line
+/// order ([`Task::Arms`] and [`Task::Replay`] only by name).
 pub const TASKS: [Task; 10] = [
     Task::Static,
     Task::Gait,
@@ -60,6 +65,7 @@ impl Task {
             Task::Axel => "axel",
             Task::Pirouette => "pirouette",
             Task::Run => "run",
+            Task::Arms => "arms",
             Task::Replay => "replay",
         }
     }
@@ -70,7 +76,7 @@ impl Task {
         TASKS
             .iter()
             .copied()
-            .chain([Task::Replay])
+            .chain([Task::Arms, Task::Replay])
             .find(|t| t.name() == s || (s == "hip_rotation" && *t == Task::HipRotation))
     }
 }

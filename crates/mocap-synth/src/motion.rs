@@ -151,10 +151,11 @@ impl Motion {
             Task::Jump => uniform(rng, [2.8, 4.5]),
             Task::Axel => uniform(rng, [3.5, 5.0]),
             Task::Pirouette => uniform(rng, [5.0, 8.0]),
+            Task::Arms => 1.0,
             Task::Replay => 1.0,
         };
         let offset = match task {
-            Task::Gait | Task::Run | Task::Static => rng.random_range(0.0..10.0),
+            Task::Gait | Task::Run | Task::Static | Task::Arms => rng.random_range(0.0..10.0),
             _ => rng.random_range(0.0..0.3),
         };
         Motion {
@@ -213,6 +214,7 @@ impl Motion {
             Task::Jump => self.jump(t, pose),
             Task::Axel => self.axel(t, pose),
             Task::Pirouette => self.pirouette(t, pose),
+            Task::Arms => self.arms(t, pose),
             Task::Replay => {
                 if let Some(m) = &self.mot {
                     m.apply(t - self.offset, pose);
@@ -723,6 +725,66 @@ impl Motion {
             p[q::VEL_Z] = -vf * s;
         }
         self.breath(t, pose);
+    }
+
+    /// A pseudo-random number in [0, 1) drawn from the trial's values (`k` picks which):
+    /// the tasks that need more than [`Motion::v`]'s 16 use it.
+    fn extra(&self, k: usize) -> f64 {
+        let x = self.v[k % 16] * (7919.0 + 104.729 * k as f64) + 0.618_034 * k as f64;
+        x.fract()
+    }
+
+    /// Standing (the legs and trunk as in [`Motion::stand`]) with one or both arms moving
+    /// smoothly through most of their range: shoulder flexion -40 to 170 degrees,
+    /// abduction 0 to 120, rotation +-50, the elbow 0 to 140, forearm rotation; each a
+    /// sum of two sines of 0.2-1.4 Hz about a drawn centre, and the trunk turning up to
+    /// 30 degrees with the leading arm (punches, reaches, throws and waves in between).
+    fn arms(&self, t: f64, pose: &mut Pose) {
+        self.stand(t, pose);
+        let p = &mut pose.0;
+        let wave = |k: usize, t: f64| -> f64 {
+            let f1 = 0.2 + 1.2 * self.extra(k);
+            let f2 = 0.2 + 1.2 * self.extra(k + 1);
+            let (a, b) = (self.extra(k + 2) * TAU, self.extra(k + 3) * TAU);
+            0.6 * (TAU * f1 * self.speed * t + a).sin()
+                + 0.4 * (TAU * f2 * self.speed * t + b).sin()
+        };
+        let sides: &[(usize, usize)] = match self.side {
+            Side::Right => &[(0, 0)],
+            Side::Left => &[(1, 8)],
+            Side::Both => &[(0, 0), (1, 8)],
+        };
+        for &(s, k0) in sides {
+            let k = 20 + 40 * s;
+            let (flex, add, rot, elbow, pro) = if s == 0 {
+                (
+                    q::ARM_FLEX_R,
+                    q::ARM_ADD_R,
+                    q::ARM_ROT_R,
+                    q::ELBOW_R,
+                    q::PRO_SUP_R,
+                )
+            } else {
+                (
+                    q::ARM_FLEX_L,
+                    q::ARM_ADD_L,
+                    q::ARM_ROT_L,
+                    q::ELBOW_L,
+                    q::PRO_SUP_L,
+                )
+            };
+            let centre = |j: usize, lo: f64, hi: f64| lo + (hi - lo) * self.extra(k + k0 + j);
+            p[flex] = d(centre(0, 10.0, 80.0) + centre(1, 40.0, 90.0) * wave(k, t))
+                .clamp(d(-40.0), d(170.0));
+            p[add] = -d(centre(2, 10.0, 60.0) + centre(3, 10.0, 60.0) * wave(k + 4, t))
+                .clamp(0.0, d(120.0));
+            p[rot] = d(centre(4, 10.0, 50.0) * wave(k + 8, t));
+            p[elbow] = d(centre(5, 40.0, 90.0) + 60.0 * wave(k + 12, t)).clamp(0.0, d(140.0));
+            p[pro] = d(centre(6, 20.0, 80.0) + 40.0 * wave(k + 16, t));
+        }
+        let lead = if self.side == Side::Left { -1.0 } else { 1.0 };
+        p[q::LUMBAR_ROT] += lead * d(30.0 * self.extra(90)) * wave(92, t);
+        p[q::LUMBAR_BEND] += d(10.0 * self.extra(91)) * wave(96, t);
     }
 
     fn pirouette(&self, t: f64, pose: &mut Pose) {

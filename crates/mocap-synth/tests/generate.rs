@@ -626,3 +626,54 @@ fn the_plug_in_gait_training_recipe_occludes_more_and_changes_nothing_else() {
         "recipe {heavy} missing marker-frames, defaults {light}"
     );
 }
+
+/// The `arms` task moves the hands through most of their range (reaches, overhead,
+/// across the body) while the feet stay put, and a forearm keeps its length.
+#[test]
+fn arms_task_moves_the_hands_not_the_feet() {
+    let range = |t: &Trial, l: &str, axis: usize| {
+        let p = idx(t, l);
+        let v: Vec<f32> = (0..t.frames())
+            .filter_map(|f| t.point(f, p).map(|x| x[axis]))
+            .collect();
+        v.iter().cloned().fold(f32::MIN, f32::max) - v.iter().cloned().fold(f32::MAX, f32::min)
+    };
+    let mut c = cfg(Task::Arms, 600).clean();
+    c.vertical = Vertical::Z;
+    c.side = Some(Side::Both);
+    let arms = generate(&c, 7).unwrap().trial;
+    let mut s = cfg(Task::Static, 600).clean();
+    s.vertical = Vertical::Z;
+    let still = generate(&s, 7).unwrap().trial;
+    // The wrist's height varies by more than half a metre; at rest by a few millimetres.
+    assert!(
+        range(&arms, "LWRA", 2) > 500.0,
+        "{}",
+        range(&arms, "LWRA", 2)
+    );
+    assert!(
+        range(&still, "LWRA", 2) < 60.0,
+        "{}",
+        range(&still, "LWRA", 2)
+    );
+    // The feet stay on the floor where they are.
+    assert!(
+        range(&arms, "LHEE", 2) < 40.0,
+        "{}",
+        range(&arms, "LHEE", 2)
+    );
+    // Elbow to wrist stays within the skin motion of a rigid forearm.
+    let (e, w) = (idx(&arms, "LELB"), idx(&arms, "LWRA"));
+    let d: Vec<f32> = (0..arms.frames())
+        .filter_map(|f| {
+            let (a, b) = (arms.point(f, e)?, arms.point(f, w)?);
+            Some(((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt())
+        })
+        .collect();
+    let (lo, hi) = d
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(lo, hi), x| (lo.min(*x), hi.max(*x)));
+    assert!(hi - lo < 40.0, "forearm length {lo}-{hi}");
+    assert_eq!(Task::from_name("arms"), Some(Task::Arms));
+    assert!(!TASKS.contains(&Task::Arms));
+}

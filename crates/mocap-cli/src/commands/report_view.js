@@ -50,29 +50,35 @@
     return c >= 0.9 ? "#2e8b57" : c >= 0.6 ? "#d8a31a" : "#c0392b";
   }
 
-  // The body's height in trial units (median frame extent along the vertical).
+  // The body's height in trial units: the median over frames of the 5th-95th
+  // percentile extent along the vertical (far extraneous points do not shrink the view).
   var height = (function () {
     var spans = [];
     for (var f = 0; f < NF; f += Math.max(STRIDE, Math.floor(NF / 50) || 1)) {
-      var lo = Infinity, hi = -Infinity;
+      var zs = [];
       for (var p = 0; p < NP; p++) {
         var v = pos(f, p);
-        if (v) { lo = Math.min(lo, v[UP]); hi = Math.max(hi, v[UP]); }
+        if (v) zs.push(v[UP]);
       }
-      if (hi > lo) spans.push(hi - lo);
+      if (zs.length < 3) continue;
+      zs.sort(function (a, b) { return a - b; });
+      var lo = zs[Math.floor(zs.length * 0.05)], hi = zs[Math.ceil(zs.length * 0.95) - 1];
+      if (hi > lo) spans.push((hi - lo) * 1.1);
     }
     spans.sort(function (a, b) { return a - b; });
     return spans.length ? spans[spans.length >> 1] : 1000 / D.mm_per_unit;
   })();
 
+  // The view's centre: the median position of the labelled markers of the frame (of all
+  // markers when none is labelled).
   function centreOf(f) {
-    var c = [0, 0, 0], n = 0;
+    var axes = [[], [], []], any = D.points.some(function (q) { return q.label !== null; });
     for (var p = 0; p < NP; p++) {
       var v = pos(f, p);
-      if (v && D.points[p].label !== null) { c[0] += v[0]; c[1] += v[1]; c[2] += v[2]; n++; }
+      if (v && (!any || D.points[p].label !== null)) { axes[0].push(v[0]); axes[1].push(v[1]); axes[2].push(v[2]); }
     }
-    if (!n) return S.centre || [0, 0, 0];
-    return [c[0] / n, c[1] / n, c[2] / n];
+    if (!axes[0].length) return S.centre || [0, 0, 0];
+    return axes.map(function (a) { a.sort(function (x, y) { return x - y; }); return a[a.length >> 1]; });
   }
   function project(v, c, W, H) {
     var s = (H * 0.8 / Math.max(height, 1e-6)) * S.zoom;

@@ -55,35 +55,31 @@ fn base64(bytes: &[u8]) -> String {
 }
 
 /// The vertical axis: the one along which the markers of a frame spread most (a person
-/// is taller than wide), as the median over sampled frames.
+/// is taller than wide), measured robustly (the median absolute deviation about the
+/// median, so far extraneous points do not decide) and taken as the median over sampled
+/// frames.
 fn up_axis(trial: &Trial) -> usize {
     let nf = trial.frames();
     let step = (nf / 100).max(1);
-    let mut spans: [Vec<f32>; 3] = Default::default();
-    for f in (0..nf).step_by(step) {
-        let mut lo = [f32::INFINITY; 3];
-        let mut hi = [f32::NEG_INFINITY; 3];
-        let mut n = 0;
-        for p in 0..trial.n_points() {
-            if let Some(v) = trial.point(f, p) {
-                for c in 0..3 {
-                    lo[c] = lo[c].min(v[c]);
-                    hi[c] = hi[c].max(v[c]);
-                }
-                n += 1;
-            }
-        }
-        if n >= 3 {
-            for c in 0..3 {
-                spans[c].push(hi[c] - lo[c]);
-            }
-        }
-    }
+    let mut spreads: [Vec<f32>; 3] = Default::default();
+    let mut coord: Vec<f32> = Vec::with_capacity(trial.n_points());
     let median = |v: &mut Vec<f32>| {
         v.sort_by(f32::total_cmp);
         v.get(v.len() / 2).copied().unwrap_or(0.0)
     };
-    let m: Vec<f32> = spans.iter_mut().map(median).collect();
+    for f in (0..nf).step_by(step) {
+        for (c, spread) in spreads.iter_mut().enumerate() {
+            coord.clear();
+            coord.extend((0..trial.n_points()).filter_map(|p| trial.point(f, p).map(|v| v[c])));
+            if coord.len() < 3 {
+                continue;
+            }
+            let m = median(&mut coord);
+            let mut dev: Vec<f32> = coord.iter().map(|x| (x - m).abs()).collect();
+            spread.push(median(&mut dev));
+        }
+    }
+    let m: Vec<f32> = spreads.iter_mut().map(median).collect();
     (0..3).max_by(|&a, &b| m[a].total_cmp(&m[b])).unwrap_or(2)
 }
 
@@ -228,8 +224,29 @@ mod tests {
             })
             .collect();
         assert_eq!(sticks(&t, &recs), vec![[0, 1]]);
-        // The markers spread most along z (500 mm against the swing's 300): vertical.
-        assert_eq!(up_axis(&t), 2);
+        // A standing body (markers from the feet to the head) with one far extraneous
+        // point: the vertical is the axis the body spreads along, not the outlier's.
+        let mut body = Trial::new(20, 7, 100.0);
+        for f in 0..20 {
+            for p in 0..6 {
+                let z = p as f32 * 330.0;
+                body.set_point(
+                    f,
+                    p,
+                    Some([f as f32 + (p % 2) as f32 * 150.0, (p % 3) as f32 * 90.0, z]),
+                );
+            }
+            body.set_point(f, 6, Some([6000.0, 0.0, 100.0]));
+        }
+        assert_eq!(up_axis(&body), 2);
+        let mut y_up = body.clone();
+        for f in 0..20 {
+            for p in 0..7 {
+                let v = body.point(f, p).unwrap();
+                y_up.set_point(f, p, Some([v[0], v[2], v[1]]));
+            }
+        }
+        assert_eq!(up_axis(&y_up), 1);
         let v = data(&t, &recs, "t.c3d", &["M0".into()], "t.fixes.json");
         assert_eq!(v["stride"], 1);
         assert_eq!(v["positions"].as_str().unwrap().len(), 50 * 3 * 12 / 3 * 4);
