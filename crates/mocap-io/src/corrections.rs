@@ -146,12 +146,21 @@ pub fn apply(trial: &Trial, fixes: &Corrections) -> Result<(Trial, Vec<Applied>)
             continue;
         }
         let target = match to {
-            Some(l) => {
-                match (0..out.n_points()).find(|&q| q != c.point && label_of(&out, q) == Some(l)) {
-                    Some(q) => q,
-                    None => append_point(&mut out, l.to_string()),
+            // Labels match without their subject prefix (the page offers the set's
+            // labels; the trial may write `Male:RKNE`); a new point takes the prefix the
+            // trial's labels share.
+            Some(l) => match (0..out.n_points())
+                .find(|&q| q != c.point && label_of(&out, q).map(bare_label) == Some(bare_label(l)))
+            {
+                Some(q) => q,
+                None => {
+                    let name = match crate::subject_prefix(&out.labels) {
+                        Some(p) if !l.contains(':') => format!("{p}:{l}"),
+                        _ => l.to_string(),
+                    };
+                    append_point(&mut out, name)
                 }
-            }
+            },
             None => {
                 let name = next_unlabelled_name(&out);
                 append_point(&mut out, name)
@@ -293,6 +302,19 @@ mod tests {
         assert_eq!(out.point(0, 4), Some([0.0, 0.0, 500.0]));
         assert!(!out.is_visible(0, 0) && out.is_visible(2, 0));
         assert_eq!((applied[0].moved, applied[1].moved), (3, 2));
+    }
+
+    #[test]
+    fn labels_match_across_a_subject_prefix() {
+        let mut t = trial();
+        t.labels = vec!["Male:LKNE".into(), "Male:RKNE".into(), "*1".into()];
+        let c = vec![
+            fix(0, 2, 6, Some("LKNE"), Some("RKNE")),
+            fix(2, 3, 5, None, Some("LASI")),
+        ];
+        let (out, applied) = apply(&t, &fixes(c)).unwrap();
+        assert_eq!(applied[0].target, 1);
+        assert_eq!(out.labels[3], "Male:LASI");
     }
 
     #[test]

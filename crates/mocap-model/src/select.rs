@@ -6,6 +6,7 @@ use mocap_io::Trial;
 use crate::builtin;
 use crate::error::{ModelError, Result};
 use crate::labeler::{LabelSettings, Labeler, Labelled};
+use crate::model::Model;
 
 /// The built-in model chosen for a trial, and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,7 +28,7 @@ pub struct Choice {
 /// counts alone cannot tell Plug-in Gait's 39 from the CMU set's 41). `markerset`, when
 /// given, restricts the choice to models of that set.
 pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> {
-    let mut candidates: Vec<(String, MarkerSet)> = Vec::new();
+    let mut candidates: Vec<(String, MarkerSet, Model)> = Vec::new();
     for name in builtin::names() {
         let model = builtin::load(name)?;
         let set = model.meta().markerset.clone();
@@ -36,7 +37,7 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
                 continue;
             }
         }
-        candidates.push((name.to_string(), set));
+        candidates.push((name.to_string(), set, model));
     }
     if candidates.is_empty() {
         return Err(ModelError::UnknownBuiltin {
@@ -46,7 +47,7 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     }
     // By labels.
     let mut best: Option<(f64, usize)> = None;
-    for (i, (_, set)) in candidates.iter().enumerate() {
+    for (i, (_, set, _)) in candidates.iter().enumerate() {
         let m = set.match_labels(&trial.labels);
         let frac = m.covered() as f64 / set.len().max(1) as f64;
         if frac >= 0.5 && best.is_none_or(|(s, _)| m.score() > s) {
@@ -54,7 +55,7 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
         }
     }
     if let Some((score, i)) = best {
-        let (name, set) = &candidates[i];
+        let (name, set, _) = &candidates[i];
         return Ok(Choice {
             name: name.clone(),
             reason: format!("its labels match the {} set (score {score:.2})", set.name),
@@ -62,7 +63,7 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     }
     // By fit.
     if candidates.len() == 1 {
-        let (name, set) = &candidates[0];
+        let (name, set, _) = &candidates[0];
         return Ok(Choice {
             name: name.clone(),
             reason: format!("the only built-in model of the {} set", set.name),
@@ -70,12 +71,12 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     }
     let sample = fit_sample(trial);
     let mut scored: Vec<(f64, usize)> = Vec::with_capacity(candidates.len());
-    for (i, (name, _)) in candidates.iter().enumerate() {
+    for (i, (_, _, model)) in candidates.iter().enumerate() {
         let settings = LabelSettings {
             refine_still: false,
             ..LabelSettings::default()
         };
-        let labeler = Labeler::new(builtin::load(name)?, settings)?;
+        let labeler = Labeler::new(model.clone(), settings)?;
         let labelled = labeler.label(&sample)?;
         scored.push((fit_score(&labelled, &sample), i));
     }
@@ -85,7 +86,7 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
         .iter()
         .map(|(s, j)| format!("{} {s:.2}", candidates[*j].0))
         .collect();
-    let (name, set) = &candidates[i];
+    let (name, set, _) = &candidates[i];
     let mut reason = format!(
         "no labels name a set; of the built-in models it explains a {:.1} s sample best with its {} markers (fit {best:.2}",
         sample.frames() as f64 / sample.rate.max(1e-9),

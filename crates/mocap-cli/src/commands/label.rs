@@ -223,12 +223,22 @@ pub fn label_trial(
     cache: &mut Vec<(String, Labeler)>,
 ) -> Result<Summary, Box<dyn std::error::Error>> {
     let t_total = Instant::now();
-    let key = match &opts.model {
-        Some(m) => m.clone(),
-        None => select::choose_builtin(&trial, opts.markerset.as_deref())?.name,
+    // The built-in model is chosen once per trial (by fit, it labels a sample with every
+    // candidate).
+    let choice = match &opts.model {
+        Some(_) => None,
+        None => Some(select::choose_builtin(&trial, opts.markerset.as_deref())?),
+    };
+    let key = match (&opts.model, &choice) {
+        (Some(m), _) => m.clone(),
+        (None, Some(c)) => c.name.clone(),
+        (None, None) => unreachable!("a choice is made when no model is given"),
     };
     if !cache.iter().any(|(k, _)| *k == key) {
-        let (model, _) = resolve_model(opts, &trial)?;
+        let model = match &choice {
+            Some(c) => Model::builtin(&c.name)?,
+            None => resolve_model(opts, &trial)?.0,
+        };
         cache.push((key.clone(), Labeler::new(model, opts.settings())?));
     }
     let labeler = &cache
@@ -236,10 +246,7 @@ pub fn label_trial(
         .find(|(k, _)| *k == key)
         .expect("inserted above")
         .1;
-    let chosen = match &opts.model {
-        Some(_) => "given".to_string(),
-        None => select::choose_builtin(&trial, opts.markerset.as_deref())?.reason,
-    };
+    let chosen = choice.map_or_else(|| "given".to_string(), |c| c.reason);
     let mut labelled = labeler.label(&trial)?;
     if let Some(p) = opts.min_confidence {
         for (i, piece) in labelled.pieces.iter_mut().enumerate() {

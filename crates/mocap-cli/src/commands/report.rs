@@ -222,8 +222,7 @@ th{{background:#f0f0f0}}td:first-child,th:first-child{{text-align:left}}\
         s,
         "<line id=\"cursor\" x1=\"{left}\" y1=\"14\" x2=\"{left}\" y2=\"{h}\" stroke=\"#000\" stroke-width=\"1\"/>\n</svg>"
     );
-    let mut per_label = String::new();
-    let _ = write!(per_label, "<h3>Per label</h3>\n<table><tr><th>label</th><th>frames</th><th>coverage</th><th>pieces</th><th>confidence</th></tr>\n");
+    let _ = write!(s, "<h3>Per label</h3>\n<table><tr><th>label</th><th>frames</th><th>coverage</th><th>pieces</th><th>confidence</th></tr>\n");
     for r in &labelled {
         let frames: usize = r
             .pieces
@@ -231,7 +230,7 @@ th{{background:#f0f0f0}}td:first-child,th:first-child{{text-align:left}}\
             .map(|p| p.last + 1 - p.first.min(p.last + 1))
             .sum();
         let _ = writeln!(
-            per_label,
+            s,
             "<tr><td>{}</td><td>{}</td><td>{:.1} %</td><td>{}</td><td>{}</td></tr>",
             esc(r.label.as_deref().unwrap_or("")),
             frames,
@@ -244,8 +243,7 @@ th{{background:#f0f0f0}}td:first-child,th:first-child{{text-align:left}}\
             }
         );
     }
-    per_label.push_str("</table>\n");
-    s.push_str(&per_label);
+    s.push_str("</table>\n");
     // Confidence plots.
     s.push_str("<h2>Confidence per label</h2>\n<div class=\"plots\">\n");
     for r in &labelled {

@@ -142,7 +142,7 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
     // is what the layout says, POINT:RATE x samples per frame: readers
     // decode by it (a trial whose analog rate disagrees, as a file that said 1,000 Hz
     // beside 60 Hz x 17, is written with the rate its samples have).
-    let analog_rate = analog_rate_param(point_rate, spf, point_rate as f64 * spf as f64);
+    let analog_rate = analog_rate_param(point_rate, spf);
     ps.set("ANALOG", count_param("USED", nc));
     set_numbered_strings(&mut ps, "ANALOG", "LABELS", &a.labels);
     set_numbered_strings(&mut ps, "ANALOG", "DESCRIPTIONS", &a.descriptions);
@@ -262,12 +262,12 @@ fn point_rate_param(rate: f64, spf: usize) -> f32 {
     r
 }
 
-/// ANALOG:RATE as stored: `rate` as an `f32`, raised by units in the last place until
-/// ANALOG:RATE / POINT:RATE is no smaller than `spf`. Readers derive the samples per
-/// frame from that quotient: ezc3d truncates it (2.9999999 reads as 2 samples per
-/// frame). With [`point_rate_param`]'s rate the quotient is exact.
-fn analog_rate_param(point_rate: f32, spf: usize, rate: f64) -> f32 {
-    let mut r = rate as f32;
+/// ANALOG:RATE as stored: POINT:RATE x `spf` as an `f32`, raised by units in the last
+/// place should it fall below: readers derive the samples per frame from ANALOG:RATE /
+/// POINT:RATE, and ezc3d truncates the quotient (2.9999999 reads as 2 samples per frame).
+/// With [`point_rate_param`]'s rate the product is exact and nothing is raised.
+fn analog_rate_param(point_rate: f32, spf: usize) -> f32 {
+    let mut r = (point_rate as f64 * spf as f64) as f32;
     if spf == 0 || !r.is_finite() || !point_rate.is_finite() || point_rate <= 0.0 {
         return r;
     }
