@@ -275,3 +275,72 @@ fn builtin_ior_full_labels_a_held_out_trial_however_it_is_turned() {
         la.pieces.len()
     );
 }
+
+/// Adaptive inference (the default) gives the labels of running the network on every
+/// window, on a 12 s generated walk at 200 Hz (clean and with occlusions and ghosts) and
+/// on the real sample, while the network sees far fewer windows of the long walk.
+#[test]
+fn adaptive_inference_labels_as_every_window_does_with_fewer_windows() {
+    let model = Model::builtin("plug-in-gait").expect("built in");
+    let set = model.meta().markerset.clone();
+    let adaptive = one_thread(model.clone());
+    let mut all = LabelSettings {
+        threads: 1,
+        ..LabelSettings::default()
+    };
+    all.adaptive.enabled = false;
+    let every = Labeler::new(model, all).unwrap();
+    let cfg = SynthConfig {
+        markerset: set.clone(),
+        tasks: vec![TaskWeight {
+            task: Task::Gait,
+            weight: 1.0,
+        }],
+        frames: 2400,
+        frames_max: None,
+        rate: 200.0,
+        ..SynthConfig::default()
+    };
+    let walk = generate(&cfg, 77).expect("generate").trial;
+    let sample = mocap_label::io::read_trial(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/samples/nexgen-walk.c3d"),
+    )
+    .unwrap();
+    for (name, trial, occlude) in [
+        ("walk", &walk, 0.0),
+        ("walk occluded", &walk, 5.0),
+        ("sample", &sample, 0.0),
+    ] {
+        let c = Corruption {
+            occlusions: occlude,
+            ghosts: if occlude > 0.0 { 3.0 } else { 0.0 },
+            seed: 3,
+            ..Corruption::default()
+        };
+        let case = prepare(trial, &set, &c);
+        let a = adaptive.label(&case.trial).unwrap();
+        let b = every.label(&case.trial).unwrap();
+        let la: Vec<Option<usize>> = a.pieces.iter().map(|p| p.label).collect();
+        let lb: Vec<Option<usize>> = b.pieces.iter().map(|p| p.label).collect();
+        let differ = la.iter().zip(&lb).filter(|(x, y)| x != y).count();
+        eprintln!(
+            "{name}: {} of {} windows, {differ} of {} pieces differ",
+            a.windows,
+            b.windows,
+            la.len()
+        );
+        assert_eq!(b.windows, b.all_windows);
+        assert_eq!(a.all_windows, b.all_windows);
+        assert!(a.windows <= b.windows);
+        // At most one short piece in a hundred may differ (none does today).
+        assert!(differ * 100 <= la.len(), "{name}: {differ} pieces differ");
+        if name == "walk" {
+            assert!(
+                a.windows * 10 < b.windows * 6,
+                "the clean walk needs under 60 % of the windows: {} of {}",
+                a.windows,
+                b.windows
+            );
+        }
+    }
+}

@@ -11,6 +11,7 @@ use mocap_io::Trial;
 use ndarray::Array3;
 use serde::{Deserialize, Serialize};
 
+use crate::adaptive::{self, AdaptiveSettings};
 use crate::assign::{
     self, AssignSettings, Assignment, Classes, GhostPolicy, Sides, Span, WindowRef,
 };
@@ -47,6 +48,9 @@ pub struct LabelSettings {
     /// two thirds of the windows of a 10-frame step, with the same accuracy (see the
     /// README).
     pub step: usize,
+    /// Adaptive inference: the network first sees a few windows of each piece and the
+    /// rest only of pieces it is not sure of ([`crate::adaptive`]). On by default.
+    pub adaptive: AdaptiveSettings,
 }
 
 impl Default for LabelSettings {
@@ -58,6 +62,7 @@ impl Default for LabelSettings {
             batch: 4096,
             refine_still: true,
             step: 0,
+            adaptive: AdaptiveSettings::default(),
         }
     }
 }
@@ -125,8 +130,11 @@ pub struct Labelled {
     pub assignment: Assignment,
     /// Marker labels in class order.
     pub labels: Vec<String>,
-    /// Number of windows the network saw.
+    /// Number of windows the network saw (each once, however often it ran on it).
     pub windows: usize,
+    /// Number of labelling windows of the trial: those the network would see without
+    /// adaptive inference ([`LabelSettings::adaptive`]).
+    pub all_windows: usize,
     /// Number of those windows labelled again with the direction the first pass's labels
     /// face (models with `facing`, windows over still frames; 0 otherwise).
     pub refined_windows: usize,
@@ -245,6 +253,7 @@ impl Labeler {
     /// does not give the network's input size, or a setting is out of range.
     pub fn new(model: Model, settings: LabelSettings) -> Result<Labeler> {
         settings.assign.check().map_err(ModelError::Setting)?;
+        settings.adaptive.check().map_err(ModelError::Setting)?;
         if settings.batch == 0 {
             return Err(ModelError::Setting("batch must be at least 1".into()));
         }
@@ -319,6 +328,12 @@ impl Labeler {
     /// on all their windows and assigns again. When the first pass's labels give no
     /// direction, the second runs without one. Windows of moving frames go through the
     /// network once.
+    ///
+    /// With [`LabelSettings::adaptive`] on (the default), the network first sees a sparse
+    /// subset of each long piece's windows; after the first assignment, the pieces those
+    /// do not settle get the rest of their windows (those over still frames after the
+    /// direction above), and a piece that the direction unsettles gets them last. See
+    /// [`crate::adaptive`].
     pub fn label(&self, trial: &Trial) -> Result<Labelled> {
         let mut tm = Timings::default();
         let t0 = Instant::now();
@@ -352,17 +367,41 @@ impl Labeler {
 
         let c = self.model.meta().architecture.classes;
         let mut probs = vec![0f32; wins.len() * c];
+        let rate = if trial.rate.is_finite() && trial.rate > 0.0 {
+            trial.rate
+        } else {
+            100.0
+        };
+        let adapt = self.settings.adaptive;
         // With `facing`, still frames are labelled twice (see `label`'s docs): the first
-        // pass needs only enough of their windows to tell which way the labels face, so
-        // it runs on every window of moving frames and one in FIRST_PASS_STRIDE of the
-        // rest (and each piece's first); the second pass on all windows of still frames.
+        // pass needs only enough of their windows to tell which way the labels face.
         let still: Option<Vec<bool>> = match &prepared.body {
             Some(b) if self.cfg.facing && self.settings.refine_still => still_frames(b),
             _ => None,
         };
-        let first: Vec<usize> = match &still {
-            Some(mask) => first_pass_windows(&wins, mask),
-            None => (0..wins.len()).collect(),
+        // The first pass: the sparse windows of each piece with adaptive inference, else
+        // every window of moving frames and one in FIRST_PASS_STRIDE of the rest (and
+        // each piece's first).
+        // The pieces' windows (a window's `marker` is its piece here).
+        let wrefs: Vec<WindowRef> = wins
+            .iter()
+            .map(|w| WindowRef {
+                piece: w.marker as usize,
+                first: w.first as usize,
+                last: w.last as usize,
+            })
+            .collect();
+        let first: Vec<usize> = if adapt.enabled {
+            adaptive::sparse_windows(
+                &wrefs,
+                (adapt.spacing * rate).round() as usize,
+                (adapt.min_duration * rate).round() as usize,
+            )
+        } else {
+            match &still {
+                Some(mask) => first_pass_windows(&wrefs, mask),
+                None => (0..wins.len()).collect(),
+            }
         };
         self.run_subset(
             &prepared,
@@ -381,12 +420,6 @@ impl Labeler {
                 last: p.last,
             })
             .collect();
-        let wref = |w: &mocap_features::Window| WindowRef {
-            piece: w.marker as usize,
-            first: w.first as usize,
-            last: w.last as usize,
-        };
-        let wrefs: Vec<WindowRef> = wins.iter().map(wref).collect();
         let meta = self.model.meta();
         let classes = Classes {
             labels: meta.n_markers(),
@@ -406,77 +439,105 @@ impl Labeler {
         s.rigid_max_distance = self.settings.assign.rigid_max_distance * 0.001 / unit_scale;
         // Bilateral pairs by name; each pair's direction averaged over +-0.5 s; a lone
         // piece must be 30 mm off the midline to count.
-        let rate = if trial.rate.is_finite() && trial.rate > 0.0 {
-            trial.rate
-        } else {
-            100.0
-        };
         s.link_gap = self.settings.assign.link_gap * rate;
         let sides = Sides::from_labels(
             &meta.classes[..meta.n_markers()],
             (0.5 * rate).round() as usize,
         )
         .with_margin(0.030 / unit_scale);
-        let solve = |wrefs: &[WindowRef], probs: &[f32]| {
+        // Assigns with the windows `done` (ascending indices into `wins`).
+        let solve = |done: &[usize], probs: &[f32]| {
+            let (refs, rows) = subset(done, &wrefs, probs, c);
             assign::assign_with_sides(
                 split.points.view(),
                 &spans,
-                wrefs,
-                probs,
+                &refs,
+                &rows,
                 classes,
                 &sides,
                 &s,
             )
         };
+        let mut done = first;
         let mut refined = 0;
-        let assignment = match &still {
-            None => solve(&wrefs, &probs),
-            Some(mask) => {
-                // First pass on the subset, the direction its labels face, then every
-                // window of still frames again (with the direction when there is one).
-                let sub_refs: Vec<WindowRef> = first.iter().map(|&i| wrefs[i]).collect();
-                let mut sub_probs = Vec::with_capacity(first.len() * c);
-                for &i in &first {
-                    sub_probs.extend_from_slice(&probs[i * c..(i + 1) * c]);
-                }
-                let pass1 = solve(&sub_refs, &sub_probs);
-                let pairs =
-                    mocap_features::facing::bilateral_pairs(&meta.classes[..meta.n_markers()]);
-                let dir =
-                    mocap_features::facing::facing_from_labels(&prepared, &pass1.label, &pairs);
-                if let (Some(dir), Some(b)) = (dir, prepared.body.as_mut()) {
-                    b.fill_still(dir);
-                }
-                tm.assignment_ms += ms(ta);
-                let again: Vec<usize> = (0..wins.len())
-                    .filter(|&i| touches(mask, &wins[i]))
-                    .collect();
-                if dir.is_some() {
-                    refined = again.len();
-                    self.run_subset(
-                        &prepared,
-                        &wins,
-                        &again,
-                        &mut extractor,
-                        &mut probs,
-                        &mut tm,
-                    )?;
-                } else {
-                    // No direction: the still windows the first pass skipped, as they are.
-                    let rest: Vec<usize> = again
-                        .into_iter()
-                        .filter(|i| first.binary_search(i).is_err())
-                        .collect();
-                    self.run_subset(&prepared, &wins, &rest, &mut extractor, &mut probs, &mut tm)?;
-                }
-                let ta = Instant::now();
-                let a = solve(&wrefs, &probs);
-                tm.assignment_ms += ms(ta);
-                a
-            }
+        let mut assignment = solve(&done, &probs);
+        tm.assignment_ms += ms(ta);
+        // The windows a pass must run: with still frames (and `facing`), the windows over
+        // still frames that no pass has run yet wait for the direction.
+        let first_pass = still.as_ref().map(|mask| first_pass_windows(&wrefs, mask));
+        let mut deferred: Vec<usize> = match &first_pass {
+            Some(fp) if !adapt.enabled => (0..wins.len())
+                .filter(|i| fp.binary_search(i).is_err())
+                .collect(),
+            _ => Vec::new(),
         };
-        if still.is_none() {
-            tm.assignment_ms += ms(ta);
+        if adapt.enabled {
+            // The pieces the sparse windows did not settle get their other windows: now
+            // those of moving frames and one in FIRST_PASS_STRIDE of still ones, so the
+            // direction below comes from the evidence a full first pass has; the other
+            // still ones after it.
+            let rest = self.unsettled(&wrefs, &done, &probs, &assignment);
+            let now: Vec<usize> = match &first_pass {
+                Some(fp) => {
+                    let (now, later): (Vec<usize>, Vec<usize>) =
+                        rest.into_iter().partition(|i| fp.binary_search(i).is_ok());
+                    deferred = later;
+                    now
+                }
+                None => rest,
+            };
+            if !now.is_empty() {
+                self.run_subset(&prepared, &wins, &now, &mut extractor, &mut probs, &mut tm)?;
+                done = union(&done, &now);
+                let ta = Instant::now();
+                assignment = solve(&done, &probs);
+                tm.assignment_ms += ms(ta);
+            }
+        }
+        if let Some(mask) = &still {
+            // The direction the labels so far face; then the windows of still frames
+            // again with it (when there is one) and those not run yet.
+            let pairs = mocap_features::facing::bilateral_pairs(&meta.classes[..meta.n_markers()]);
+            let dir =
+                mocap_features::facing::facing_from_labels(&prepared, &assignment.label, &pairs);
+            if let (Some(dir), Some(b)) = (dir, prepared.body.as_mut()) {
+                b.fill_still(dir);
+            }
+            let mut again = deferred;
+            if dir.is_some() {
+                let seen: Vec<usize> = done
+                    .iter()
+                    .copied()
+                    .filter(|&i| touches(mask, &wrefs[i]))
+                    .collect();
+                again = union(&again, &seen);
+                refined = again.len();
+            }
+            if !again.is_empty() {
+                self.run_subset(
+                    &prepared,
+                    &wins,
+                    &again,
+                    &mut extractor,
+                    &mut probs,
+                    &mut tm,
+                )?;
+                done = union(&done, &again);
+                let ta = Instant::now();
+                assignment = solve(&done, &probs);
+                tm.assignment_ms += ms(ta);
+            }
+            if adapt.enabled {
+                // A piece settled before the direction that is no longer sure with it.
+                let rest = self.unsettled(&wrefs, &done, &probs, &assignment);
+                if !rest.is_empty() {
+                    self.run_subset(&prepared, &wins, &rest, &mut extractor, &mut probs, &mut tm)?;
+                    done = union(&done, &rest);
+                    let ta = Instant::now();
+                    assignment = solve(&done, &probs);
+                    tm.assignment_ms += ms(ta);
+                }
+            }
         }
 
         let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();
@@ -496,7 +557,8 @@ impl Labeler {
             pieces: out_pieces,
             assignment,
             labels,
-            windows: wins.len(),
+            windows: done.len(),
+            all_windows: wins.len(),
             refined_windows: refined,
             timings: tm,
             ghost_policy: self.settings.assign.ghost_policy,
@@ -507,6 +569,57 @@ impl Labeler {
     }
 }
 
+/// The window references and probability rows (`classes` wide) of the windows `which`.
+fn subset(
+    which: &[usize],
+    refs: &[WindowRef],
+    probs: &[f32],
+    classes: usize,
+) -> (Vec<WindowRef>, Vec<f32>) {
+    if which.len() == refs.len() {
+        return (refs.to_vec(), probs.to_vec());
+    }
+    let mut rows = Vec::with_capacity(which.len() * classes);
+    for &i in which {
+        rows.extend_from_slice(&probs[i * classes..(i + 1) * classes]);
+    }
+    (which.iter().map(|&i| refs[i]).collect(), rows)
+}
+
+/// The sorted union of two ascending index lists.
+fn union(a: &[usize], b: &[usize]) -> Vec<usize> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        let next = match (a.get(i), b.get(j)) {
+            (Some(&x), Some(&y)) if x == y => {
+                i += 1;
+                j += 1;
+                x
+            }
+            (Some(&x), Some(&y)) if x < y => {
+                i += 1;
+                x
+            }
+            (Some(_), Some(&y)) => {
+                j += 1;
+                y
+            }
+            (Some(&x), None) => {
+                i += 1;
+                x
+            }
+            (None, Some(&y)) => {
+                j += 1;
+                y
+            }
+            (None, None) => break,
+        };
+        out.push(next);
+    }
+    out
+}
+
 /// Which frames have no direction of motion, when some have none.
 fn still_frames(body: &mocap_features::body::BodyFrame) -> Option<Vec<bool>> {
     let m: Vec<bool> = (0..body.motion.len()).map(|f| body.is_still(f)).collect();
@@ -514,23 +627,23 @@ fn still_frames(body: &mocap_features::body::BodyFrame) -> Option<Vec<bool>> {
 }
 
 /// Whether window `w` covers a frame that `mask` marks.
-fn touches(mask: &[bool], w: &mocap_features::Window) -> bool {
-    mask[w.first as usize..=w.last as usize].iter().any(|&x| x)
+fn touches(mask: &[bool], w: &WindowRef) -> bool {
+    mask[w.first..=w.last].iter().any(|&x| x)
 }
 
 /// The windows of the first pass, ascending: every window of moving frames, and of each
 /// piece's windows over still frames the first and then one in [`FIRST_PASS_STRIDE`]
 /// (windows come grouped by piece).
-fn first_pass_windows(wins: &[mocap_features::Window], still: &[bool]) -> Vec<usize> {
-    let (mut piece, mut k) = (u32::MAX, 0usize);
+fn first_pass_windows(wins: &[WindowRef], still: &[bool]) -> Vec<usize> {
+    let (mut piece, mut k) = (usize::MAX, 0usize);
     (0..wins.len())
         .filter(|&i| {
             let w = &wins[i];
             if !touches(still, w) {
                 return true;
             }
-            if w.marker != piece {
-                (piece, k) = (w.marker, 0);
+            if w.piece != piece {
+                (piece, k) = (w.piece, 0);
             }
             k += 1;
             (k - 1) % FIRST_PASS_STRIDE == 0
@@ -544,6 +657,29 @@ fn first_pass_windows(wins: &[mocap_features::Window], still: &[bool]) -> Vec<us
 pub const FIRST_PASS_STRIDE: usize = 8;
 
 impl Labeler {
+    /// The windows not in `done` of the pieces that the windows `done` (their
+    /// probabilities in `probs`) and `assignment` leave unsettled ([`crate::adaptive`]).
+    fn unsettled(
+        &self,
+        wins: &[WindowRef],
+        done: &[usize],
+        probs: &[f32],
+        assignment: &Assignment,
+    ) -> Vec<usize> {
+        let meta = self.model.meta();
+        let unlabelled = meta.unlabelled_class.then_some(meta.n_markers());
+        let settled = adaptive::settled_pieces(
+            wins,
+            done,
+            probs,
+            meta.architecture.classes,
+            unlabelled,
+            assignment,
+            &self.settings.adaptive,
+        );
+        adaptive::unsettled_windows(wins, done, &settled)
+    }
+
     /// Runs the network over the windows `wins[i]` for `i` in `which` (ascending) and
     /// writes their probabilities into rows `i` of `probs`.
     fn run_subset(
@@ -615,7 +751,6 @@ fn ms(t: Instant) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mocap_features::Window;
 
     /// Two pieces of 20 windows each over frames 0-199; frames 50-199 are still. The
     /// first pass keeps every window over moving frames, and of each piece's still
@@ -623,11 +758,10 @@ mod tests {
     #[test]
     fn the_first_pass_samples_still_windows_per_piece() {
         let still: Vec<bool> = (0..200).map(|f| f >= 50).collect();
-        let wins: Vec<Window> = (0..2u32)
+        let wins: Vec<WindowRef> = (0..2)
             .flat_map(|p| {
-                (0..20u32).map(move |k| Window {
-                    trial: 0,
-                    marker: p,
+                (0..20).map(move |k| WindowRef {
+                    piece: p,
                     first: 10 * k,
                     last: 10 * k + 9,
                 })

@@ -33,6 +33,7 @@
 #![deny(missing_docs)]
 
 pub mod activations;
+pub mod adaptive;
 pub mod assign;
 pub mod builtin;
 pub mod candle_net;
@@ -45,6 +46,7 @@ pub mod select;
 pub mod testdata;
 pub mod weights;
 
+pub use adaptive::AdaptiveSettings;
 pub use error::{ModelError, Result};
 pub use fused::Output;
 pub use labeler::{LabelSettings, Labeler, Labelled, PieceLabel, Timings};

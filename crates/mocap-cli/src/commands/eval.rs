@@ -83,6 +83,20 @@ pub(crate) struct Report {
     pub(crate) per_task: BTreeMap<String, TaskRow>,
     pub(crate) per_file: Vec<FileRow>,
     pub(crate) settings: Corruption,
+    pub(crate) network: NetworkRow,
+}
+
+/// What the network ran over all trials (`network` in the JSON).
+#[derive(Serialize, Default)]
+pub(crate) struct NetworkRow {
+    /// Windows the network saw.
+    pub(crate) windows: usize,
+    /// Labelling windows of the trials (all of which it sees with `--all-windows`).
+    pub(crate) all_windows: usize,
+    /// Time in the network, ms.
+    pub(crate) network_ms: f64,
+    /// Time labelling (preprocess, features, network, assignment), ms.
+    pub(crate) label_ms: f64,
 }
 
 fn task_of(path: &std::path::Path) -> Option<String> {
@@ -108,6 +122,7 @@ pub fn run(args: Args) -> CmdResult {
     let mut per_task: BTreeMap<String, Accumulator> = BTreeMap::new();
     let mut rows = Vec::new();
     let mut failed = 0;
+    let mut network = NetworkRow::default();
     for (i, path) in files.iter().enumerate() {
         let mut row = FileRow {
             path: path.display().to_string(),
@@ -147,6 +162,11 @@ pub fn run(args: Args) -> CmdResult {
             };
             let case = prepare(&trial, set, &corruption);
             let mut labelled = lab.label(&case.trial)?;
+            let t = &labelled.timings;
+            network.windows += labelled.windows;
+            network.all_windows += labelled.all_windows;
+            network.network_ms += t.network_ms;
+            network.label_ms += t.preprocess_ms + t.features_ms + t.network_ms + t.assignment_ms;
             if let Some(p) = args.common.min_confidence {
                 for piece in labelled.pieces.iter_mut() {
                     if piece.confidence < p {
@@ -241,6 +261,7 @@ pub fn run(args: Args) -> CmdResult {
             noise_mm: args.noise,
             seed: args.seed,
         },
+        network,
         scores,
     };
     if let Some(out) = &args.html {

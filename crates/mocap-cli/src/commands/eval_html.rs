@@ -378,6 +378,7 @@ mod tests {
             },
         );
         Report {
+            network: Default::default(),
             model: "m<1>".into(),
             markerset: "set\"x".into(),
             per_task,

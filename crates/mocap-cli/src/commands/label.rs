@@ -80,6 +80,12 @@ pub struct LabelOptions {
     /// the built-in models].
     #[arg(long)]
     pub step: Option<usize>,
+    /// Run the network on every labelling window. By default it first sees the windows of
+    /// each trajectory of 2 s or more 0.5 s apart, and all its windows only when its label
+    /// is not sure from those (another class first in one of them, a probability under
+    /// 0.6, a runner-up within 0.2, or a later check changing it).
+    #[arg(long)]
+    pub all_windows: bool,
 }
 
 impl LabelOptions {
@@ -101,6 +107,7 @@ impl LabelOptions {
         if let Some(step) = self.step {
             s.step = step;
         }
+        s.adaptive.enabled = !self.all_windows;
         s
     }
 }
@@ -175,6 +182,8 @@ pub struct Summary {
     pub mean_confidence: f64,
     /// Windows the network saw.
     pub windows: usize,
+    /// Labelling windows of the trial (the network sees them all with `--all-windows`).
+    pub all_windows: usize,
     /// Of those, windows of still frames labelled a second time with the direction the
     /// first pass's labels face (models with the facing feature).
     pub refined_windows: usize,
@@ -322,6 +331,7 @@ fn summarise(
         pieces: l.pieces.len(),
         mean_confidence: if wsum > 0.0 { csum / wsum } else { 0.0 },
         windows: l.windows,
+        all_windows: l.all_windows,
         refined_windows: l.refined_windows,
         model: ModelSummary {
             name: meta.name.clone(),
@@ -419,12 +429,13 @@ pub fn print_summary(s: &Summary) {
         }
     );
     outln!(
-        "  pieces      {} ({} unlabelled, {} linked across gaps, {} changed by the rigid check), {} windows{}",
+        "  pieces      {} ({} unlabelled, {} linked across gaps, {} changed by the rigid check), {} of {} windows{}",
         s.pieces,
         s.unlabelled,
         s.linked,
         s.rigid,
         s.windows,
+        s.all_windows,
         if s.refined_windows > 0 {
             format!(" ({} again with the direction faced)", s.refined_windows)
         } else {

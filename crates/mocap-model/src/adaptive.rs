@@ -1,0 +1,296 @@
+//! Adaptive inference: which of a trial's labelling windows the network has to see.
+//!
+//! A trajectory piece needs only as many windows as it takes to be sure of its label. The
+//! [`crate::Labeler`] first runs the network on a sparse subset, [`sparse_windows`]: each
+//! piece's first and last window and windows spread at most
+//! [`AdaptiveSettings::spacing`] seconds apart between them. It assigns with those, and a
+//! piece is **settled** ([`settled_pieces`]) when every one of its sparse windows agrees
+//! with the label it was given (or with "unlabelled" when it has none and the model has
+//! that class) with a probability of at least [`AdaptiveSettings::sure`], the runner-up
+//! is at least [`AdaptiveSettings::margin`] below, and no later check touched it (it lost
+//! a label to a duplicate, is a ghost, was linked across a gap or changed by the rigid
+//! check). Every other piece gets all its windows, and the assignment runs again on the
+//! union. Settled pieces keep the evidence of their sparse windows: the assignment reads
+//! a frame no window covers from its piece's mean.
+
+use serde::{Deserialize, Serialize};
+
+use crate::assign::{Assignment, WindowRef};
+
+/// Settings of adaptive inference (in seconds and probabilities, independent of the
+/// trial's rate).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct AdaptiveSettings {
+    /// On by default; off runs the network on every labelling window.
+    pub enabled: bool,
+    /// Longest time between the starts of a piece's sparse windows, seconds.
+    pub spacing: f64,
+    /// Pieces shorter than this (seconds from their first window's start to their last
+    /// one's) get all their windows at once: their windows are few, and a short piece's
+    /// label is the one most often contested.
+    pub min_duration: f64,
+    /// Least probability of a piece's label in each of its sparse windows for the piece
+    /// to be settled.
+    pub sure: f32,
+    /// Least gap between that probability and the window's second most likely class.
+    pub margin: f32,
+}
+
+impl Default for AdaptiveSettings {
+    fn default() -> Self {
+        AdaptiveSettings {
+            enabled: true,
+            spacing: 0.5,
+            min_duration: 2.0,
+            sure: 0.6,
+            margin: 0.2,
+        }
+    }
+}
+
+impl AdaptiveSettings {
+    /// Checks the ranges: a positive, finite spacing and probabilities in 0..=1.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.spacing.is_finite() && self.spacing > 0.0) {
+            return Err(format!(
+                "adaptive.spacing must be a positive number of seconds, not {}",
+                self.spacing
+            ));
+        }
+        if !(self.min_duration.is_finite() && self.min_duration >= 0.0) {
+            return Err(format!(
+                "adaptive.min_duration must be a number of seconds >= 0, not {}",
+                self.min_duration
+            ));
+        }
+        for (name, v) in [("sure", self.sure), ("margin", self.margin)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("adaptive.{name} must be in 0..=1, not {v}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The sparse subset of `wins` (grouped by piece, in frame order within a piece, as the
+/// [`crate::Labeler`] makes them from [`mocap_features::labelling_windows`]), ascending: per piece its first and
+/// last window, and between them windows whose starts are at most `spacing_frames` apart
+/// (at least 1), chosen from the piece's windows evenly; every window of a piece whose
+/// windows' starts span fewer than `min_frames`.
+pub fn sparse_windows(wins: &[WindowRef], spacing_frames: usize, min_frames: usize) -> Vec<usize> {
+    let spacing = spacing_frames.max(1);
+    let mut out = Vec::new();
+    let mut a = 0;
+    while a < wins.len() {
+        let piece = wins[a].piece;
+        let mut b = a + 1;
+        while b < wins.len() && wins[b].piece == piece {
+            b += 1;
+        }
+        // Windows a..b of one piece (possibly several runs of it).
+        let n = b - a;
+        let span = wins[b - 1].first - wins[a].first;
+        let k = (span.div_ceil(spacing) + 1).min(n);
+        if k >= n || span < min_frames {
+            out.extend(a..b);
+        } else if k <= 1 {
+            out.push(a);
+        } else {
+            // k indices spread evenly over 0..n, first and last included.
+            let mut last = usize::MAX;
+            for j in 0..k {
+                let i = a + (j * (n - 1) + (k - 1) / 2) / (k - 1);
+                if i != last {
+                    out.push(i);
+                    last = i;
+                }
+            }
+        }
+        a = b;
+    }
+    out
+}
+
+/// Per piece, whether it is settled by the windows `which` (indices into `wins`, whose
+/// probabilities are rows of `probs`, `classes` wide) and the assignment `a` made from
+/// them (see the module docs). `unlabelled_class` is the index of the model's
+/// "unlabelled" class when it has one.
+pub fn settled_pieces(
+    wins: &[WindowRef],
+    which: &[usize],
+    probs: &[f32],
+    classes: usize,
+    unlabelled_class: Option<usize>,
+    a: &Assignment,
+    s: &AdaptiveSettings,
+) -> Vec<bool> {
+    let n = a.label.len();
+    let mut settled = vec![true; n];
+    let mut seen = vec![false; n];
+    for &i in which {
+        let p = wins[i].piece;
+        if p >= n {
+            continue;
+        }
+        seen[p] = true;
+        if !settled[p] {
+            continue;
+        }
+        let Some(want) = a.label[p].or(unlabelled_class) else {
+            settled[p] = false;
+            continue;
+        };
+        let row = &probs[i * classes..(i + 1) * classes];
+        let (mut best, mut second) = (f32::MIN, f32::MIN);
+        let mut arg = usize::MAX;
+        for (c, &v) in row.iter().enumerate() {
+            if v > best {
+                second = best;
+                best = v;
+                arg = c;
+            } else if v > second {
+                second = v;
+            }
+        }
+        if arg != want || best < s.sure || best - second.max(0.0) < s.margin {
+            settled[p] = false;
+        }
+    }
+    for (p, ok) in settled.iter_mut().enumerate() {
+        *ok &= seen[p];
+    }
+    let touched = a
+        .demoted
+        .iter()
+        .chain(&a.linked)
+        .chain(&a.rigid.changed)
+        .chain(&a.rigid.rejected)
+        .chain(a.ghosts.iter().flat_map(|g| [&g.0, &g.1]));
+    for &p in touched {
+        if let Some(x) = settled.get_mut(p) {
+            *x = false;
+        }
+    }
+    settled
+}
+
+/// The windows of `wins` not in `done` (ascending) whose piece is not settled, ascending.
+pub fn unsettled_windows(wins: &[WindowRef], done: &[usize], settled: &[bool]) -> Vec<usize> {
+    let mut k = 0;
+    (0..wins.len())
+        .filter(|&i| {
+            while k < done.len() && done[k] < i {
+                k += 1;
+            }
+            let computed = k < done.len() && done[k] == i;
+            !computed && !settled.get(wins[i].piece).copied().unwrap_or(false)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assign::{Assignment, FrameAssignment};
+
+    fn wins(pieces: &[(usize, usize)]) -> Vec<WindowRef> {
+        // (piece, number of windows), windows every 10 frames.
+        pieces
+            .iter()
+            .flat_map(|&(p, n)| {
+                (0..n).map(move |k| WindowRef {
+                    piece: p,
+                    first: 10 * k,
+                    last: 10 * k + 9,
+                })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn sparse_windows_keep_each_pieces_ends_and_spacing() {
+        // Piece 0: 21 windows over starts 0..=200; spacing 50 -> 5 windows at 0, 50, ...,
+        // 200. Piece 1: 3 windows (starts 0..=20) fit in one spacing: first and last.
+        // Piece 2: one window.
+        let w = wins(&[(0, 21), (1, 3), (2, 1)]);
+        let s = sparse_windows(&w, 50, 0);
+        let starts: Vec<(usize, usize)> = s.iter().map(|&i| (w[i].piece, w[i].first)).collect();
+        assert_eq!(
+            starts,
+            vec![
+                (0, 0),
+                (0, 50),
+                (0, 100),
+                (0, 150),
+                (0, 200),
+                (1, 0),
+                (1, 20),
+                (2, 0)
+            ]
+        );
+        // Spacing at or below the step keeps every window.
+        assert_eq!(sparse_windows(&w, 10, 0).len(), w.len());
+        assert_eq!(sparse_windows(&w, 0, 0).len(), w.len());
+        // A piece shorter than min_frames keeps all its windows: piece 0 spans 200
+        // frames, piece 1 20.
+        assert_eq!(sparse_windows(&w, 50, 201).len(), w.len());
+        assert_eq!(sparse_windows(&w, 50, 200).len(), 5 + 3 + 1);
+        // Ascending, no repeats.
+        assert!(s.windows(2).all(|x| x[0] < x[1]));
+    }
+
+    fn assignment(label: Vec<Option<usize>>) -> Assignment {
+        let n = label.len();
+        Assignment {
+            label,
+            confidence: vec![1.0; n],
+            frames: FrameAssignment::default(),
+            ..Assignment::default()
+        }
+    }
+
+    #[test]
+    fn a_piece_is_settled_only_when_every_sparse_window_is_sure_of_its_label() {
+        // Three classes (2 labels + unlabelled); pieces 0, 1, 2, 3 with two windows each.
+        let w = wins(&[(0, 2), (1, 2), (2, 2), (3, 2)]);
+        let which: Vec<usize> = (0..8).collect();
+        #[rustfmt::skip]
+        let probs = vec![
+            0.95, 0.03, 0.02,  0.97, 0.02, 0.01, // piece 0: sure of label 0
+            0.05, 0.90, 0.05,  0.60, 0.35, 0.05, // piece 1: one window unsure
+            0.01, 0.01, 0.98,  0.02, 0.02, 0.96, // piece 2: sure it is unlabelled
+            0.02, 0.96, 0.02,  0.02, 0.97, 0.01, // piece 3: sure, but then demoted
+        ];
+        let mut a = assignment(vec![Some(0), Some(1), None, Some(1)]);
+        a.demoted = vec![3];
+        let s = AdaptiveSettings::default();
+        let settled = settled_pieces(&w, &which, &probs, 3, Some(2), &a, &s);
+        assert_eq!(settled, vec![true, false, true, false]);
+        // Without an unlabelled class, an unlabelled piece is never settled.
+        let settled = settled_pieces(&w, &which, &probs, 3, None, &a, &s);
+        assert!(!settled[2]);
+        // A piece with no window computed is not settled.
+        let settled = settled_pieces(&w, &[0, 1], &probs, 3, Some(2), &a, &s);
+        assert_eq!(settled, vec![true, false, false, false]);
+        // The windows still to run: those of unsettled pieces not yet computed.
+        let done = vec![0, 2, 4, 6];
+        let rest = unsettled_windows(&w, &done, &[true, false, true, false]);
+        assert_eq!(rest, vec![3, 7]);
+    }
+
+    #[test]
+    fn settings_are_checked() {
+        assert!(AdaptiveSettings::default().check().is_ok());
+        let bad = AdaptiveSettings {
+            spacing: 0.0,
+            ..AdaptiveSettings::default()
+        };
+        assert!(bad.check().unwrap_err().contains("spacing"));
+        let bad = AdaptiveSettings {
+            sure: 1.5,
+            ..AdaptiveSettings::default()
+        };
+        assert!(bad.check().unwrap_err().contains("sure"));
+    }
+}
