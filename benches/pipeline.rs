@@ -4,6 +4,10 @@
 //! 100 Hz, all corruptions on: ghosts and extraneous points come on top) on one thread. When the build has no built-in model, a random-weight model of the same
 //! architecture stands in (same cost, meaningless labels). The stage timings of one run
 //! are printed first, so the share of each stage can be read off.
+//!
+//! The 62-marker benches label a generated 62-marker x 1,745-frame gait at 240 Hz with
+//! a model trained for that set (`benches/fixtures/pig-62`), with adaptive inference (the
+//! default) and with the network on every window, side by side.
 
 use std::path::Path;
 
@@ -52,15 +56,38 @@ fn synthetic_40x1000() -> mocap_label::io::Trial {
     generate(&cfg, 7).expect("synthetic trial").trial
 }
 
+/// The trained 62-marker fixture model.
+fn model_62() -> Model {
+    Model::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/fixtures/pig-62"))
+        .expect("the pig-62 bench fixture loads")
+}
+
+/// A generated 62-marker x 1,745-frame gait at 240 Hz (the fixture's marker set).
+fn synthetic_62x1745(model: &Model) -> mocap_label::io::Trial {
+    use mocap_label::synth::{generate, SynthConfig, Task, TaskWeight};
+    let cfg = SynthConfig {
+        markerset: model.meta().markerset.clone(),
+        tasks: vec![TaskWeight {
+            task: Task::Gait,
+            weight: 1.0,
+        }],
+        frames: 1745,
+        rate: 240.0,
+        ..SynthConfig::default()
+    };
+    generate(&cfg, 11).expect("synthetic trial").trial
+}
+
 /// Labels `trial` once and prints its size and the stage timings.
 fn describe(name: &str, labeler: &Labeler, trial: &mocap_label::io::Trial) {
     let once = labeler.label(trial).expect("label");
     eprintln!(
-        "{name}: {} points x {} frames, {} pieces, {} windows ({} again with the direction faced); timings {:?}",
+        "{name}: {} points x {} frames, {} pieces, {} of {} windows ({} again with the direction faced); timings {:?}",
         trial.n_points(),
         trial.frames(),
         once.pieces.len(),
         once.windows,
+        once.all_windows,
         once.refined_windows,
         once.timings
     );
@@ -93,6 +120,39 @@ fn bench(c: &mut Criterion) {
     g.throughput(Throughput::Elements(big.frames() as u64));
     g.bench_function("label_synthetic_40x1000_1thread", |b| {
         b.iter(|| labeler.label(&big).expect("label"))
+    });
+    let every = |model: Model| {
+        let mut s = LabelSettings {
+            threads: 1,
+            ..LabelSettings::default()
+        };
+        s.adaptive.enabled = false;
+        Labeler::new(model, s).expect("labeler")
+    };
+    let labeler_all = every(labeler.model().clone());
+    describe("synthetic, every window", &labeler_all, &big);
+    g.bench_function("label_synthetic_40x1000_1thread_all_windows", |b| {
+        b.iter(|| labeler_all.label(&big).expect("label"))
+    });
+    let m62 = model_62();
+    let t62 = synthetic_62x1745(&m62);
+    let l62 = Labeler::new(
+        m62.clone(),
+        LabelSettings {
+            threads: 1,
+            ..LabelSettings::default()
+        },
+    )
+    .expect("labeler");
+    let l62_all = every(m62);
+    describe("62 markers", &l62, &t62);
+    describe("62 markers, every window", &l62_all, &t62);
+    g.throughput(Throughput::Elements(t62.frames() as u64));
+    g.bench_function("label_synthetic_62x1745_240hz_1thread", |b| {
+        b.iter(|| l62.label(&t62).expect("label"))
+    });
+    g.bench_function("label_synthetic_62x1745_240hz_1thread_all_windows", |b| {
+        b.iter(|| l62_all.label(&t62).expect("label"))
     });
     g.finish();
 }

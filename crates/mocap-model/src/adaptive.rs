@@ -3,14 +3,16 @@
 //! A trajectory piece needs only as many windows as it takes to be sure of its label. The
 //! [`crate::Labeler`] first runs the network on a sparse subset, [`sparse_windows`]: each
 //! piece's first and last window and windows spread at most
-//! [`AdaptiveSettings::spacing`] seconds apart between them. It assigns with those, and a
-//! piece is **settled** ([`settled_pieces`]) when every one of its sparse windows agrees
-//! with the label it was given (or with "unlabelled" when it has none and the model has
-//! that class) with a probability of at least [`AdaptiveSettings::sure`], the runner-up
+//! [`AdaptiveSettings::spacing`] seconds apart between them (a piece shorter than
+//! [`AdaptiveSettings::min_duration`] gets all its windows). A piece whose sparse windows
+//! agree ([`sure_classes`]) waits; every other piece gets all its windows, and the
+//! assignment runs on the union. A waiting piece is then **settled**
+//! ([`settled_pieces`]) when the label it was given is the class its windows agreed on
+//! (or "unlabelled" when it has none and the model has that class) with a probability of at least [`AdaptiveSettings::sure`], the runner-up
 //! is at least [`AdaptiveSettings::margin`] below, and no later check touched it (it lost
 //! a label to a duplicate, is a ghost, was linked across a gap or changed by the rigid
-//! check). Every other piece gets all its windows, and the assignment runs again on the
-//! union. Settled pieces keep the evidence of their sparse windows: the assignment reads
+//! check); the others get the rest of their windows and the assignment runs again.
+//! Settled pieces keep the evidence of their sparse windows: the assignment reads
 //! a frame no window covers from its piece's mean.
 
 use serde::{Deserialize, Serialize};
@@ -42,7 +44,7 @@ impl Default for AdaptiveSettings {
         AdaptiveSettings {
             enabled: true,
             spacing: 0.5,
-            min_duration: 2.0,
+            min_duration: 1.0,
             sure: 0.6,
             margin: 0.2,
         }
@@ -112,38 +114,31 @@ pub fn sparse_windows(wins: &[WindowRef], spacing_frames: usize, min_frames: usi
     out
 }
 
-/// Per piece, whether it is settled by the windows `which` (indices into `wins`, whose
-/// probabilities are rows of `probs`, `classes` wide) and the assignment `a` made from
-/// them (see the module docs). `unlabelled_class` is the index of the model's
-/// "unlabelled" class when it has one.
-pub fn settled_pieces(
+/// Per piece, the class all of its windows `which` (indices into `wins`, whose
+/// probabilities are rows of `probs`, `classes` wide) agree on, when they do: the most
+/// likely class of each, with a probability of at least [`AdaptiveSettings::sure`] and the
+/// runner-up at least [`AdaptiveSettings::margin`] below. `None` for a piece with no such
+/// agreement or no window in `which`. `n_pieces` is the number of pieces.
+pub fn sure_classes(
     wins: &[WindowRef],
     which: &[usize],
     probs: &[f32],
     classes: usize,
-    unlabelled_class: Option<usize>,
-    a: &Assignment,
+    n_pieces: usize,
     s: &AdaptiveSettings,
-) -> Vec<bool> {
-    let n = a.label.len();
-    let mut settled = vec![true; n];
-    let mut seen = vec![false; n];
+) -> Vec<Option<usize>> {
+    // usize::MAX: no window yet; usize::MAX - 1: windows disagree or are unsure.
+    const NONE: usize = usize::MAX;
+    const MIXED: usize = usize::MAX - 1;
+    let mut class = vec![NONE; n_pieces];
     for &i in which {
         let p = wins[i].piece;
-        if p >= n {
+        if p >= n_pieces || class[p] == MIXED {
             continue;
         }
-        seen[p] = true;
-        if !settled[p] {
-            continue;
-        }
-        let Some(want) = a.label[p].or(unlabelled_class) else {
-            settled[p] = false;
-            continue;
-        };
         let row = &probs[i * classes..(i + 1) * classes];
         let (mut best, mut second) = (f32::MIN, f32::MIN);
-        let mut arg = usize::MAX;
+        let mut arg = MIXED;
         for (c, &v) in row.iter().enumerate() {
             if v > best {
                 second = best;
@@ -153,13 +148,39 @@ pub fn settled_pieces(
                 second = v;
             }
         }
-        if arg != want || best < s.sure || best - second.max(0.0) < s.margin {
-            settled[p] = false;
-        }
+        let sure = best >= s.sure && best - second.max(0.0) >= s.margin;
+        class[p] = match class[p] {
+            _ if !sure => MIXED,
+            NONE => arg,
+            c if c == arg => c,
+            _ => MIXED,
+        };
     }
-    for (p, ok) in settled.iter_mut().enumerate() {
-        *ok &= seen[p];
-    }
+    class
+        .into_iter()
+        .map(|c| (c < MIXED).then_some(c))
+        .collect()
+}
+
+/// Per piece, whether it is settled: its windows agreed on a class ([`sure_classes`])
+/// and the assignment `a` gave it that label (or none, when the class is the model's
+/// `unlabelled_class`), and no later check of the assignment touched it (it lost a label
+/// to a duplicate, is one of a ghost pair, was linked across a gap or changed by the rigid
+/// check).
+pub fn settled_pieces(
+    sure: &[Option<usize>],
+    a: &Assignment,
+    unlabelled_class: Option<usize>,
+) -> Vec<bool> {
+    let mut settled: Vec<bool> = sure
+        .iter()
+        .zip(&a.label)
+        .map(|(&c, &l)| match (c, l) {
+            (Some(c), Some(l)) => c == l,
+            (Some(c), None) => Some(c) == unlabelled_class,
+            (None, _) => false,
+        })
+        .collect();
     let touched = a
         .demoted
         .iter()
@@ -252,27 +273,42 @@ mod tests {
 
     #[test]
     fn a_piece_is_settled_only_when_every_sparse_window_is_sure_of_its_label() {
-        // Three classes (2 labels + unlabelled); pieces 0, 1, 2, 3 with two windows each.
+        // Three classes (2 labels + unlabelled); pieces 0-3 with two windows each.
         let w = wins(&[(0, 2), (1, 2), (2, 2), (3, 2)]);
         let which: Vec<usize> = (0..8).collect();
         #[rustfmt::skip]
         let probs = vec![
             0.95, 0.03, 0.02,  0.97, 0.02, 0.01, // piece 0: sure of label 0
-            0.05, 0.90, 0.05,  0.60, 0.35, 0.05, // piece 1: one window unsure
+            0.05, 0.90, 0.05,  0.60, 0.35, 0.05, // piece 1: its windows disagree
             0.01, 0.01, 0.98,  0.02, 0.02, 0.96, // piece 2: sure it is unlabelled
-            0.02, 0.96, 0.02,  0.02, 0.97, 0.01, // piece 3: sure, but then demoted
+            0.02, 0.96, 0.02,  0.02, 0.55, 0.43, // piece 3: one window unsure (margin)
         ];
-        let mut a = assignment(vec![Some(0), Some(1), None, Some(1)]);
-        a.demoted = vec![3];
         let s = AdaptiveSettings::default();
-        let settled = settled_pieces(&w, &which, &probs, 3, Some(2), &a, &s);
-        assert_eq!(settled, vec![true, false, true, false]);
-        // Without an unlabelled class, an unlabelled piece is never settled.
-        let settled = settled_pieces(&w, &which, &probs, 3, None, &a, &s);
-        assert!(!settled[2]);
-        // A piece with no window computed is not settled.
-        let settled = settled_pieces(&w, &[0, 1], &probs, 3, Some(2), &a, &s);
-        assert_eq!(settled, vec![true, false, false, false]);
+        let sure = sure_classes(&w, &which, &probs, 3, 5, &s);
+        // Piece 4 has no window.
+        assert_eq!(sure, vec![Some(0), None, Some(2), None, None]);
+        // Only the first window of each: piece 1 and 3 are sure too.
+        let sure1 = sure_classes(&w, &[0, 2, 4, 6], &probs, 3, 4, &s);
+        assert_eq!(sure1, vec![Some(0), Some(1), Some(2), Some(1)]);
+        // Settled: the label given is the agreed class, and nothing touched the piece.
+        let mut a = assignment(vec![Some(0), Some(1), None, Some(1)]);
+        assert_eq!(
+            settled_pieces(&sure1, &a, Some(2)),
+            vec![true, true, true, true]
+        );
+        // Without an unlabelled class, an unlabelled piece is never settled; a piece
+        // given another label is not.
+        assert!(!settled_pieces(&sure1, &a, None)[2]);
+        a.label[1] = Some(0);
+        assert!(!settled_pieces(&sure1, &a, Some(2))[1]);
+        // A piece that lost a label to a duplicate (or was linked, changed by the rigid
+        // check, or is a ghost) is not settled.
+        a.demoted = vec![3];
+        a.ghosts = vec![(0, 2)];
+        assert_eq!(
+            settled_pieces(&sure1, &a, Some(2)),
+            vec![false, false, false, false]
+        );
         // The windows still to run: those of unsettled pieces not yet computed.
         let done = vec![0, 2, 4, 6];
         let rest = unsettled_windows(&w, &done, &[true, false, true, false]);

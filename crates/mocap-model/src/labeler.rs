@@ -412,7 +412,6 @@ impl Labeler {
             &mut tm,
         )?;
 
-        let ta = Instant::now();
         let spans: Vec<Span> = pieces
             .iter()
             .map(|p| Span {
@@ -460,10 +459,9 @@ impl Labeler {
         };
         let mut done = first;
         let mut refined = 0;
-        let mut assignment = solve(&done, &probs);
-        tm.assignment_ms += ms(ta);
-        // The windows a pass must run: with still frames (and `facing`), the windows over
-        // still frames that no pass has run yet wait for the direction.
+        let mut faced = false;
+        // With still frames (and `facing`), the windows over still frames that no pass has
+        // run yet wait for the direction.
         let first_pass = still.as_ref().map(|mask| first_pass_windows(&wrefs, mask));
         let mut deferred: Vec<usize> = match &first_pass {
             Some(fp) if !adapt.enabled => (0..wins.len())
@@ -472,11 +470,13 @@ impl Labeler {
             _ => Vec::new(),
         };
         if adapt.enabled {
-            // The pieces the sparse windows did not settle get their other windows: now
-            // those of moving frames and one in FIRST_PASS_STRIDE of still ones, so the
-            // direction below comes from the evidence a full first pass has; the other
+            // The pieces whose sparse windows agree wait; the others get their other
+            // windows: now those of moving frames and one in FIRST_PASS_STRIDE of still
+            // ones (the evidence a full first pass gives the direction below), the other
             // still ones after it.
-            let rest = self.unsettled(&wrefs, &done, &probs, &assignment);
+            let sure = adaptive::sure_classes(&wrefs, &done, &probs, c, pieces.len(), &adapt);
+            let waiting: Vec<bool> = sure.iter().map(Option::is_some).collect();
+            let rest = adaptive::unsettled_windows(&wrefs, &done, &waiting);
             let now: Vec<usize> = match &first_pass {
                 Some(fp) => {
                     let (now, later): (Vec<usize>, Vec<usize>) =
@@ -489,11 +489,11 @@ impl Labeler {
             if !now.is_empty() {
                 self.run_subset(&prepared, &wins, &now, &mut extractor, &mut probs, &mut tm)?;
                 done = union(&done, &now);
-                let ta = Instant::now();
-                assignment = solve(&done, &probs);
-                tm.assignment_ms += ms(ta);
             }
         }
+        let ta = Instant::now();
+        let mut assignment = solve(&done, &probs);
+        tm.assignment_ms += ms(ta);
         if let Some(mask) = &still {
             // The direction the labels so far face; then the windows of still frames
             // again with it (when there is one) and those not run yet.
@@ -505,6 +505,7 @@ impl Labeler {
             }
             let mut again = deferred;
             if dir.is_some() {
+                faced = true;
                 let seen: Vec<usize> = done
                     .iter()
                     .copied()
@@ -527,16 +528,24 @@ impl Labeler {
                 assignment = solve(&done, &probs);
                 tm.assignment_ms += ms(ta);
             }
-            if adapt.enabled {
-                // A piece settled before the direction that is no longer sure with it.
-                let rest = self.unsettled(&wrefs, &done, &probs, &assignment);
-                if !rest.is_empty() {
-                    self.run_subset(&prepared, &wins, &rest, &mut extractor, &mut probs, &mut tm)?;
-                    done = union(&done, &rest);
-                    let ta = Instant::now();
-                    assignment = solve(&done, &probs);
-                    tm.assignment_ms += ms(ta);
+        }
+        if adapt.enabled {
+            // A waiting piece is settled when the assignment gave it the class its windows
+            // agree on (with the direction, when its still windows ran again) and no check
+            // touched it; the others get the rest of their windows.
+            let sure = adaptive::sure_classes(&wrefs, &done, &probs, c, pieces.len(), &adapt);
+            let unlabelled = meta.unlabelled_class.then_some(meta.n_markers());
+            let settled = adaptive::settled_pieces(&sure, &assignment, unlabelled);
+            let rest = adaptive::unsettled_windows(&wrefs, &done, &settled);
+            if !rest.is_empty() {
+                self.run_subset(&prepared, &wins, &rest, &mut extractor, &mut probs, &mut tm)?;
+                if let (true, Some(mask)) = (faced, &still) {
+                    refined += rest.iter().filter(|&&i| touches(mask, &wrefs[i])).count();
                 }
+                done = union(&done, &rest);
+                let ta = Instant::now();
+                assignment = solve(&done, &probs);
+                tm.assignment_ms += ms(ta);
             }
         }
 
@@ -657,29 +666,6 @@ fn first_pass_windows(wins: &[WindowRef], still: &[bool]) -> Vec<usize> {
 pub const FIRST_PASS_STRIDE: usize = 8;
 
 impl Labeler {
-    /// The windows not in `done` of the pieces that the windows `done` (their
-    /// probabilities in `probs`) and `assignment` leave unsettled ([`crate::adaptive`]).
-    fn unsettled(
-        &self,
-        wins: &[WindowRef],
-        done: &[usize],
-        probs: &[f32],
-        assignment: &Assignment,
-    ) -> Vec<usize> {
-        let meta = self.model.meta();
-        let unlabelled = meta.unlabelled_class.then_some(meta.n_markers());
-        let settled = adaptive::settled_pieces(
-            wins,
-            done,
-            probs,
-            meta.architecture.classes,
-            unlabelled,
-            assignment,
-            &self.settings.adaptive,
-        );
-        adaptive::unsettled_windows(wins, done, &settled)
-    }
-
     /// Runs the network over the windows `wins[i]` for `i` in `which` (ascending) and
     /// writes their probabilities into rows `i` of `probs`.
     fn run_subset(

@@ -81,7 +81,7 @@ pub struct LabelOptions {
     #[arg(long)]
     pub step: Option<usize>,
     /// Run the network on every labelling window. By default it first sees the windows of
-    /// each trajectory of 2 s or more 0.5 s apart, and all its windows only when its label
+    /// each trajectory of 1 s or more 0.5 s apart, and all its windows only when its label
     /// is not sure from those (another class first in one of them, a probability under
     /// 0.6, a runner-up within 0.2, or a later check changing it).
     #[arg(long)]
