@@ -72,30 +72,41 @@ pub fn facing_from_labels(
     class: &[Option<usize>],
     pairs: &[(usize, usize)],
 ) -> Option<[f64; 3]> {
+    facing_from_labels_at(prepared, |_, p| class.get(p).copied().flatten(), pairs)
+}
+
+/// [`facing_from_labels`] for points whose class changes over the trial: `class_at(f, p)`
+/// is point p's label index at frame f (None = unlabelled), as for a trial whose points
+/// each hold several pieces, labelled one by one. With a `class_at` that ignores the
+/// frame it equals [`facing_from_labels`] exactly (the pairs' vectors are summed in the
+/// same order: frame, pair, left point, right point).
+pub fn facing_from_labels_at(
+    prepared: &Prepared,
+    class_at: impl Fn(usize, usize) -> Option<usize>,
+    pairs: &[(usize, usize)],
+) -> Option<[f64; 3]> {
     let body = prepared.body.as_ref()?;
     let (nf, np) = (prepared.frames(), prepared.n_points());
     let up = body.up();
-    let of = |c: usize| -> Vec<usize> {
-        (0..np.min(class.len()))
-            .filter(|&p| class[p] == Some(c))
-            .collect()
-    };
-    let sides: Vec<(Vec<usize>, Vec<usize>)> = pairs
-        .iter()
-        .map(|&(l, r)| (of(l), of(r)))
-        .filter(|(l, r)| !l.is_empty() && !r.is_empty())
-        .collect();
-    if sides.is_empty() {
+    if pairs.is_empty() {
         return None;
     }
     let (mut sum, mut n) = ([0.0f64; 3], 0usize);
+    // The visible points of the current frame and their classes.
+    let mut row: Vec<(usize, Option<usize>)> = Vec::with_capacity(np);
     for f in (0..nf).filter(|&f| body.is_still(f)) {
-        for (ls, rs) in &sides {
-            for &l in ls {
+        row.clear();
+        row.extend(
+            (0..np)
+                .filter(|&p| prepared.pos(f, p).is_some())
+                .map(|p| (p, class_at(f, p))),
+        );
+        for &(lc, rc) in pairs {
+            for &(l, _) in row.iter().filter(|x| x.1 == Some(lc)) {
                 let Some(pl) = prepared.pos(f, l) else {
                     continue;
                 };
-                for &r in rs {
+                for &(r, _) in row.iter().filter(|x| x.1 == Some(rc)) {
                     let Some(pr) = prepared.pos(f, r) else {
                         continue;
                     };

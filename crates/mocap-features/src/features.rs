@@ -23,6 +23,10 @@ struct Cand {
     tb: f64,
     /// Point index.
     q: u32,
+    /// The window frames (0-based, inclusive) the candidate is taken from: all of them,
+    /// or with [`FeatureExtractor::split_runs`] one continuous run of the point's samples.
+    t0: u32,
+    t1: u32,
 }
 
 fn cand_order(a: &Cand, b: &Cand) -> std::cmp::Ordering {
@@ -46,16 +50,14 @@ pub struct FeatureExtractor {
     /// Per frame of the window: value vector of the current series.
     c: Vec<[f64; 3]>,
     vis: Vec<bool>,
-    /// Per point of the trial: distance sum, tie-break sum, co-visible count.
-    sum: Vec<f64>,
-    tbs: Vec<f64>,
-    cnt: Vec<u32>,
     speed: Vec<f64>,
     acc: Vec<f64>,
     /// Floor level of the trial being computed (body frame), metres.
     floor: f64,
     /// Mean motion direction of the current window (body frame), when it has one.
     motion: Option<[f64; 3]>,
+    /// Each continuous run of a point's samples in a window is its own candidate.
+    split_runs: bool,
 }
 
 impl FeatureExtractor {
@@ -72,14 +74,25 @@ impl FeatureExtractor {
             cands: Vec::new(),
             c: vec![[0.0; 3]; t],
             vis: vec![false; t],
-            sum: Vec::new(),
-            tbs: Vec::new(),
-            cnt: Vec::new(),
             speed: vec![0.0; t],
             acc: vec![0.0; t],
             floor: 0.0,
             motion: None,
+            split_runs: false,
         }
+    }
+
+    /// With `on`, every continuous run of a point's samples within a window is its own
+    /// neighbour candidate, as if each run were a point of its own (off by default: a
+    /// point is one candidate, its missing frames flagged). Labelling turns it on: a
+    /// point of the prepared trial then holds several pieces (runs separated by gaps
+    /// longer than `max_gap`, [`crate::pieces::find_pieces`]), and the features equal
+    /// those of the trial split into one point per piece
+    /// ([`crate::pieces::split_pieces_with_gap`]) exactly, candidates in the same order,
+    /// without its frames x pieces samples.
+    pub fn split_runs(mut self, on: bool) -> FeatureExtractor {
+        self.split_runs = on;
+        self
     }
 
     /// The configuration in use.
@@ -140,9 +153,6 @@ impl FeatureExtractor {
         if self.cands.capacity() < np {
             self.cands.reserve(np);
         }
-        self.sum.reserve(np);
-        self.tbs.reserve(np);
-        self.cnt.reserve(np);
         for (w, o) in windows.iter().zip(out.chunks_exact_mut(ws)) {
             let (m, a, b) = (w.marker as usize, w.first as usize, w.last as usize);
             if m >= np || b >= nf || a > b || b - a + 1 > self.t {
@@ -187,7 +197,7 @@ impl FeatureExtractor {
         for cand in &self.cands[..k] {
             let q = cand.q as usize;
             let (mut s, mut n) = ([0.0f64; 3], 0usize);
-            for t in 0..len {
+            for t in cand.t0 as usize..=(cand.t1 as usize).min(len - 1) {
                 let i = ((a + t) * np + m) * 3;
                 let j = ((a + t) * np + q) * 3;
                 if data[i].is_finite() && data[j].is_finite() {
@@ -288,43 +298,55 @@ impl FeatureExtractor {
             row[own - 2] = (self.speed[t] / s.own_velocity) as f32;
             row[own - 1] = (self.acc[t] / s.own_acceleration) as f32;
         }
-        // Candidates (`c` still holds the own positions here).
-        // Frame-major pass over contiguous rows of the trial, accumulating per point.
-        self.sum.clear();
-        self.sum.resize(np, 0.0);
-        self.tbs.clear();
-        self.tbs.resize(np, 0.0);
-        self.cnt.clear();
-        self.cnt.resize(np, 0);
-        for t in 0..len {
-            if !self.vis[t] {
+        // Candidates (`c` still holds the own positions here): per point, over the
+        // window's rows of the trial (a few kilobytes, in cache), distance sums over the
+        // frames visible together with m; with `split_runs`, one candidate per run.
+        self.cands.clear();
+        let frame_row = |t: usize| &data[(a + t) * np * 3..(a + t + 1) * np * 3];
+        for q in 0..np {
+            if q == m {
                 continue;
             }
-            let pm = self.c[t];
-            let row = &data[(a + t) * np * 3..(a + t + 1) * np * 3];
-            for (q, pq) in row.chunks_exact(3).enumerate() {
+            let (mut sum, mut tbs, mut cnt) = (0.0f64, 0.0f64, 0u32);
+            let (mut t0, mut last) = (0usize, None::<usize>);
+            for t in 0..len {
+                let pq = &frame_row(t)[q * 3..q * 3 + 3];
                 if !pq[0].is_finite() {
                     continue;
                 }
+                if self.split_runs && last.is_some_and(|l| l + 1 < t) {
+                    // A new run of q: the last one is a candidate of its own.
+                    push_cand(
+                        &mut self.cands,
+                        q,
+                        t0,
+                        last.unwrap_or(t0),
+                        sum,
+                        tbs,
+                        cnt,
+                        len,
+                    );
+                    (sum, tbs, cnt) = (0.0, 0.0, 0);
+                    t0 = t;
+                }
+                if last.is_none() {
+                    t0 = t;
+                }
+                last = Some(t);
+                if !self.vis[t] {
+                    continue;
+                }
+                let pm = self.c[t];
                 let d = [pq[0] - pm[0], pq[1] - pm[1], pq[2] - pm[2]];
-                self.sum[q] += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                self.tbs[q] += pq[0] + pq[1] + pq[2];
-                self.cnt[q] += 1;
+                sum += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                tbs += pq[0] + pq[1] + pq[2];
+                cnt += 1;
             }
-        }
-        self.cands.clear();
-        for q in 0..np {
-            let n = self.cnt[q];
-            if q == m || n == 0 {
-                continue;
+            if let Some(l) = last {
+                let t1 = if self.split_runs { l } else { len - 1 };
+                let t0 = if self.split_runs { t0 } else { 0 };
+                push_cand(&mut self.cands, q, t0, t1, sum, tbs, cnt, len);
             }
-            self.cands.push(Cand {
-                tier: if 2 * n as usize >= len { 0 } else { 1 },
-                mean: self.sum[q] / n as f64,
-                n,
-                tb: self.tbs[q],
-                q: q as u32,
-            });
         }
         let k = self.k.min(self.cands.len());
         if k == 0 {
@@ -345,12 +367,14 @@ impl FeatureExtractor {
             self.write_facing(ax, len, o);
         }
         for slot in 0..k {
-            let q = self.cands[slot].q as usize;
+            let cand = self.cands[slot];
+            let q = cand.q as usize;
+            let (t0, t1) = (cand.t0 as usize, cand.t1 as usize);
             // The neighbour's series replaces `c` (own positions are re-read from data).
             for t in 0..len {
                 let pm = at(a + t, m);
                 let pq = at(a + t, q);
-                let vis = pm[0].is_finite() && pq[0].is_finite();
+                let vis = pm[0].is_finite() && pq[0].is_finite() && t0 <= t && t <= t1;
                 self.vis[t] = vis;
                 self.c[t] = if !vis {
                     [0.0; 3]
@@ -400,6 +424,34 @@ impl FeatureExtractor {
             }
         }
     }
+}
+
+/// Adds point `q`'s candidate over window frames `t0..=t1` (window of `len` frames), with
+/// its distance sum, tie-break sum and count of frames visible together with m, when it
+/// has any.
+#[allow(clippy::too_many_arguments)]
+fn push_cand(
+    cands: &mut Vec<Cand>,
+    q: usize,
+    t0: usize,
+    t1: usize,
+    sum: f64,
+    tb: f64,
+    n: u32,
+    len: usize,
+) {
+    if n == 0 {
+        return;
+    }
+    cands.push(Cand {
+        tier: if 2 * n as usize >= len { 0 } else { 1 },
+        mean: sum / n as f64,
+        n,
+        tb,
+        q: q as u32,
+        t0: t0 as u32,
+        t1: t1 as u32,
+    });
 }
 
 /// Shortest horizontal offset (metres) that may define a window's forward axis with

@@ -70,10 +70,13 @@
 //! prepare, windows and features; class = marker-set index, extraneous trajectories are
 //! neighbours and, with `unlabelled_class`, the extra class "unlabelled".
 //!
-//! Inference: drop model outputs the same way, [`split_pieces()`] (every continuous run
-//! becomes one point, so the network sees shuffled unidentified pieces), then
-//! [`prepare()`] with the model's saved config, [`windows()`], and
-//! [`FeatureExtractor::compute`]; a window's `marker` is the piece index.
+//! Inference: drop model outputs the same way, [`find_pieces()`] (every trajectory cut
+//! at its gaps longer than `max_gap`, [`gaps`]: the network sees unidentified pieces),
+//! then [`prepare()`] of the unsplit trial with the model's saved config (each piece is
+//! one continuous run of its point's prepared samples), [`labelling_windows()`], and
+//! [`FeatureExtractor::compute`] with [`FeatureExtractor::split_runs`]; a window's
+//! `marker` is its piece's point. The features equal those of the trial split into one
+//! point per piece ([`split_pieces_with_gap()`]), without its frames x pieces samples.
 #![deny(missing_docs)]
 
 pub mod body;
@@ -82,6 +85,7 @@ pub mod config;
 pub mod export;
 pub mod facing;
 pub mod features;
+pub mod gaps;
 pub mod pieces;
 pub mod preprocess;
 pub mod reorder;
@@ -90,7 +94,7 @@ pub mod windows;
 pub use config::{FeatureConfig, FilterConfig, Scales, Variant, Vertical, UPRIGHT_HEADING_SPEED};
 pub use export::{export, ExportOptions, ExportSummary, FileSource, MemorySource, TrialSource};
 pub use features::{compute_array, FeatureExtractor, ScaleAccumulator};
-pub use pieces::{split_pieces, split_pieces_with_gap, Piece};
+pub use pieces::{find_pieces, split_pieces, split_pieces_with_gap, Piece};
 pub use preprocess::{prepare, Prepared};
 pub use reorder::{model_output_points, reorder, without_points, Reordered};
 pub use windows::{labelling_windows, windows, Window};

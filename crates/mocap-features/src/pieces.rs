@@ -4,7 +4,7 @@
 
 use mocap_io::Trial;
 
-use crate::preprocess::runs;
+use crate::gaps::piece_spans;
 
 /// One piece of a trajectory: point `source` of the input trial over frames
 /// `first..=last` (inclusive, 0-based frame indices of the trial).
@@ -36,31 +36,39 @@ pub fn split_pieces(trial: &Trial) -> (Trial, Vec<Piece>) {
     split_pieces_with_gap(trial, 0)
 }
 
-/// Splits every trajectory at its gaps longer than `max_gap` frames; shorter gaps stay
-/// inside a piece (as NaN samples, which [`crate::preprocess::prepare`] then fills).
-///
-/// Returns a trial of the same frames with one point per piece (data only inside the
-/// piece; label = the source label, `#k` appended for the k-th piece of a source with
-/// several pieces, descriptions, residuals and camera masks copied) and the pieces in
-/// the same order: by source point, then by first frame.
-pub fn split_pieces_with_gap(trial: &Trial, max_gap: usize) -> (Trial, Vec<Piece>) {
+/// The pieces of every trajectory of `trial`: each point's samples cut at its gaps longer
+/// than `max_gap` frames ([`crate::gaps::piece_spans`]; shorter gaps stay inside a
+/// piece), ordered by source point, then by first frame. The pieces of one point never
+/// share a frame and are more than `max_gap` frames apart, so after
+/// [`crate::preprocess::prepare`] (which fills exactly the gaps inside pieces) each piece
+/// is one continuous run of its point's prepared samples. This is the order of
+/// [`split_pieces_with_gap`]'s points.
+pub fn find_pieces(trial: &Trial, max_gap: usize) -> Vec<Piece> {
     let nf = trial.frames();
     let mut pieces = Vec::new();
     for p in 0..trial.n_points() {
-        let rs = runs((0..nf).map(|f| trial.is_visible(f, p)));
-        let mut merged: Vec<(usize, usize)> = Vec::new();
-        for (a, b) in rs {
-            match merged.last_mut() {
-                Some(last) if a - last.1 - 1 <= max_gap => last.1 = b,
-                _ => merged.push((a, b)),
-            }
-        }
-        pieces.extend(merged.into_iter().map(|(first, last)| Piece {
+        let spans = piece_spans((0..nf).map(|f| trial.is_visible(f, p)), max_gap);
+        pieces.extend(spans.into_iter().map(|(first, last)| Piece {
             source: p,
             first,
             last,
         }));
     }
+    pieces
+}
+
+/// Splits every trajectory at its gaps longer than `max_gap` frames;
+/// shorter gaps stay inside a piece (as NaN samples, which [`crate::preprocess::prepare`]
+/// then fills). The pieces are those of [`find_pieces`].
+///
+/// Returns a trial of the same frames with one point per piece (data only inside the
+/// piece; label = the source label, `#k` appended for the k-th piece of a source with
+/// several pieces, descriptions, residuals and camera masks copied) and the pieces in
+/// the same order: by source point, then by first frame. It holds frames x pieces
+/// samples; labelling reads the pieces in their source points instead.
+pub fn split_pieces_with_gap(trial: &Trial, max_gap: usize) -> (Trial, Vec<Piece>) {
+    let nf = trial.frames();
+    let pieces = find_pieces(trial, max_gap);
     let mut out = Trial::new(nf, pieces.len(), trial.rate);
     out.units = trial.units.clone();
     out.first_frame = trial.first_frame;

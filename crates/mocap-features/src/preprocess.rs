@@ -25,6 +25,7 @@ use crate::body::BodyFrame;
 use crate::config::{FeatureConfig, Variant};
 
 pub use crate::butter::{butter_lowpass, FiltScratch, Iir};
+pub use crate::gaps::runs;
 
 /// A preprocessed trial: positions in metres (f64), NaN = missing, gaps filled and
 /// filtered; what windows and features are computed from.
@@ -84,28 +85,26 @@ pub fn unit_scale(units: &str) -> f64 {
 }
 
 /// Linearly interpolates the interior gaps of at most `max_gap` missing samples of one
-/// coordinate series in place (NaN = missing). Leading and trailing gaps and longer gaps
-/// stay NaN.
+/// coordinate series in place (NaN = missing): the gaps inside the series' pieces
+/// ([`crate::gaps::piece_spans`], the rule that also splits trajectories into pieces).
+/// Leading and trailing gaps and longer gaps stay NaN.
 pub fn fill_gaps(x: &mut [f64], max_gap: usize) {
-    let n = x.len();
-    let mut last: Option<usize> = None;
-    let mut i = 0;
-    while i < n {
-        if x[i].is_finite() {
-            if let Some(l) = last {
-                let gap = i - l - 1;
-                if gap > 0 && gap <= max_gap {
-                    let (a, b) = (x[l], x[i]);
-                    let span = (i - l) as f64;
-                    for (j, v) in x.iter_mut().enumerate().take(i).skip(l + 1) {
-                        let t = (j - l) as f64 / span;
-                        *v = a + (b - a) * t;
-                    }
+    for (first, last) in crate::gaps::piece_spans(x.iter().map(|v| v.is_finite()), max_gap) {
+        let mut l = first;
+        for i in first + 1..=last {
+            if !x[i].is_finite() {
+                continue;
+            }
+            if i - l > 1 {
+                let (a, b) = (x[l], x[i]);
+                let span = (i - l) as f64;
+                for (j, v) in x.iter_mut().enumerate().take(i).skip(l + 1) {
+                    let t = (j - l) as f64 / span;
+                    *v = a + (b - a) * t;
                 }
             }
-            last = Some(i);
+            l = i;
         }
-        i += 1;
     }
 }
 
@@ -120,28 +119,6 @@ pub fn filter_for(cfg: &FeatureConfig, rate: f64) -> Option<Iir> {
         return None;
     }
     butter_lowpass(cfg.filter.order, wn)
-}
-
-/// Runs of consecutive finite values of `x`, as `(first, last)` inclusive index pairs.
-pub fn runs(x: impl IntoIterator<Item = bool>) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    let mut start: Option<usize> = None;
-    let mut n = 0;
-    for (i, v) in x.into_iter().enumerate() {
-        match (v, start) {
-            (true, None) => start = Some(i),
-            (false, Some(s)) => {
-                out.push((s, i - 1));
-                start = None;
-            }
-            _ => {}
-        }
-        n = i + 1;
-    }
-    if let Some(s) = start {
-        out.push((s, n - 1));
-    }
-    out
 }
 
 /// Preprocesses a trial: converts to metres (f64), marks a sample missing when any
@@ -216,14 +193,6 @@ mod tests {
         let mut z = vec![0.0, n, 2.0];
         fill_gaps(&mut z, 0);
         assert!(z[1].is_nan());
-    }
-
-    #[test]
-    fn runs_found() {
-        let v = [false, true, true, false, true, false, false, true];
-        assert_eq!(runs(v), vec![(1, 2), (4, 4), (7, 7)]);
-        assert_eq!(runs([true; 3]), vec![(0, 2)]);
-        assert!(runs([false; 3]).is_empty());
     }
 
     #[test]

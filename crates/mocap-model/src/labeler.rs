@@ -1,22 +1,24 @@
 //! The [`Labeler`]: a trial and a model in, a label and a confidence per trajectory piece
 //! out, and the labelled [`Trial`].
 
+use std::borrow::Cow;
 use std::time::Instant;
 
 use mocap_features::{
-    labelling_windows, model_output_points, prepare, split_pieces_with_gap, without_points,
-    FeatureConfig, FeatureExtractor, Piece,
+    find_pieces, labelling_windows, model_output_points, prepare, FeatureConfig, FeatureExtractor,
 };
 use mocap_io::Trial;
-use ndarray::Array3;
+use ndarray::{s, Array2, Array3};
 use serde::{Deserialize, Serialize};
 
 use crate::adaptive::{self, AdaptiveSettings};
 use crate::assign::{
-    self, AssignSettings, Assignment, Classes, GhostPolicy, Sides, Span, WindowRef,
+    self, AssignSettings, Assignment, Classes, GhostPolicy, JoinedLabel, Sides, Span, Tracks,
+    WindowRef,
 };
 use crate::error::{ModelError, Result};
 use crate::fused::Output;
+use crate::input::{self, Parts, PieceIndex};
 use crate::model::{Backend, Model};
 
 /// Settings of a label run.
@@ -124,7 +126,8 @@ pub struct PieceLabel {
 /// The result of [`Labeler::label`].
 #[derive(Debug, Clone)]
 pub struct Labelled {
-    /// One entry per piece, in the order of [`mocap_features::split_pieces_with_gap`].
+    /// One entry per piece, in the order of [`mocap_features::find_pieces`] (that of
+    /// [`mocap_features::split_pieces_with_gap`]): by input point, then first frame.
     pub pieces: Vec<PieceLabel>,
     /// The full assignment (per-segment choices = the per-frame assignment, ghosts, ...).
     pub assignment: Assignment,
@@ -141,11 +144,11 @@ pub struct Labelled {
     /// Stage timings.
     pub timings: Timings,
     ghost_policy: GhostPolicy,
-    split: Trial,
-    input: Trial,
-    /// Input points that are model outputs (angles, forces, segment frames stored as
-    /// points): not labelled, appended unchanged by [`Labelled::to_trial`].
-    outputs: Vec<usize>,
+    /// The input's markers, where piece `i` is read in column `column[i]`; the input's
+    /// model outputs (angles, forces, segment frames stored as points: not labelled,
+    /// appended unchanged by [`Labelled::to_trial`]) and other fields in `rest`.
+    parts: Parts,
+    column: Vec<usize>,
 }
 
 impl Labelled {
@@ -155,60 +158,71 @@ impl Labelled {
     /// point per unlabelled piece named `*1`, `*2`, ... Rate, units, first frame, analog
     /// data, events, parameters and format extras are those of the input trial.
     pub fn to_trial(&self) -> Trial {
-        let spans: Vec<Span> = self
-            .pieces
+        let (tracks, rest) = (&self.parts.tracks, &self.parts.rest);
+        // Pieces beyond those labelled (a caller may have pushed some) have no samples.
+        let n_pieces = self.pieces.len().min(self.column.len());
+        let spans: Vec<Span> = self.pieces[..n_pieces]
             .iter()
             .map(|p| Span {
                 first: p.first,
                 last: p.last,
             })
             .collect();
+        let column = &self.column[..n_pieces];
+        let none = Array3::<f32>::zeros((tracks.frames(), 0, 3));
+        let tr = Tracks::new(tracks.points.view(), column, &spans)
+            .unwrap_or_else(|| Tracks::dense(none.view(), &[]));
         let n_labels = self.labels.len();
-        let joined = assign::join(
-            self.split.points.view(),
-            &spans,
-            &self.assignment,
-            n_labels,
-            self.ghost_policy,
-        );
         let used: Vec<usize> = (0..n_labels)
             .filter(|&l| self.pieces.iter().any(|p| p.label == Some(l)))
             .collect();
         let unl: Vec<usize> = (0..self.pieces.len())
             .filter(|&i| self.pieces[i].label.is_none())
             .collect();
-        let frames = self.split.frames();
-        let n = used.len() + unl.len();
+        let frames = tracks.frames();
+        let n_outputs = rest.n_points();
+        let n = used.len() + unl.len() + n_outputs;
+        let mut out = Trial {
+            points: Array3::from_elem((frames, n, 3), f32::NAN),
+            residuals: Array2::from_elem((frames, n), -1.0),
+            camera_masks: Array2::zeros((frames, n)),
+            labels: Vec::with_capacity(n),
+            descriptions: Vec::with_capacity(n),
+            units: rest.units.clone(),
+            rate: rest.rate,
+            first_frame: rest.first_frame,
+            analog: rest.analog.clone(),
+            events: rest.events.clone(),
+            parameters: rest.parameters.clone(),
+            extra: rest.extra.clone(),
+        };
         // A single subject's prefix (`Male:LFHD`) is written back as the input had it.
-        let prefix = mocap_io::subject_prefix(&self.input.labels).map(|p| format!("{p}:"));
-        let mut out = self.input.clone();
-        out.points = Array3::from_elem((frames, n, 3), f32::NAN);
-        out.residuals = ndarray::Array2::from_elem((frames, n), -1.0);
-        out.camera_masks = ndarray::Array2::zeros((frames, n));
-        out.labels = Vec::with_capacity(n);
-        out.descriptions = Vec::with_capacity(n);
+        let prefix = &self.parts.prefix;
+        let mut joined = JoinedLabel::default();
         for (k, &l) in used.iter().enumerate() {
-            out.labels.push(match &prefix {
+            out.labels.push(match prefix {
                 Some(p) => format!("{p}{}", self.labels[l]),
                 None => self.labels[l].clone(),
             });
             let desc = self
                 .pieces
                 .iter()
-                .find(|p| p.label == Some(l))
-                .and_then(|p| self.input.descriptions.get(p.source).cloned())
+                .position(|p| p.label == Some(l))
+                .and_then(|i| column.get(i))
+                .and_then(|&c| tracks.descriptions.get(c).cloned())
                 .unwrap_or_default();
             out.descriptions.push(desc);
+            joined.join(&tr, &self.assignment, l, self.ghost_policy);
             for f in 0..frames {
-                let src = joined.source[[f, l]];
-                if src < 0 {
+                let src = joined.source[f];
+                let Some(&c) = usize::try_from(src).ok().and_then(|i| column.get(i)) else {
                     continue;
+                };
+                for (x, v) in joined.points[f].iter().enumerate() {
+                    out.points[[f, k, x]] = *v;
                 }
-                for c in 0..3 {
-                    out.points[[f, k, c]] = joined.points[[f, l, c]];
-                }
-                out.residuals[[f, k]] = self.split.residuals[[f, src as usize]];
-                out.camera_masks[[f, k]] = self.split.camera_masks[[f, src as usize]];
+                out.residuals[[f, k]] = tracks.residuals[[f, c]];
+                out.camera_masks[[f, k]] = tracks.camera_masks[[f, c]];
             }
         }
         for (j, &i) in unl.iter().enumerate() {
@@ -216,24 +230,32 @@ impl Labelled {
             out.labels.push(format!("*{}", j + 1));
             out.descriptions.push(String::new());
             let p = &self.pieces[i];
+            let Some(&c) = column.get(i) else {
+                continue;
+            };
             for f in p.first..=p.last.min(frames.saturating_sub(1)) {
-                for c in 0..3 {
-                    out.points[[f, k, c]] = self.split.points[[f, i, c]];
+                for x in 0..3 {
+                    out.points[[f, k, x]] = tracks.points[[f, c, x]];
                 }
-                out.residuals[[f, k]] = self.split.residuals[[f, i]];
-                out.camera_masks[[f, k]] = self.split.camera_masks[[f, i]];
+                out.residuals[[f, k]] = tracks.residuals[[f, c]];
+                out.camera_masks[[f, k]] = tracks.camera_masks[[f, c]];
             }
         }
-        for &p in &self.outputs {
-            let label = self.input.labels.get(p).cloned().unwrap_or_default();
-            if let Ok(k) = out.push_point(label, self.input.points.index_axis(ndarray::Axis(1), p))
-            {
-                out.descriptions[k] = self.input.descriptions.get(p).cloned().unwrap_or_default();
-                for f in 0..frames.min(self.input.frames()) {
-                    out.residuals[[f, k]] = self.input.residuals[[f, p]];
-                    out.camera_masks[[f, k]] = self.input.camera_masks[[f, p]];
-                }
-            }
+        let k0 = used.len() + unl.len();
+        for j in 0..n_outputs {
+            out.labels
+                .push(rest.labels.get(j).cloned().unwrap_or_default());
+            out.descriptions
+                .push(rest.descriptions.get(j).cloned().unwrap_or_default());
+            out.points
+                .slice_mut(s![.., k0 + j, ..])
+                .assign(&rest.points.slice(s![.., j, ..]));
+            out.residuals
+                .slice_mut(s![.., k0 + j])
+                .assign(&rest.residuals.slice(s![.., j]));
+            out.camera_masks
+                .slice_mut(s![.., k0 + j])
+                .assign(&rest.camera_masks.slice(s![.., j]));
         }
         out
     }
@@ -312,7 +334,7 @@ impl Labeler {
         let trial =
             mocap_io::read_trial(path.as_ref()).map_err(|e| ModelError::Features(e.to_string()))?;
         let read_ms = ms(t0);
-        let mut l = self.label(&trial)?;
+        let mut l = self.label_owned(trial)?;
         l.timings.read_ms = read_ms;
         Ok(l)
     }
@@ -334,25 +356,47 @@ impl Labeler {
     /// do not settle get the rest of their windows (those over still frames after the
     /// direction above), and a piece that the direction unsettles gets them last. See
     /// [`crate::adaptive`].
+    ///
+    /// Each piece is read in its trajectory's point ([`mocap_features::find_pieces`]):
+    /// memory grows with frames x points, not frames x pieces, and the labels are those
+    /// of the trial split into one point per piece.
     pub fn label(&self, trial: &Trial) -> Result<Labelled> {
+        self.label_cow(Cow::Borrowed(trial))
+    }
+
+    /// [`Labeler::label`] of a trial the caller no longer needs: without model outputs
+    /// among its points, the trial becomes the [`Labelled`]'s store of samples without a
+    /// copy. The same result as [`Labeler::label`].
+    pub fn label_owned(&self, trial: Trial) -> Result<Labelled> {
+        self.label_cow(Cow::Owned(trial))
+    }
+
+    fn label_cow(&self, trial: Cow<'_, Trial>) -> Result<Labelled> {
         let mut tm = Timings::default();
         let t0 = Instant::now();
+        let rate = if trial.rate.is_finite() && trial.rate > 0.0 {
+            trial.rate
+        } else {
+            100.0
+        };
         // Model outputs stored as points (angles, forces, segment frames) are not markers.
         let outputs = if self.cfg.exclude_model_outputs {
-            model_output_points(trial)
+            model_output_points(&trial)
         } else {
             Vec::new()
         };
-        let (mut work, kept) = without_points(trial, &outputs);
         // Samples stored as data that code a gap ((0,0,0), Vicon's unsigned -1 word) are
-        // gaps here; the input keeps them, and so do the model outputs written back.
-        work.hide_coded_gaps();
-        let (split, mut pieces): (Trial, Vec<Piece>) =
-            split_pieces_with_gap(&work, self.cfg.max_gap);
+        // gaps in the markers; the model outputs written back keep them.
+        let parts = input::split(trial, &outputs);
+        let markers = &parts.tracks;
+        let mut pieces = find_pieces(markers, self.cfg.max_gap);
+        // Piece i lives in column `column[i]` of the markers; `source` is the input point.
+        let column: Vec<usize> = pieces.iter().map(|p| p.source).collect();
+        let index = PieceIndex::new(&pieces, markers.n_points());
         for p in &mut pieces {
-            p.source = kept.get(p.source).copied().unwrap_or(p.source);
+            p.source = parts.kept.get(p.source).copied().unwrap_or(p.source);
         }
-        let mut prepared = prepare(&split, &self.cfg);
+        let mut prepared = prepare(markers, &self.cfg);
         tm.preprocess_ms = ms(t0);
 
         let t1 = Instant::now();
@@ -362,16 +406,12 @@ impl Labeler {
             self.settings.step
         };
         let wins = labelling_windows(&prepared, &self.cfg, step);
-        let mut extractor = FeatureExtractor::new(&self.cfg);
+        // A point holds its pieces: each continuous run is a neighbour of its own.
+        let mut extractor = FeatureExtractor::new(&self.cfg).split_runs(true);
         tm.features_ms = ms(t1);
 
         let c = self.model.meta().architecture.classes;
         let mut probs = vec![0f32; wins.len() * c];
-        let rate = if trial.rate.is_finite() && trial.rate > 0.0 {
-            trial.rate
-        } else {
-            100.0
-        };
         let adapt = self.settings.adaptive;
         // With `facing`, still frames are labelled twice (see `label`'s docs): the first
         // pass needs only enough of their windows to tell which way the labels face.
@@ -382,11 +422,14 @@ impl Labeler {
         // The first pass: the sparse windows of each piece with adaptive inference, else
         // every window of moving frames and one in FIRST_PASS_STRIDE of the rest (and
         // each piece's first).
-        // The pieces' windows (a window's `marker` is its piece here).
+        // The pieces' windows (a window's `marker` is its piece's point, the piece the
+        // one holding its first frame: a window lies within one piece).
         let wrefs: Vec<WindowRef> = wins
             .iter()
             .map(|w| WindowRef {
-                piece: w.marker as usize,
+                piece: index
+                    .at(w.marker as usize, w.first as usize)
+                    .unwrap_or(usize::MAX),
                 first: w.first as usize,
                 last: w.last as usize,
             })
@@ -420,6 +463,8 @@ impl Labeler {
                 last: p.last,
             })
             .collect();
+        let tracks = Tracks::new(markers.points.view(), &column, &spans)
+            .ok_or_else(|| ModelError::Features("pieces outside their trial".into()))?;
         let meta = self.model.meta();
         let classes = Classes {
             labels: meta.n_markers(),
@@ -448,15 +493,7 @@ impl Labeler {
         // Assigns with the windows `done` (ascending indices into `wins`).
         let solve = |done: &[usize], probs: &[f32]| {
             let (refs, rows) = subset(done, &wrefs, probs, c);
-            assign::assign_with_sides(
-                split.points.view(),
-                &spans,
-                &refs,
-                &rows,
-                classes,
-                &sides,
-                &s,
-            )
+            assign::assign_tracks(tracks, &refs, &rows, classes, &sides, &s)
         };
         let mut done = first;
         let mut refined = 0;
@@ -498,8 +535,12 @@ impl Labeler {
             // The direction the labels so far face; then the windows of still frames
             // again with it (when there is one) and those not run yet.
             let pairs = mocap_features::facing::bilateral_pairs(&meta.classes[..meta.n_markers()]);
-            let dir =
-                mocap_features::facing::facing_from_labels(&prepared, &assignment.label, &pairs);
+            let label_at = |f: usize, col: usize| {
+                index
+                    .at(col, f)
+                    .and_then(|i| assignment.label.get(i).copied().flatten())
+            };
+            let dir = mocap_features::facing::facing_from_labels_at(&prepared, label_at, &pairs);
             if let (Some(dir), Some(b)) = (dir, prepared.body.as_mut()) {
                 b.fill_still(dir);
             }
@@ -562,9 +603,8 @@ impl Labeler {
             refined_windows: refined,
             timings: tm,
             ghost_policy: self.settings.assign.ghost_policy,
-            split,
-            input: trial.clone(),
-            outputs,
+            parts,
+            column,
         })
     }
 }

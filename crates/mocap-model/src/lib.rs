@@ -39,6 +39,7 @@ pub mod builtin;
 pub mod candle_net;
 mod error;
 pub mod fused;
+mod input;
 mod labeler;
 pub mod meta;
 mod model;

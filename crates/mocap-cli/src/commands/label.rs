@@ -256,7 +256,7 @@ pub fn label_trial(
         .expect("inserted above")
         .1;
     let chosen = choice.map_or_else(|| "given".to_string(), |c| c.reason);
-    let mut labelled = labeler.label(&trial)?;
+    let mut labelled = labeler.label_owned(trial)?;
     if let Some(p) = opts.min_confidence {
         for (i, piece) in labelled.pieces.iter_mut().enumerate() {
             if piece.label.is_some() && piece.confidence < p {

@@ -24,9 +24,7 @@
 //! Links are made nearest first; a linked piece can be linked to in turn, for up to
 //! [`MAX_ROUNDS`] rounds.
 
-use ndarray::ArrayView3;
-
-use super::{dist, pieces_by_label, point, AssignSettings, Span};
+use super::{dist, pieces_by_label, AssignSettings, Span, Tracks};
 
 /// Labelled markers whose displacement over the gap predicts the hidden marker's.
 pub const NEIGHBOURS: usize = 3;
@@ -39,30 +37,26 @@ pub const AMBIGUITY: f64 = 2.0;
 pub const MAX_ROUNDS: usize = 8;
 
 /// The point of label `l` at frame `f` (from any of its pieces).
-fn label_at(
-    points: &ArrayView3<f32>,
-    spans: &[Span],
-    pieces: &[usize],
-    f: usize,
-) -> Option<[f64; 3]> {
+fn label_at(tracks: &Tracks, pieces: &[usize], f: usize) -> Option<[f64; 3]> {
+    let spans = tracks.spans();
     pieces
         .iter()
         .filter(|&&p| spans[p].first <= f && f <= spans[p].last)
-        .find_map(|&p| point(points, p, f))
+        .find_map(|&p| tracks.get(f, p))
 }
 
 /// Where the marker of piece `known` (label `l`), seen at frame `fk`, is predicted to be
 /// at frame `fu`, or `None` when `known` has no point at `fk`.
 fn predict(
-    points: &ArrayView3<f32>,
-    spans: &[Span],
+    tracks: &Tracks,
     groups: &[Vec<usize>],
     l: usize,
     known: usize,
     fk: usize,
     fu: usize,
 ) -> Option<[f64; 3]> {
-    let pk = point(points, known, fk)?;
+    let spans = tracks.spans();
+    let pk = tracks.get(fk, known)?;
     // The nearest labelled markers with a point at both frames, nearest first (on the
     // stack: this runs for every candidate link).
     let mut near = [(f64::INFINITY, [0.0f64; 3]); NEIGHBOURS];
@@ -71,10 +65,8 @@ fn predict(
         if k == l {
             continue;
         }
-        let (Some(a), Some(b)) = (
-            label_at(points, spans, pieces, fk),
-            label_at(points, spans, pieces, fu),
-        ) else {
+        let (Some(a), Some(b)) = (label_at(tracks, pieces, fk), label_at(tracks, pieces, fu))
+        else {
             continue;
         };
         let d = dist(a, pk);
@@ -106,7 +98,7 @@ fn predict(
         if g < span.first as i64 || g > span.last as i64 {
             continue;
         }
-        if let Some(q) = point(points, known, g as usize) {
+        if let Some(q) = tracks.get(g as usize, known) {
             for c in 0..3 {
                 v[c] = (pk[c] - q[c]) / k as f64;
             }
@@ -117,20 +109,20 @@ fn predict(
     Some([pk[0] + v[0] * dt, pk[1] + v[1] * dt, pk[2] + v[2] * dt])
 }
 
-/// Runs step 7 on the final labels: unlabelled pieces continuing a labelled trajectory
-/// across a gap of at most `s.link_gap` frames, whose ends are within `s.link_distance`
-/// (trial units) of where the marker was predicted to be, take the label (see the module
-/// docs). A linked piece's `conf` becomes that of the piece it continues (the one the
+/// Runs step 7 on the final labels (one per piece of `tracks`): unlabelled pieces
+/// continuing a labelled trajectory across a gap of at most `s.link_gap` frames, whose
+/// ends are within `s.link_distance` (trial units) of where the marker was predicted to
+/// be, take the label (see the module docs). A linked piece's `conf` becomes that of the piece it continues (the one the
 /// network labelled, through any chain of links). Returns the linked pieces, in the order
 /// they were linked. Does nothing when `s.link_gap < 1` or `s.link_distance` is 0.
 pub fn link(
-    points: &ArrayView3<f32>,
-    spans: &[Span],
+    tracks: &Tracks,
     label: &mut [Option<usize>],
     conf: &mut [f32],
     n_labels: usize,
     s: &AssignSettings,
 ) -> Vec<usize> {
+    let spans = tracks.spans();
     let mut linked = Vec::new();
     if !(s.link_gap >= 1.0 && s.link_distance > 0.0) {
         return linked;
@@ -172,16 +164,16 @@ pub fn link(
                 let mut best = (f64::INFINITY, usize::MAX);
                 if let Some(&a) = before.filter(|&&a| trust[a] >= s.link_min_confidence) {
                     if sb.first - spans[a].last - 1 <= max_gap {
-                        let pred = predict(points, spans, &groups, l, a, spans[a].last, sb.first);
-                        if let (Some(p), Some(q)) = (pred, point(points, b, sb.first)) {
+                        let pred = predict(tracks, &groups, l, a, spans[a].last, sb.first);
+                        if let (Some(p), Some(q)) = (pred, tracks.get(sb.first, b)) {
                             best = (dist(p, q), a);
                         }
                     }
                 }
                 if let Some(&c) = after.filter(|&&c| trust[c] >= s.link_min_confidence) {
                     if spans[c].first - sb.last - 1 <= max_gap {
-                        let pred = predict(points, spans, &groups, l, c, spans[c].first, sb.last);
-                        if let (Some(p), Some(q)) = (pred, point(points, b, sb.last)) {
+                        let pred = predict(tracks, &groups, l, c, spans[c].first, sb.last);
+                        if let (Some(p), Some(q)) = (pred, tracks.get(sb.last, b)) {
                             let d = dist(p, q);
                             if d < best.0 {
                                 best = (d, c);
@@ -291,7 +283,13 @@ mod tests {
         n_labels: usize,
         gap: f64,
     ) -> Vec<usize> {
-        link(&pts.view(), spans, label, conf, n_labels, &settings(gap))
+        link(
+            &Tracks::dense(pts.view(), spans),
+            label,
+            conf,
+            n_labels,
+            &settings(gap),
+        )
     }
 
     fn settings(gap: f64) -> AssignSettings {
@@ -414,7 +412,8 @@ mod tests {
         let mut label = vec![Some(0), Some(1), None];
         let mut s = settings(20.0);
         s.link_distance = 60.0;
-        let linked = link(&pts.view(), &spans, &mut label, &mut [0.9, 0.9, 0.0], 2, &s);
+        let tracks = Tracks::dense(pts.view(), &spans);
+        let linked = link(&tracks, &mut label, &mut [0.9, 0.9, 0.0], 2, &s);
         assert!(linked.is_empty(), "an ambiguous piece was linked");
     }
 }

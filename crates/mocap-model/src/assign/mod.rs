@@ -28,13 +28,15 @@ mod segments;
 mod settings;
 pub mod sides;
 pub mod solve;
+mod tracks;
 
 pub use coverage::Coverage;
-pub use join::{join, Joined};
+pub use join::{join, join_tracks, Joined, JoinedLabel};
 pub use segments::Segments;
 pub use settings::{AssignSettings, GhostPolicy};
 pub use sides::Sides;
 pub use solve::Choice;
+pub use tracks::Tracks;
 
 use ndarray::ArrayView3;
 
@@ -60,20 +62,6 @@ impl Span {
     pub fn overlaps(&self, other: &Span) -> bool {
         self.first <= other.last && other.first <= self.last
     }
-}
-
-/// The point of piece `p` at frame `f` in frames x pieces x 3 `points`, when it has a
-/// finite one there.
-pub(crate) fn point(points: &ArrayView3<f32>, p: usize, f: usize) -> Option<[f64; 3]> {
-    if f >= points.shape()[0] || p >= points.shape()[1] {
-        return None;
-    }
-    let v = [
-        points[[f, p, 0]] as f64,
-        points[[f, p, 1]] as f64,
-        points[[f, p, 2]] as f64,
-    ];
-    v.iter().all(|x| x.is_finite()).then_some(v)
 }
 
 /// Euclidean distance between two points.
@@ -177,7 +165,7 @@ pub struct Assignment {
 
 /// Mean distance between two pieces over common frames where both have data, or `None`.
 pub(crate) fn mean_distance(
-    points: &ArrayView3<f32>,
+    tracks: &Tracks,
     a: usize,
     b: usize,
     first: usize,
@@ -185,12 +173,15 @@ pub(crate) fn mean_distance(
 ) -> Option<f64> {
     let mut sum = 0f64;
     let mut n = 0usize;
-    let frames = points.shape()[0];
+    let frames = tracks.frames();
     for f in first..=last.min(frames.saturating_sub(1)) {
+        let (Some(pa), Some(pb)) = (tracks.raw(f, a), tracks.raw(f, b)) else {
+            continue;
+        };
         let mut d2 = 0f64;
         let mut ok = true;
         for c in 0..3 {
-            let (x, y) = (points[[f, a, c]], points[[f, b, c]]);
+            let (x, y) = (pa[c], pb[c]);
             if !x.is_finite() || !y.is_finite() {
                 ok = false;
                 break;
@@ -254,7 +245,7 @@ type Pairs = Vec<(usize, usize)>;
 
 /// Overlapping same-label pairs: (ghost pairs, non-ghost conflicts as (winner, loser)).
 fn duplicates(
-    points: &ArrayView3<f32>,
+    tracks: &Tracks,
     spans: &[Span],
     label: &[Option<usize>],
     conf: &[f32],
@@ -274,7 +265,7 @@ fn duplicates(
                 let lo = spans[a].first.max(spans[b].first);
                 let hi = spans[a].last.min(spans[b].last);
                 let ghost =
-                    mean_distance(points, a, b, lo, hi).is_some_and(|d| d < s.ghost_distance);
+                    mean_distance(tracks, a, b, lo, hi).is_some_and(|d| d < s.ghost_distance);
                 // The evidence for the label is its vote weight, confidence x frames: a
                 // short ghost that the network is sure of does not take the label from the
                 // long trajectory it shadows (with mean confidence it did, and the real
@@ -302,7 +293,8 @@ fn duplicates(
 /// `points` is frames x pieces x 3 (the split trial, one point per piece, NaN = missing),
 /// `spans[p]` piece `p`'s frames, `windows` and `probs` (windows x `classes.width()`) the
 /// network's output. Panics only if `probs` is shorter than `windows.len() * width`, which
-/// callers of this crate guarantee.
+/// callers of this crate guarantee. [`assign_tracks`] reads the pieces from the columns
+/// that hold them instead.
 pub fn assign(
     points: ArrayView3<f32>,
     spans: &[Span],
@@ -329,6 +321,28 @@ pub fn assign_with_sides(
     sides: &Sides,
     s: &AssignSettings,
 ) -> Assignment {
+    assign_tracks(
+        Tracks::dense(points, spans),
+        windows,
+        probs,
+        classes,
+        sides,
+        s,
+    )
+}
+
+/// [`assign_with_sides`] with the pieces' samples read through `tracks` (their spans are
+/// `tracks.spans()`): the same assignment as with one column per piece, from an array
+/// of one column per trajectory (each holding its pieces).
+pub fn assign_tracks(
+    tracks: Tracks,
+    windows: &[WindowRef],
+    probs: &[f32],
+    classes: Classes,
+    sides: &Sides,
+    s: &AssignSettings,
+) -> Assignment {
+    let spans = tracks.spans();
     let width = classes.width();
     let n = spans.len();
     let cov = Coverage::new(n, windows, probs, width);
@@ -354,12 +368,12 @@ pub fn assign_with_sides(
     for si in 0..fa.segments.len() {
         st.solve_segment(&mut fa, si, classes, s);
     }
-    let mut ghosts = st.settle(&mut fa, &points, spans, classes, s);
+    let mut ghosts = st.settle(&mut fa, &tracks, classes, s);
     if s.side_check && sides.pairs.len() >= 2 {
         let mirror = sides.mirror_map(classes.labels);
         let mut mirrored = vec![false; n];
         for _ in 0..2 {
-            let mut wrong = sides::wrong_side(&points, spans, &st.label, sides, &mirrored);
+            let mut wrong = sides::wrong_side(&tracks, &st.label, sides, &mirrored);
             // Only where the network itself gave the mirrored label some weight.
             wrong.retain(|&p| {
                 st.label[p].is_some_and(|l| {
@@ -383,17 +397,10 @@ pub fn assign_with_sides(
             for si in dirty {
                 st.solve_segment(&mut fa, si, classes, s);
             }
-            ghosts = st.settle(&mut fa, &points, spans, classes, s);
+            ghosts = st.settle(&mut fa, &tracks, classes, s);
         }
     }
-    let mut linked = links::link(
-        &points,
-        spans,
-        &mut st.label,
-        &mut st.conf,
-        classes.labels,
-        s,
-    );
+    let mut linked = links::link(&tracks, &mut st.label, &mut st.conf, classes.labels, s);
     let mut rigid = rigid::RigidChanges::default();
     if s.rigid_check {
         let segs = &fa.segments;
@@ -407,8 +414,7 @@ pub fn assign_with_sides(
         // Each round learns the distances again from the labels the last one left.
         for _ in 0..rigid::ROUNDS {
             let changes = rigid::check(
-                &points,
-                spans,
+                &tracks,
                 &mut st.label,
                 &mut st.conf,
                 classes.labels,
@@ -419,8 +425,7 @@ pub fn assign_with_sides(
                 break;
             }
             linked.extend(links::link(
-                &points,
-                spans,
+                &tracks,
                 &mut st.label,
                 &mut st.conf,
                 classes.labels,
@@ -489,17 +494,17 @@ impl State {
     fn settle(
         &mut self,
         fa: &mut FrameAssignment,
-        points: &ArrayView3<f32>,
-        spans: &[Span],
+        tracks: &Tracks,
         classes: Classes,
         s: &AssignSettings,
     ) -> Pairs {
+        let spans = tracks.spans();
         let n = spans.len();
         let mut rounds = 0;
         loop {
             vote(fa, n, spans, &mut self.label, &mut self.conf);
             let (ghosts, conflicts) =
-                duplicates(points, spans, &self.label, &self.conf, classes.labels, s);
+                duplicates(tracks, spans, &self.label, &self.conf, classes.labels, s);
             if conflicts.is_empty() {
                 return ghosts;
             }
@@ -513,7 +518,7 @@ impl State {
                     self.conf[p] = 0.0;
                     self.demoted.push(p);
                 }
-                return duplicates(points, spans, &self.label, &self.conf, classes.labels, s).0;
+                return duplicates(tracks, spans, &self.label, &self.conf, classes.labels, s).0;
             }
             rounds += 1;
             self.rounds += 1;

@@ -40,9 +40,7 @@
 //! --ghosts 3`, eval seeds 1-6: accuracy 0.926 without the step, 0.958 with it; clean
 //! trials are unchanged (1.000), held-out synthetic ones gain (0.998 -> 1.000 clean).
 
-use ndarray::ArrayView3;
-
-use super::{dist, mean_distance, point, Span};
+use super::{dist, mean_distance, Span, Tracks};
 
 /// A rigid pair's third quartile of absolute deviation from the median is at most this
 /// many times the spread threshold (so a pose held in most frames does not make two
@@ -167,7 +165,7 @@ fn sampled(first: usize, last: usize, n: usize) -> impl Iterator<Item = usize> {
 }
 
 /// The rigid partners of every label, from the occupancy.
-fn partners(points: &ArrayView3<f32>, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Partner>> {
+fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Partner>> {
     let nl = occ.n_labels;
     // Every label's point at the sampled frames (NaN where none), then each pair's
     // distances in one flat buffer: no allocation per frame or pair.
@@ -180,7 +178,7 @@ fn partners(points: &ArrayView3<f32>, occ: &Occupancy, t: RigidThresholds) -> Ve
     let mut pos = vec![nan; frames.len() * nl];
     for (i, &f) in frames.iter().enumerate() {
         for l in 0..nl {
-            if let Some(x) = occ.get(f, l).and_then(|p| point(points, p, f)) {
+            if let Some(x) = occ.get(f, l).and_then(|p| tracks.get(f, p)) {
                 pos[i * nl + l] = [x[0] as f32, x[1] as f32, x[2] as f32];
             }
         }
@@ -236,7 +234,7 @@ fn partners(points: &ArrayView3<f32>, occ: &Occupancy, t: RigidThresholds) -> Ve
 /// (passed, checks) of piece `p` as label `l`: its distances to `l`'s rigid partners'
 /// pieces (other than `p`) at sampled frames.
 fn fit(
-    points: &ArrayView3<f32>,
+    tracks: &Tracks,
     occ: &Occupancy,
     partners: &[Partner],
     p: usize,
@@ -251,7 +249,7 @@ fn fit(
         return (0, 0);
     }
     for f in sampled(span.first, last, SAMPLES) {
-        let Some(x) = point(points, p, f) else {
+        let Some(x) = tracks.get(f, p) else {
             continue;
         };
         for q in partners {
@@ -261,7 +259,7 @@ fn fit(
             if o == p {
                 continue;
             }
-            let Some(y) = point(points, o, f) else {
+            let Some(y) = tracks.get(f, o) else {
                 continue;
             };
             checks += 1;
@@ -275,20 +273,15 @@ fn fit(
 
 /// Whether piece `p` follows, within `near` on average over their common frames,
 /// an overlapping piece that is labelled or longer (so `p` is likely its ghost).
-fn shadows(
-    points: &ArrayView3<f32>,
-    spans: &[Span],
-    label: &[Option<usize>],
-    p: usize,
-    near: f64,
-) -> bool {
+fn shadows(tracks: &Tracks, label: &[Option<usize>], p: usize, near: f64) -> bool {
+    let spans = tracks.spans();
     let sp = spans[p];
     spans.iter().enumerate().any(|(q, sq)| {
         if q == p || !sq.overlaps(&sp) || (label[q].is_none() && sq.len() <= sp.len()) {
             return false;
         }
         let (lo, hi) = (sp.first.max(sq.first), sp.last.min(sq.last));
-        mean_distance(points, p, q, lo, hi).is_some_and(|d| d < near)
+        mean_distance(tracks, p, q, lo, hi).is_some_and(|d| d < near)
     })
 }
 
@@ -305,13 +298,11 @@ pub struct RigidChanges {
     pub changed: Vec<usize>,
 }
 
-/// Runs the step on `label` / `conf` (one entry per piece of `spans`; `points` is frames
-/// x pieces x 3). `mean_prob(p, l)` is the network's mean probability of label `l` for
-/// piece `p`. See the module docs for what it does; it changes nothing when no pair of
-/// labels is rigid.
+/// Runs the step on `label` / `conf` (one entry per piece of `tracks`). `mean_prob(p, l)`
+/// is the network's mean probability of label `l` for piece `p`. See the module docs for
+/// what it does; it changes nothing when no pair of labels is rigid.
 pub fn check(
-    points: &ArrayView3<f32>,
-    spans: &[Span],
+    tracks: &Tracks,
     label: &mut [Option<usize>],
     conf: &mut [f32],
     n_labels: usize,
@@ -319,7 +310,8 @@ pub fn check(
     mean_prob: impl Fn(usize, usize) -> f64,
 ) -> RigidChanges {
     let mut changes = RigidChanges::default();
-    let frames = points.shape()[0];
+    let spans = tracks.spans();
+    let frames = tracks.frames();
     let n = spans.len().min(label.len()).min(conf.len());
     if n_labels == 0 || frames == 0 || n == 0 {
         return changes;
@@ -333,7 +325,7 @@ pub fn check(
     });
     let mut occ = Occupancy::new(frames, n_labels);
     occ.fill(spans, label, &order);
-    let rigid = partners(points, &occ, t);
+    let rigid = partners(tracks, &occ, t);
     if rigid.iter().all(|r| r.is_empty()) {
         return changes;
     }
@@ -343,7 +335,7 @@ pub fn check(
         let Some(l) = label[p].filter(|&l| l < n_labels) else {
             continue;
         };
-        let (good, checks) = fit(points, &occ, &rigid[l], p, spans[p]);
+        let (good, checks) = fit(tracks, &occ, &rigid[l], p, spans[p]);
         if checks >= MIN_CHECKS && (good as f64) < REJECT_FIT * checks as f64 {
             changes.rejected.push(p);
         }
@@ -365,7 +357,7 @@ pub fn check(
     pool.sort_by(|&a, &b| spans[b].len().cmp(&spans[a].len()).then(a.cmp(&b)));
     let mut cands: Vec<(f64, f64, usize)> = Vec::with_capacity(n_labels);
     for p in pool {
-        if shadows(points, spans, label, p, t.near) {
+        if shadows(tracks, label, p, t.near) {
             continue;
         }
         cands.clear();
@@ -378,7 +370,7 @@ pub fn check(
             if prob < MIN_PROB || !occ.free(spans[p], l) {
                 continue;
             }
-            let (good, checks) = fit(points, &occ, partners, p, spans[p]);
+            let (good, checks) = fit(tracks, &occ, partners, p, spans[p]);
             if checks < MIN_CHECKS {
                 continue;
             }
@@ -492,13 +484,20 @@ mod tests {
         ];
         let mut conf = vec![0.9f32; 8];
         conf[3] = 0.0;
-        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 5, T, |_, l| {
-            if l == 2 {
-                0.3
-            } else {
-                0.1
-            }
-        });
+        let ch = check(
+            &Tracks::dense(pts.view(), &spans),
+            &mut label,
+            &mut conf,
+            5,
+            T,
+            |_, l| {
+                if l == 2 {
+                    0.3
+                } else {
+                    0.1
+                }
+            },
+        );
         assert_eq!(ch.rejected, vec![6]);
         assert_eq!(ch.relabelled, vec![3]);
         assert_eq!(label[3], Some(2));
@@ -530,7 +529,14 @@ mod tests {
         let spans: Vec<Span> = pieces.iter().map(|p| p.0).collect();
         let mut label = vec![Some(0), Some(1), Some(2), None, None, Some(3)];
         let mut conf = vec![0.9f32, 0.9, 0.9, 0.0, 0.0, 0.9];
-        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 4, T, |_, _| 0.2);
+        let ch = check(
+            &Tracks::dense(pts.view(), &spans),
+            &mut label,
+            &mut conf,
+            4,
+            T,
+            |_, _| 0.2,
+        );
         assert!(ch.rejected.is_empty());
         assert_eq!(
             ch.relabelled,
@@ -559,7 +565,14 @@ mod tests {
         let spans: Vec<Span> = pieces.iter().map(|p| p.0).collect();
         let mut label = vec![Some(0), Some(1), Some(1)];
         let mut conf = vec![0.9f32; 3];
-        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 2, T, |_, _| 0.5);
+        let ch = check(
+            &Tracks::dense(pts.view(), &spans),
+            &mut label,
+            &mut conf,
+            2,
+            T,
+            |_, _| 0.5,
+        );
         assert_eq!(ch, RigidChanges::default());
         assert_eq!(label, vec![Some(0), Some(1), Some(1)]);
         // Held in all frames but one quarter, the pair is rigid and the piece is rejected.
@@ -574,7 +587,14 @@ mod tests {
         ];
         let pts = points(200, &pieces);
         let spans: Vec<Span> = pieces.iter().map(|p| p.0).collect();
-        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 2, T, |_, _| 0.5);
+        let ch = check(
+            &Tracks::dense(pts.view(), &spans),
+            &mut label,
+            &mut conf,
+            2,
+            T,
+            |_, _| 0.5,
+        );
         assert_eq!(ch.rejected, vec![2]);
     }
 
@@ -589,21 +609,41 @@ mod tests {
         let spans = vec![span(0, 49), span(0, 49), span(40, 120), span(30, 29)];
         let mut label = vec![Some(0), Some(7), Some(1), None];
         let mut conf = vec![0.9f32, 0.9, 0.9, 0.0];
-        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 2, T, |_, _| 0.5);
+        let ch = check(
+            &Tracks::dense(pts.view(), &spans),
+            &mut label,
+            &mut conf,
+            2,
+            T,
+            |_, _| 0.5,
+        );
         assert!(ch
             .rejected
             .iter()
             .chain(&ch.relabelled)
             .all(|&p| p < spans.len()));
         let nan = Array3::<f32>::from_elem((50, 4, 3), f32::NAN);
-        let ch = check(&nan.view(), &spans, &mut label, &mut conf, 2, T, |_, _| 0.5);
+        let ch = check(
+            &Tracks::dense(nan.view(), &spans),
+            &mut label,
+            &mut conf,
+            2,
+            T,
+            |_, _| 0.5,
+        );
         assert_eq!(ch, RigidChanges::default());
-        let ch = check(&pts.view(), &spans, &mut label, &mut conf, 0, T, |_, _| 0.5);
+        let ch = check(
+            &Tracks::dense(pts.view(), &spans),
+            &mut label,
+            &mut conf,
+            0,
+            T,
+            |_, _| 0.5,
+        );
         assert_eq!(ch, RigidChanges::default());
         let empty = Array3::<f32>::zeros((0, 4, 3));
         let ch = check(
-            &empty.view(),
-            &spans,
+            &Tracks::dense(empty.view(), &spans),
             &mut label,
             &mut conf,
             2,
@@ -613,8 +653,7 @@ mod tests {
         assert_eq!(ch, RigidChanges::default());
         // Fewer labels and confidences than spans.
         let ch = check(
-            &pts.view(),
-            &spans,
+            &Tracks::dense(pts.view(), &spans),
             &mut label[..1],
             &mut conf[..1],
             2,

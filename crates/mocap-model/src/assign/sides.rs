@@ -19,9 +19,7 @@
 //! piece's side of the midline (the mean of the pairs' midpoints) decides, beyond
 //! [`Sides::margin`].
 
-use ndarray::ArrayView3;
-
-use super::Span;
+use super::Tracks;
 
 /// The bilateral pairs of a marker set and the smoothing of the check.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -97,14 +95,14 @@ const MIN_SUPPORT: f64 = 0.5;
 /// Pieces labelled on the wrong side (see the module docs), ascending. `label` is the
 /// current label per piece; pieces in `skip` are never returned.
 pub(crate) fn wrong_side(
-    points: &ArrayView3<f32>,
-    spans: &[Span],
+    tracks: &Tracks,
     label: &[Option<usize>],
     sides: &Sides,
     skip: &[bool],
 ) -> Vec<usize> {
-    let frames = points.shape()[0];
-    let np = points.shape()[1].min(spans.len());
+    let spans = tracks.spans();
+    let frames = tracks.frames();
+    let np = spans.len();
     let n_pairs = sides.pairs.len();
     if n_pairs < 2 || frames == 0 {
         return Vec::new();
@@ -128,15 +126,18 @@ pub(crate) fn wrong_side(
         let Some((k, left)) = label[p].and_then(|l| member.get(l).copied().flatten()) else {
             continue;
         };
+        if tracks.column(p).is_none() {
+            continue;
+        }
         let row = (2 * k + usize::from(!left)) * frames;
         let s = spans[p];
         for f in s.first..=s.last.min(frames - 1) {
-            if occ[row + f] == NONE && points[[f, p, 0]].is_finite() {
+            if occ[row + f] == NONE && tracks.raw(f, p).is_some_and(|v| v[0].is_finite()) {
                 occ[row + f] = p as u32;
             }
         }
     }
-    let pos = |f: usize, p: u32| super::point(points, p as usize, f);
+    let pos = |f: usize, p: u32| tracks.get(f, p as usize);
     // Per pair and frame: the unit right-to-left vector (zero when a member is absent).
     let unit = |k: usize, f: usize| -> [f64; 3] {
         let (a, b) = (occ[2 * k * frames + f], occ[(2 * k + 1) * frames + f]);
@@ -211,7 +212,7 @@ pub(crate) fn wrong_side(
     // Evidence per piece: frames where its pair's vector agrees / disagrees with the others.
     let mut out = Vec::new();
     for p in 0..np {
-        if skip.get(p).copied().unwrap_or(false) {
+        if skip.get(p).copied().unwrap_or(false) || tracks.column(p).is_none() {
             continue;
         }
         let Some((k, is_left)) = label[p].and_then(|l| member.get(l).copied().flatten()) else {
@@ -275,6 +276,7 @@ pub(crate) fn wrong_side(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::assign::Span;
     use ndarray::Array3;
 
     #[test]
@@ -328,31 +330,39 @@ mod tests {
         };
         let right = [Some(0), Some(1), Some(2), Some(3), Some(4), Some(5)];
         let skip = [false; 6];
-        assert!(wrong_side(&pts.view(), &spans, &right, &sides, &skip).is_empty());
+        assert!(wrong_side(&Tracks::dense(pts.view(), &spans), &right, &sides, &skip).is_empty());
         let swapped = [Some(0), Some(1), Some(2), Some(3), Some(5), Some(4)];
         assert_eq!(
-            wrong_side(&pts.view(), &spans, &swapped, &sides, &skip),
+            wrong_side(&Tracks::dense(pts.view(), &spans), &swapped, &sides, &skip),
             vec![4, 5]
         );
         let mirrored = [Some(1), Some(0), Some(3), Some(2), Some(5), Some(4)];
-        assert!(wrong_side(&pts.view(), &spans, &mirrored, &sides, &skip).is_empty());
+        assert!(
+            wrong_side(&Tracks::dense(pts.view(), &spans), &mirrored, &sides, &skip).is_empty()
+        );
         // Skipped pieces are not reported.
         let skip = [false, false, false, false, true, false];
         assert_eq!(
-            wrong_side(&pts.view(), &spans, &swapped, &sides, &skip),
+            wrong_side(&Tracks::dense(pts.view(), &spans), &swapped, &sides, &skip),
             vec![5]
         );
         // A right piece labelled left while the left label is nowhere: the midline says so.
         let skip = [false; 6];
         let lonely = [Some(0), Some(1), Some(2), Some(3), None, Some(4)];
         assert_eq!(
-            wrong_side(&pts.view(), &spans, &lonely, &sides, &skip),
+            wrong_side(&Tracks::dense(pts.view(), &spans), &lonely, &sides, &skip),
             vec![5]
         );
         let no_margin = Sides {
             margin: 0.0,
             ..sides.clone()
         };
-        assert!(wrong_side(&pts.view(), &spans, &lonely, &no_margin, &skip).is_empty());
+        assert!(wrong_side(
+            &Tracks::dense(pts.view(), &spans),
+            &lonely,
+            &no_margin,
+            &skip
+        )
+        .is_empty());
     }
 }
