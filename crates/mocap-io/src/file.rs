@@ -3,7 +3,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::{Error, Result, Trial};
+use crate::{Error, Frames, Result, Trial};
 
 /// A trial file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -102,6 +102,36 @@ pub fn write_trial_checked(trial: &Trial, out: &Path, input: &Path) -> Result<()
     write_trial(trial, out)
 }
 
+/// Writes the trial `src` gives ([`Frames`]), choosing the format by extension,
+/// atomically: C3D is streamed frame by frame ([`crate::c3d::write`]), so neither the
+/// trial nor the file is held in memory; TDF and TRC are written from the trial
+/// collected first ([`Trial::from_frames`]). The bytes are those [`write_trial`] writes
+/// for that trial. Errors name the file.
+pub fn write_frames(src: &(impl Frames + ?Sized), path: impl AsRef<Path>) -> Result<()> {
+    let path = path.as_ref();
+    let inner = || -> Result<()> {
+        match Format::from_path(path)? {
+            Format::C3d => atomic_write_with(path, |w| {
+                crate::c3d::write(src, &crate::c3d::WriteOptions::default(), w)
+            }),
+            format => {
+                let trial = Trial::from_frames(src)?;
+                atomic_write(path, &format.write_bytes(&trial)?)
+            }
+        }
+    };
+    inner().map_err(|e| e.in_file(path))
+}
+
+/// Like [`write_frames`], but refuses (with [`Error::WouldOverwriteInput`]) when `out` is
+/// the same file as `input`.
+pub fn write_frames_checked(src: &(impl Frames + ?Sized), out: &Path, input: &Path) -> Result<()> {
+    if same_file(out, input) {
+        return Err(Error::WouldOverwriteInput(out.to_path_buf()));
+    }
+    write_frames(src, out)
+}
+
 /// Whether two paths name the same file (after resolving links; a path that does not
 /// exist yet is compared by its absolute form).
 pub fn same_file(a: &Path, b: &Path) -> bool {
@@ -126,6 +156,16 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
 /// renamed into place, so that a reader never sees a half-written file and a failed write
 /// leaves any previous file untouched.
 pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
+    atomic_write_with(path, |w| Ok(w.write_all(bytes)?))
+}
+
+/// [`atomic_write`] of what `write` writes to the (buffered) temporary file: the file
+/// appears, complete, only when `write` succeeds; on its error (returned) any previous
+/// file is left untouched.
+pub fn atomic_write_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> Result<()>,
+) -> Result<()> {
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -135,17 +175,19 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+    let result = (|| -> Result<()> {
+        let mut f = std::io::BufWriter::with_capacity(64 * 1024, std::fs::File::create(&tmp)?);
+        write(&mut f)?;
+        let f = f.into_inner().map_err(|e| Error::from(e.into_error()))?;
         f.sync_all()?;
         drop(f);
-        std::fs::rename(&tmp, path)
+        std::fs::rename(&tmp, path)?;
+        Ok(())
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
-    result.map_err(Error::from)
+    result
 }
 
 #[cfg(test)]

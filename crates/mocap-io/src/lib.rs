@@ -24,6 +24,7 @@ pub mod c3d;
 pub mod corrections;
 mod error;
 mod file;
+mod frames;
 pub mod markerset;
 pub mod params;
 pub mod tdf;
@@ -32,7 +33,11 @@ mod trial;
 mod walk;
 
 pub use error::{Error, Result};
-pub use file::{atomic_write, read_trial, same_file, write_trial, write_trial_checked, Format};
+pub use file::{
+    atomic_write, atomic_write_with, read_trial, same_file, write_frames, write_frames_checked,
+    write_trial, write_trial_checked, Format,
+};
+pub use frames::{FrameSamples, Frames, TrialInfo};
 pub use trial::{
     bare_label, is_generic_label, subject_prefix, AnalogData, Event, FormatExtra, Trial,
 };

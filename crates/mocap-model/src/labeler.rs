@@ -8,17 +8,16 @@ use mocap_features::{
     find_pieces, labelling_windows, model_output_points, prepare, FeatureConfig, FeatureExtractor,
 };
 use mocap_io::Trial;
-use ndarray::{s, Array2, Array3};
 use serde::{Deserialize, Serialize};
 
 use crate::adaptive::{self, AdaptiveSettings};
 use crate::assign::{
-    self, AssignSettings, Assignment, Classes, GhostPolicy, JoinedLabel, Sides, Span, Tracks,
-    WindowRef,
+    self, AssignSettings, Assignment, Classes, GhostPolicy, Sides, Span, Tracks, WindowRef,
 };
 use crate::error::{ModelError, Result};
 use crate::fused::Output;
 use crate::input::{self, Parts, PieceIndex};
+use crate::labelled_trial::LabelledTrial;
 use crate::model::{Backend, Model};
 
 /// Settings of a label run.
@@ -143,12 +142,12 @@ pub struct Labelled {
     pub refined_windows: usize,
     /// Stage timings.
     pub timings: Timings,
-    ghost_policy: GhostPolicy,
+    pub(crate) ghost_policy: GhostPolicy,
     /// The input's markers, where piece `i` is read in column `column[i]`; the input's
     /// model outputs (angles, forces, segment frames stored as points: not labelled,
     /// appended unchanged by [`Labelled::to_trial`]) and other fields in `rest`.
-    parts: Parts,
-    column: Vec<usize>,
+    pub(crate) parts: Parts,
+    pub(crate) column: Vec<usize>,
 }
 
 impl Labelled {
@@ -157,107 +156,22 @@ impl Labelled {
     /// subject prefix the input's labels share, [`mocap_io::subject_prefix`]), then one
     /// point per unlabelled piece named `*1`, `*2`, ... Rate, units, first frame, analog
     /// data, events, parameters and format extras are those of the input trial.
+    ///
+    /// It is collected from [`Labelled::frames`]; writing that instead
+    /// ([`mocap_io::write_frames`]) gives the same file without the labelled trial in
+    /// memory.
     pub fn to_trial(&self) -> Trial {
-        let (tracks, rest) = (&self.parts.tracks, &self.parts.rest);
-        // Pieces beyond those labelled (a caller may have pushed some) have no samples.
-        let n_pieces = self.pieces.len().min(self.column.len());
-        let spans: Vec<Span> = self.pieces[..n_pieces]
-            .iter()
-            .map(|p| Span {
-                first: p.first,
-                last: p.last,
-            })
-            .collect();
-        let column = &self.column[..n_pieces];
-        let none = Array3::<f32>::zeros((tracks.frames(), 0, 3));
-        let tr = Tracks::new(tracks.points.view(), column, &spans)
-            .unwrap_or_else(|| Tracks::dense(none.view(), &[]));
-        let n_labels = self.labels.len();
-        let used: Vec<usize> = (0..n_labels)
-            .filter(|&l| self.pieces.iter().any(|p| p.label == Some(l)))
-            .collect();
-        let unl: Vec<usize> = (0..self.pieces.len())
-            .filter(|&i| self.pieces[i].label.is_none())
-            .collect();
-        let frames = tracks.frames();
-        let n_outputs = rest.n_points();
-        let n = used.len() + unl.len() + n_outputs;
-        let mut out = Trial {
-            points: Array3::from_elem((frames, n, 3), f32::NAN),
-            residuals: Array2::from_elem((frames, n), -1.0),
-            camera_masks: Array2::zeros((frames, n)),
-            labels: Vec::with_capacity(n),
-            descriptions: Vec::with_capacity(n),
-            units: rest.units.clone(),
-            rate: rest.rate,
-            first_frame: rest.first_frame,
-            analog: rest.analog.clone(),
-            events: rest.events.clone(),
-            parameters: rest.parameters.clone(),
-            extra: rest.extra.clone(),
-        };
-        // A single subject's prefix (`Male:LFHD`) is written back as the input had it.
-        let prefix = &self.parts.prefix;
-        let mut joined = JoinedLabel::default();
-        for (k, &l) in used.iter().enumerate() {
-            out.labels.push(match prefix {
-                Some(p) => format!("{p}{}", self.labels[l]),
-                None => self.labels[l].clone(),
-            });
-            let desc = self
-                .pieces
-                .iter()
-                .position(|p| p.label == Some(l))
-                .and_then(|i| column.get(i))
-                .and_then(|&c| tracks.descriptions.get(c).cloned())
-                .unwrap_or_default();
-            out.descriptions.push(desc);
-            joined.join(&tr, &self.assignment, l, self.ghost_policy);
-            for f in 0..frames {
-                let src = joined.source[f];
-                let Some(&c) = usize::try_from(src).ok().and_then(|i| column.get(i)) else {
-                    continue;
-                };
-                for (x, v) in joined.points[f].iter().enumerate() {
-                    out.points[[f, k, x]] = *v;
-                }
-                out.residuals[[f, k]] = tracks.residuals[[f, c]];
-                out.camera_masks[[f, k]] = tracks.camera_masks[[f, c]];
-            }
-        }
-        for (j, &i) in unl.iter().enumerate() {
-            let k = used.len() + j;
-            out.labels.push(format!("*{}", j + 1));
-            out.descriptions.push(String::new());
-            let p = &self.pieces[i];
-            let Some(&c) = column.get(i) else {
-                continue;
-            };
-            for f in p.first..=p.last.min(frames.saturating_sub(1)) {
-                for x in 0..3 {
-                    out.points[[f, k, x]] = tracks.points[[f, c, x]];
-                }
-                out.residuals[[f, k]] = tracks.residuals[[f, c]];
-                out.camera_masks[[f, k]] = tracks.camera_masks[[f, c]];
-            }
-        }
-        let k0 = used.len() + unl.len();
-        for j in 0..n_outputs {
-            out.labels
-                .push(rest.labels.get(j).cloned().unwrap_or_default());
-            out.descriptions
-                .push(rest.descriptions.get(j).cloned().unwrap_or_default());
-            out.points
-                .slice_mut(s![.., k0 + j, ..])
-                .assign(&rest.points.slice(s![.., j, ..]));
-            out.residuals
-                .slice_mut(s![.., k0 + j])
-                .assign(&rest.residuals.slice(s![.., j]));
-            out.camera_masks
-                .slice_mut(s![.., k0 + j])
-                .assign(&rest.camera_masks.slice(s![.., j]));
-        }
-        out
+        let frames = self.frames();
+        // Unreachable failure: the source gives one sample per point.
+        Trial::from_frames(&frames).unwrap_or_else(|_| Trial::new(0, 0, self.parts.rest.rate))
+    }
+
+    /// The labelled trial of [`Labelled::to_trial`], produced one frame at a time: a
+    /// [`mocap_io::Frames`] source that [`mocap_io::write_frames`] streams to a file. It
+    /// holds the point labels and the pieces' order; each frame is made as it is visited
+    /// (the labels' pieces joined frame by frame, [`crate::assign::JoinFrames`]).
+    pub fn frames(&self) -> LabelledTrial<'_> {
+        LabelledTrial::new(self)
     }
 }
 

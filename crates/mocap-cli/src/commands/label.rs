@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use mocap_io::{read_trial, write_trial_checked, Format, Trial};
+use mocap_io::{read_trial, write_frames_checked, Format, Frames, Trial};
 use mocap_model::{select, LabelSettings, Labeler, Labelled, Model};
 use serde::Serialize;
 
@@ -266,11 +266,13 @@ pub fn label_trial(
             }
         }
     }
-    let out_trial = labelled.to_trial();
+    // The labelled trial streams to the file frame by frame (it can hold far more points
+    // than the input: one per unlabelled piece).
+    let out = labelled.frames();
     let tw = Instant::now();
-    write_trial_checked(&out_trial, output, input)?;
+    write_frames_checked(&out, output, input)?;
     let meta = labeler.model().meta();
-    let side = sidecar_of(&labelled, input, &meta.name, &out_trial);
+    let side = sidecar_of(&labelled, input, &meta.name, out.info().rate, out.frames());
     let side_path = sidecar::path_for(output);
     mocap_io::atomic_write(&side_path, serde_json::to_string_pretty(&side)?.as_bytes())
         .map_err(|e| e.in_file(&side_path))?;
@@ -358,7 +360,7 @@ fn summarise(
 }
 
 /// The sidecar of a label run, in the point order of [`Labelled::to_trial`].
-fn sidecar_of(l: &Labelled, input: &Path, model: &str, out: &Trial) -> Sidecar {
+fn sidecar_of(l: &Labelled, input: &Path, model: &str, rate: f64, frames: usize) -> Sidecar {
     let mut points = Vec::new();
     for (c, name) in l.labels.iter().enumerate() {
         let pieces: Vec<PieceRecord> = l
@@ -399,8 +401,8 @@ fn sidecar_of(l: &Labelled, input: &Path, model: &str, out: &Trial) -> Sidecar {
         format: sidecar::FORMAT.to_string(),
         input: input.display().to_string(),
         model: model.to_string(),
-        rate: out.rate,
-        frames: out.frames(),
+        rate,
+        frames,
         points,
         corrections: Vec::new(),
     }

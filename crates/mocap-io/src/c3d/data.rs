@@ -231,83 +231,75 @@ pub struct EncodeSpec<'a> {
     pub analog_scales: &'a [f32],
 }
 
-/// Appends the data section of `trial` (unpadded).
-pub fn encode(out: &mut Vec<u8>, trial: &crate::Trial, spec: &EncodeSpec<'_>, codec: Codec) {
-    let (nf, np) = (trial.frames(), trial.n_points());
-    let nc = trial.analog.channels();
+/// Appends one frame of the data section: its point samples (see [`FrameSamples`]) and
+/// `analog`, its `samples_per_frame` x channels analog values (sample-major; empty
+/// without channels).
+pub fn encode_frame(
+    out: &mut Vec<u8>,
+    samples: &crate::FrameSamples<'_>,
+    analog: &[f32],
+    spec: &EncodeSpec<'_>,
+    codec: Codec,
+) {
     let s = spec.point_scale;
-    // Contiguous views (copies only when a caller built non-standard-layout arrays).
-    let pts = trial.points.as_standard_layout();
-    let res = trial.residuals.as_standard_layout();
-    let cam = trial.camera_masks.as_standard_layout();
-    let ana = trial.analog.data.as_standard_layout();
-    let (Some(pts), Some(res), Some(cam), Some(ana)) = (
-        pts.as_slice(),
-        res.as_slice(),
-        cam.as_slice(),
-        ana.as_slice(),
-    ) else {
-        return; // unreachable: standard layout is contiguous
-    };
     let inv_s = 1.0 / s;
-    for f in 0..nf {
-        let fp = &pts[f * np * 3..(f + 1) * np * 3];
-        let fr = &res[f * np..(f + 1) * np];
-        let fc = &cam[f * np..(f + 1) * np];
-        for ((xyz, &r), &mask) in fp.chunks_exact(3).zip(fr).zip(fc) {
-            let (x, y, z) = (xyz[0], xyz[1], xyz[2]);
-            let valid = x.is_finite() && y.is_finite() && z.is_finite() && r >= 0.0;
-            let byte = if valid {
-                (r / s).round().clamp(0.0, 255.0) as u32
-            } else {
-                0
-            };
-            let mask = mask as u32;
-            match spec.storage {
-                Storage::Float => {
-                    let w = if valid {
-                        [x, y, z, ((mask << 8) | byte) as f32]
-                    } else {
-                        [0.0, 0.0, 0.0, -1.0]
-                    };
-                    for v in w {
-                        out.extend_from_slice(&codec.f32_bytes(v));
-                    }
-                }
-                Storage::Integer => {
-                    let w = if valid {
-                        [
-                            quantise(x * inv_s),
-                            quantise(y * inv_s),
-                            quantise(z * inv_s),
-                            (((mask & 0x7f) << 8) | byte) as i16,
-                        ]
-                    } else {
-                        [0, 0, 0, -1]
-                    };
-                    for v in w {
-                        out.extend_from_slice(&codec.u16_bytes(v as u16));
-                    }
-                }
-            }
-        }
-        if nc == 0 {
-            continue;
-        }
-        let rows = spec.samples_per_frame;
-        let block = &ana[f * rows * nc..(f + 1) * rows * nc];
+    let (fp, fr, fc) = (samples.points, samples.residuals, samples.camera_masks);
+    for ((xyz, &r), &mask) in fp.chunks_exact(3).zip(fr).zip(fc) {
+        let (x, y, z) = (xyz[0], xyz[1], xyz[2]);
+        let valid = x.is_finite() && y.is_finite() && z.is_finite() && r >= 0.0;
+        let byte = if valid {
+            (r / s).round().clamp(0.0, 255.0) as u32
+        } else {
+            0
+        };
+        let mask = mask as u32;
         match spec.storage {
             Storage::Float => {
-                for v in block {
-                    out.extend_from_slice(&codec.f32_bytes(*v));
+                let w = if valid {
+                    [x, y, z, ((mask << 8) | byte) as f32]
+                } else {
+                    [0.0, 0.0, 0.0, -1.0]
+                };
+                for v in w {
+                    out.extend_from_slice(&codec.f32_bytes(v));
                 }
             }
             Storage::Integer => {
-                for (i, v) in block.iter().enumerate() {
-                    let d = spec.analog_scales.get(i % nc).copied().unwrap_or(1.0);
-                    let q = if v.is_finite() { quantise(v / d) } else { 0 };
-                    out.extend_from_slice(&codec.u16_bytes(q as u16));
+                let w = if valid {
+                    [
+                        quantise(x * inv_s),
+                        quantise(y * inv_s),
+                        quantise(z * inv_s),
+                        (((mask & 0x7f) << 8) | byte) as i16,
+                    ]
+                } else {
+                    [0, 0, 0, -1]
+                };
+                for v in w {
+                    out.extend_from_slice(&codec.u16_bytes(v as u16));
                 }
+            }
+        }
+    }
+    match spec.storage {
+        Storage::Float => {
+            for v in analog {
+                out.extend_from_slice(&codec.f32_bytes(*v));
+            }
+        }
+        Storage::Integer => {
+            let nc = analog
+                .len()
+                .checked_div(spec.samples_per_frame)
+                .unwrap_or(0);
+            for (i, v) in analog.iter().enumerate() {
+                let d = spec
+                    .analog_scales
+                    .get(i % nc.max(1))
+                    .copied()
+                    .unwrap_or(1.0);
+                let q = if v.is_finite() { quantise(v / d) } else { 0 };
+                out.extend_from_slice(&codec.u16_bytes(q as u16));
             }
         }
     }

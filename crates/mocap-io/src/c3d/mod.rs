@@ -55,7 +55,7 @@ mod read;
 mod write;
 
 pub use read::read;
-pub use write::to_bytes;
+pub use write::{to_bytes, write};
 
 /// Processor type of a C3D file (parameter section byte 4: 84 Intel, 85 DEC, 86 MIPS).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

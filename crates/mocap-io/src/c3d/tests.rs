@@ -525,3 +525,71 @@ fn analog_rate_agrees_with_header_word_10() {
     let (w, p, a, _) = rates(&liar);
     assert_eq!((w, p, a), (17.0, 60.0, 1020.0));
 }
+
+/// A trial seen only through [`crate::Frames`] (not as a [`Trial`]).
+struct Streamed<'a>(&'a Trial);
+
+impl crate::Frames for Streamed<'_> {
+    fn info(&self) -> crate::TrialInfo<'_> {
+        crate::TrialInfo::of(self.0)
+    }
+    fn frames(&self) -> usize {
+        self.0.frames()
+    }
+    fn for_each_frame(
+        &self,
+        visit: &mut dyn FnMut(usize, crate::FrameSamples<'_>) -> crate::Result<()>,
+    ) -> crate::Result<()> {
+        self.0.for_each_frame(visit)
+    }
+}
+
+/// Streaming a trial frame by frame writes the bytes of [`to_bytes`], in both storages
+/// and on a trial of more than 65,535 frames (not padded); a frame of the wrong size
+/// is an error.
+#[test]
+fn a_streamed_trial_writes_the_same_bytes() {
+    for (t, storage) in [
+        (synthetic(5, 300, 2), Storage::Float),
+        (synthetic(5, 300, 2), Storage::Integer),
+        (synthetic(2, 70_000, 0), Storage::Float),
+    ] {
+        let opts = WriteOptions {
+            storage,
+            ..WriteOptions::default()
+        };
+        let whole = to_bytes(&t, &opts).unwrap();
+        let mut streamed = Vec::new();
+        write(&Streamed(&t), &opts, &mut streamed).unwrap();
+        assert!(whole == streamed, "{storage:?}, {} frames", t.frames());
+    }
+    struct Wrong(Trial);
+    impl crate::Frames for Wrong {
+        fn info(&self) -> crate::TrialInfo<'_> {
+            crate::TrialInfo::of(&self.0)
+        }
+        fn frames(&self) -> usize {
+            self.0.frames()
+        }
+        fn for_each_frame(
+            &self,
+            visit: &mut dyn FnMut(usize, crate::FrameSamples<'_>) -> crate::Result<()>,
+        ) -> crate::Result<()> {
+            visit(
+                0,
+                crate::FrameSamples {
+                    points: &[0.0; 3],
+                    residuals: &[0.0],
+                    camera_masks: &[0],
+                },
+            )
+        }
+    }
+    let mut sink = Vec::new();
+    assert!(write(
+        &Wrong(synthetic(3, 10, 0)),
+        &WriteOptions::default(),
+        &mut sink
+    )
+    .is_err());
+}

@@ -4,6 +4,7 @@ use super::data::{self, EncodeSpec, Layout};
 use super::floats::Codec;
 use super::header::Header;
 use super::{events, params, C3dInfo, Storage, WriteOptions};
+use crate::frames::{check_frame, FrameSamples, Frames};
 use crate::params::{Parameter, Parameters};
 use crate::trial::FormatExtra;
 use crate::{Error, Result, Trial};
@@ -20,12 +21,55 @@ const F: &str = "C3D";
 /// blocks).
 pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
     trial.validate()?;
-    let info: Option<&C3dInfo> = match &trial.extra {
+    let fb = Layout::frame_bytes(
+        trial.n_points(),
+        trial.analog.channels() * trial.analog.samples() / trial.frames().max(1),
+        opts.storage,
+    )
+    .unwrap_or(0);
+    let mut out = Vec::with_capacity(trial.frames().saturating_mul(fb).saturating_add(32 * 1024));
+    write(trial, opts, &mut out)?;
+    Ok(out)
+}
+
+/// Writes the C3D file of `src` to `w`, frame by frame: the same bytes as [`to_bytes`] of
+/// the trial `src` gives ([`Trial::from_frames`]), without that trial or the file in
+/// memory (the data section goes out in blocks of about 64 KB; a source is visited twice
+/// when the point scale must be derived from its samples). Fails as [`to_bytes`] does,
+/// with [`Error::Invalid`] when a frame does not hold one sample per point, and with the
+/// writer's I/O errors.
+pub fn write(
+    src: &(impl Frames + ?Sized),
+    opts: &WriteOptions,
+    w: &mut dyn std::io::Write,
+) -> Result<()> {
+    let trial = src.info();
+    if trial.descriptions.len() != trial.labels.len() {
+        return Err(Error::invalid(
+            "trial",
+            format!(
+                "{} labels / {} descriptions",
+                trial.labels.len(),
+                trial.descriptions.len()
+            ),
+        ));
+    }
+    let a = trial.analog;
+    if a.labels.len() != a.channels()
+        || a.units.len() != a.channels()
+        || a.descriptions.len() != a.channels()
+    {
+        return Err(Error::invalid(
+            "trial",
+            format!("analog metadata does not match {} channels", a.channels()),
+        ));
+    }
+    let info: Option<&C3dInfo> = match trial.extra {
         FormatExtra::C3d(i) => Some(i),
         _ => None,
     };
     let codec = Codec::new(opts.processor);
-    let (nf, np) = (trial.frames(), trial.n_points());
+    let (nf, np) = (src.frames(), trial.points());
     let too_many = |what: &str, n: usize| Error::Unsupported {
         format: F,
         reason: format!("{n} {what} (at most 65,535)"),
@@ -38,16 +82,28 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
     let src_scale = info
         .map(|i| i.point_scale)
         .filter(|s| s.is_finite() && *s > 0.0);
-    let max_abs = trial
-        .points
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold(0.0f32, |m, v| m.max(v.abs()));
-    let max_res = trial
-        .residuals
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold(0.0f32, |m, v| m.max(*v));
+    // The largest coordinate and residual, when the scale depends on them.
+    let (max_abs, max_res) = match (opts.storage, src_scale) {
+        (Storage::Float, Some(_)) => (0.0, 0.0),
+        _ => {
+            let (mut max_abs, mut max_res) = (0.0f32, 0.0f32);
+            src.for_each_frame(&mut |f, s| {
+                check_frame(f, nf, np, &s)?;
+                max_abs = s
+                    .points
+                    .iter()
+                    .filter(|v| v.is_finite())
+                    .fold(max_abs, |m, v| m.max(v.abs()));
+                max_res = s
+                    .residuals
+                    .iter()
+                    .filter(|v| v.is_finite())
+                    .fold(max_res, |m, v| m.max(*v));
+                Ok(())
+            })?;
+            (max_abs, max_res)
+        }
+    };
     let scale = match opts.storage {
         Storage::Float => src_scale.unwrap_or(if max_res > 0.0 { max_res / 255.0 } else { 0.1 }),
         Storage::Integer => match src_scale {
@@ -110,7 +166,7 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
     let header_events = match info {
         Some(i) if events::decode(&ps, &i.header_events) == trial.events => i.header_events.clone(),
         None if trial.events.is_empty() && events::decode(&ps, &[]).is_empty() => Vec::new(),
-        _ => events::encode(&mut ps, &trial.events),
+        _ => events::encode(&mut ps, trial.events),
     };
     let signed_scale = match opts.storage {
         Storage::Float => -scale,
@@ -129,14 +185,10 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
             Parameter::ints("FRAMES", &[-1], true)
         },
     );
-    ps.set(
-        "POINT",
-        strings_param("UNITS", std::slice::from_ref(&trial.units)),
-    );
-    set_numbered_strings(&mut ps, "POINT", "LABELS", &trial.labels);
-    set_numbered_strings(&mut ps, "POINT", "DESCRIPTIONS", &trial.descriptions);
+    ps.set("POINT", strings_param("UNITS", &[trial.units.to_string()]));
+    set_numbered_strings(&mut ps, "POINT", "LABELS", trial.labels);
+    set_numbered_strings(&mut ps, "POINT", "DESCRIPTIONS", trial.descriptions);
 
-    let a = &trial.analog;
     // Header word 10 and ANALOG:RATE agree even with no channels (py-c3d checks word
     // 10 == ANALOG:RATE / POINT:RATE): both 0, or the rate a whole multiple. ANALOG:RATE
     // is what the layout says, POINT:RATE x samples per frame: readers
@@ -204,7 +256,7 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
         events: header_events,
     };
     let fb = Layout::frame_bytes(np, apf, opts.storage).unwrap_or(0);
-    let mut out = Vec::with_capacity(512 + psec.len() + nf.saturating_mul(fb) + 512);
+    let mut out = Vec::with_capacity(BLOCK.max(512 + psec.len()) + fb);
     out.extend_from_slice(&header.to_bytes(codec));
     out.extend_from_slice(&psec);
     let spec = EncodeSpec {
@@ -213,14 +265,34 @@ pub fn to_bytes(trial: &Trial, opts: &WriteOptions) -> Result<Vec<u8>> {
         samples_per_frame: spf,
         analog_scales: &analog_scales,
     };
-    data::encode(&mut out, trial, &spec, codec);
+    let ana = a.data.as_standard_layout();
+    let Some(ana) = ana.as_slice() else {
+        return Err(Error::invalid(F, "analog samples not contiguous"));
+    };
+    let mut written = 0usize;
+    src.for_each_frame(&mut |f, s: FrameSamples<'_>| {
+        check_frame(f, nf, np, &s)?;
+        let block = ana.get(f * spf * nc..(f + 1) * spf * nc).unwrap_or(&[]);
+        data::encode_frame(&mut out, &s, block, &spec, codec);
+        if out.len() >= BLOCK {
+            w.write_all(&out)?;
+            written += out.len();
+            out.clear();
+        }
+        Ok(())
+    })?;
     // Pad to whole blocks, except past 65,535 frames: readers that cannot use
     // TRIAL:ACTUAL_* (ezc3d) count frames from the file size there.
     if nf <= 65535 {
-        out.resize(out.len().div_ceil(512) * 512, 0);
+        let total = written + out.len();
+        out.resize(out.len() + (total.div_ceil(512) * 512 - total), 0);
     }
-    Ok(out)
+    w.write_all(&out)?;
+    Ok(())
 }
+
+/// Bytes of the data section [`write`] encodes before handing them to the writer.
+const BLOCK: usize = 64 * 1024;
 
 /// Header word 10 of a trial without analog channels: the analog rate's whole multiple
 /// of the point rate when it is one (Vicon's older exports write 1 with ANALOG:RATE =

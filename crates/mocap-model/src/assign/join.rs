@@ -16,8 +16,9 @@ pub struct Joined {
 
 /// Joins labelled pieces into one trajectory per label. Where several pieces of a label
 /// have data in one frame (ghost pairs kept labelled), [`GhostPolicy::KeepBoth`] takes
-/// the most confident piece's sample and [`GhostPolicy::Merge`] their mean. `points` is
-/// frames x pieces x 3 (one column per piece, [`Tracks::dense`]).
+/// the most confident piece's sample (the first piece of those as confident) and
+/// [`GhostPolicy::Merge`] their mean. `points` is frames x pieces x 3 (one column per
+/// piece, [`Tracks::dense`]).
 pub fn join(
     points: ArrayView3<f32>,
     spans: &[Span],
@@ -38,14 +39,15 @@ pub fn join_tracks(
     let frames = tracks.frames();
     let mut out = Array3::from_elem((frames, n_labels, 3), f32::NAN);
     let mut source = Array2::<i64>::from_elem((frames, n_labels), -1);
-    let mut one = JoinedLabel::default();
-    for l in 0..n_labels {
-        one.join(tracks, a, l, policy);
-        for f in 0..frames {
+    let mut sweep = JoinFrames::new(*tracks, a, n_labels, policy);
+    let mut row = vec![JoinedSample::default(); n_labels];
+    for f in 0..frames {
+        sweep.next_frame(&mut row);
+        for (l, s) in row.iter().enumerate() {
             for c in 0..3 {
-                out[[f, l, c]] = one.points[f][c];
+                out[[f, l, c]] = s.point[c];
             }
-            source[[f, l]] = one.source[f];
+            source[[f, l]] = s.source.map_or(-1, |p| p as i64);
         }
     }
     Joined {
@@ -54,67 +56,121 @@ pub fn join_tracks(
     }
 }
 
-/// One label's joined trajectory ([`join`] for a single label, with frames-long buffers
-/// that the next label reuses): what the labelled trial is written from, one label at a
-/// time.
-#[derive(Debug, Clone, Default)]
-pub struct JoinedLabel {
-    /// Position per frame (NaN where no piece of the label has data).
-    pub points: Vec<[f32; 3]>,
-    /// The piece each sample comes from (the most confident one when several), -1 where
-    /// none.
-    pub source: Vec<i64>,
-    best: Vec<f32>,
-    count: Vec<u32>,
+/// One label's joined sample at one frame ([`JoinFrames`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JoinedSample {
+    /// The position (NaN where no piece of the label has data).
+    pub point: [f32; 3],
+    /// The piece the sample comes from (the most confident one when several).
+    pub source: Option<usize>,
 }
 
-impl JoinedLabel {
-    /// Joins the pieces that `a` labels `l` (the same samples and sources as label `l`
-    /// of [`join_tracks`]).
-    pub fn join(&mut self, tracks: &Tracks, a: &Assignment, l: usize, policy: GhostPolicy) {
-        let frames = tracks.frames();
-        self.points.clear();
-        self.points.resize(frames, [f32::NAN; 3]);
-        self.source.clear();
-        self.source.resize(frames, -1);
-        self.best.clear();
-        self.best.resize(frames, f32::NEG_INFINITY);
-        self.count.clear();
-        self.count.resize(frames, 0);
+impl Default for JoinedSample {
+    fn default() -> Self {
+        JoinedSample {
+            point: [f32::NAN; 3],
+            source: None,
+        }
+    }
+}
+
+/// [`join`] one frame at a time, frames in order: what a labelled trial is written from
+/// without its frames x labels arrays (memory grows with the pieces, not the frames).
+/// Frame `f`'s samples equal row `f` of [`join_tracks`].
+#[derive(Debug, Clone)]
+pub struct JoinFrames<'a, 't> {
+    tracks: Tracks<'t>,
+    a: &'a Assignment,
+    policy: GhostPolicy,
+    /// Per label, its pieces by first frame.
+    queue: Vec<Vec<usize>>,
+    /// Per label, how many of `queue` have started.
+    started: Vec<usize>,
+    /// Per label, the pieces over the current frame, ascending.
+    active: Vec<Vec<usize>>,
+    frame: usize,
+}
+
+impl<'a, 't> JoinFrames<'a, 't> {
+    /// The joined trajectories of the `n_labels` labels of `a`, from frame 0.
+    pub fn new(
+        tracks: Tracks<'t>,
+        a: &'a Assignment,
+        n_labels: usize,
+        policy: GhostPolicy,
+    ) -> JoinFrames<'a, 't> {
+        let mut queue = vec![Vec::new(); n_labels];
         for (p, span) in tracks.spans().iter().enumerate() {
-            if a.label.get(p).copied().flatten() != Some(l) || tracks.column(p).is_none() {
-                continue;
+            if let Some(l) = a.label.get(p).copied().flatten().filter(|&l| l < n_labels) {
+                if tracks.column(p).is_some() && !span.is_empty() {
+                    queue[l].push(p);
+                }
             }
-            let conf = a.confidence[p];
-            for f in span.first..=span.last.min(frames.saturating_sub(1)) {
-                let Some(v) = tracks.raw(f, p) else {
+        }
+        let spans = tracks.spans();
+        for q in &mut queue {
+            q.sort_by_key(|&p| (spans[p].first, p));
+        }
+        JoinFrames {
+            tracks,
+            a,
+            policy,
+            queue,
+            started: vec![0; n_labels],
+            active: vec![Vec::new(); n_labels],
+            frame: 0,
+        }
+    }
+
+    /// Writes the next frame's sample of every label into `out` (one per label; labels
+    /// beyond `out` are skipped) and moves on. Past the last frame every sample is
+    /// empty.
+    pub fn next_frame(&mut self, out: &mut [JoinedSample]) {
+        let f = self.frame;
+        self.frame += 1;
+        let spans = self.tracks.spans();
+        for (l, o) in out.iter_mut().enumerate().take(self.queue.len()) {
+            let (queue, active) = (&self.queue[l], &mut self.active[l]);
+            active.retain(|&p| spans[p].last >= f);
+            while let Some(&p) = queue.get(self.started[l]) {
+                if spans[p].first > f {
+                    break;
+                }
+                let at = active.partition_point(|&q| q < p);
+                active.insert(at, p);
+                self.started[l] += 1;
+            }
+            *o = JoinedSample::default();
+            let (mut best, mut count) = (f32::NEG_INFINITY, 0u32);
+            for &p in active.iter() {
+                let Some(v) = self.tracks.raw(f, p) else {
                     continue;
                 };
                 if !v.iter().all(|x| x.is_finite()) {
                     continue;
                 }
-                let wins = conf > self.best[f];
+                let conf = self.a.confidence.get(p).copied().unwrap_or(f32::NAN);
+                let wins = conf > best;
                 if wins {
-                    self.best[f] = conf;
-                    self.source[f] = p as i64;
+                    best = conf;
+                    o.source = Some(p);
                 }
-                let o = &mut self.points[f];
-                match policy {
+                match self.policy {
                     GhostPolicy::KeepBoth => {
                         if wins {
-                            *o = v;
+                            o.point = v;
                         }
                     }
                     GhostPolicy::Merge => {
-                        let k = self.count[f] as f32;
-                        for c in 0..3 {
-                            o[c] = if k == 0.0 {
-                                v[c]
+                        let k = count as f32;
+                        for (o, &v) in o.point.iter_mut().zip(&v) {
+                            *o = if k == 0.0 {
+                                v
                             } else {
-                                (o[c] * k + v[c]) / (k + 1.0)
+                                (*o * k + v) / (k + 1.0)
                             };
                         }
-                        self.count[f] += 1;
+                        count += 1;
                     }
                 }
             }

@@ -31,7 +31,7 @@ pub mod solve;
 mod tracks;
 
 pub use coverage::Coverage;
-pub use join::{join, join_tracks, Joined, JoinedLabel};
+pub use join::{join, join_tracks, JoinFrames, Joined, JoinedSample};
 pub use segments::Segments;
 pub use settings::{AssignSettings, GhostPolicy};
 pub use sides::Sides;
