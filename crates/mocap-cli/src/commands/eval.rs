@@ -150,7 +150,7 @@ pub fn run(args: Args) -> CmdResult {
                         Model::builtin(&c.name)?
                     }
                 };
-                labeler = Some(Labeler::new(model, args.common.settings())?);
+                labeler = Some(Labeler::new(model, args.common.settings()?)?);
             }
             let lab = labeler.as_ref().expect("set above");
             let set = &lab.model().meta().markerset;

@@ -9,6 +9,7 @@ use mocap_model::{select, LabelSettings, Labeler, Labelled, Model};
 use serde::Serialize;
 
 use super::CmdResult;
+use crate::settings_args::{SettingsArgs, SettingsError};
 use crate::sidecar::{self, PieceRecord, PointRecord, Sidecar};
 
 /// Label the markers of a C3D or TDF trial with a trained model.
@@ -86,29 +87,30 @@ pub struct LabelOptions {
     /// 0.6, a runner-up within 0.2, or a later check changing it).
     #[arg(long)]
     pub all_windows: bool,
+    #[command(flatten)]
+    pub tuning: SettingsArgs,
 }
 
 impl LabelOptions {
-    /// The label settings these options give.
-    pub fn settings(&self) -> LabelSettings {
-        let mut s = LabelSettings {
-            threads: self.threads,
-            ..LabelSettings::default()
-        };
+    /// The label settings these options give: the defaults, then `--settings` and
+    /// `--set`, then the flags.
+    pub fn settings(&self) -> Result<LabelSettings, SettingsError> {
+        let mut s = self.tuning.apply(LabelSettings::default())?;
+        s.threads = self.threads;
         if let Some(d) = self.ghost_distance {
             s.assign.ghost_distance = d;
         }
-        s.assign.side_check = !self.no_side_check;
-        s.assign.rigid_check = !self.no_rigid_check;
+        s.assign.side_check &= !self.no_side_check;
+        s.assign.rigid_check &= !self.no_rigid_check;
         if let Some(g) = self.link_gap {
             s.assign.link_gap = g;
         }
-        s.refine_still = !self.single_pass;
+        s.refine_still &= !self.single_pass;
         if let Some(step) = self.step {
             s.step = step;
         }
-        s.adaptive.enabled = !self.all_windows;
-        s
+        s.adaptive.enabled &= !self.all_windows;
+        Ok(s)
     }
 }
 
@@ -248,7 +250,7 @@ pub fn label_trial(
             Some(c) => Model::builtin(&c.name)?,
             None => resolve_model(opts, &trial)?.0,
         };
-        cache.push((key.clone(), Labeler::new(model, opts.settings())?));
+        cache.push((key.clone(), Labeler::new(model, opts.settings()?)?));
     }
     let labeler = &cache
         .iter()
