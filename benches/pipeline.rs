@@ -96,14 +96,7 @@ fn describe(name: &str, labeler: &Labeler, trial: &mocap_label::io::Trial) {
 fn bench(c: &mut Criterion) {
     let bytes = std::fs::read(sample()).expect("sample trial");
     let trial = read_trial(sample()).expect("sample trial reads");
-    let labeler = Labeler::new(
-        model(),
-        LabelSettings {
-            threads: 1,
-            ..LabelSettings::default()
-        },
-    )
-    .expect("labeler");
+    let labeler = Labeler::new(model(), LabelSettings::default().with_threads(1)).expect("labeler");
     describe("sample", &labeler, &trial);
     let mut g = c.benchmark_group("pipeline");
     g.throughput(Throughput::Bytes(bytes.len() as u64));
@@ -122,10 +115,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| labeler.label(&big).expect("label"))
     });
     let every = |model: Model| {
-        let mut s = LabelSettings {
-            threads: 1,
-            ..LabelSettings::default()
-        };
+        let mut s = LabelSettings::default().with_threads(1);
         s.adaptive.enabled = false;
         Labeler::new(model, s).expect("labeler")
     };
@@ -136,14 +126,7 @@ fn bench(c: &mut Criterion) {
     });
     let m62 = model_62();
     let t62 = synthetic_62x1745(&m62);
-    let l62 = Labeler::new(
-        m62.clone(),
-        LabelSettings {
-            threads: 1,
-            ..LabelSettings::default()
-        },
-    )
-    .expect("labeler");
+    let l62 = Labeler::new(m62.clone(), LabelSettings::default().with_threads(1)).expect("labeler");
     let l62_all = every(m62);
     describe("62 markers", &l62, &t62);
     describe("62 markers, every window", &l62_all, &t62);

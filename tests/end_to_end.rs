@@ -5,6 +5,7 @@ use std::path::Path;
 
 use mocap_label::eval::{prepare, score, Corruption, PieceTruth, Prediction};
 use mocap_label::io::markerset::MarkerSet;
+use mocap_label::model::settings::StillSettings;
 use mocap_label::model::{LabelSettings, Labeler, Model};
 use mocap_label::synth::{generate, SynthConfig, Task, TaskWeight};
 
@@ -48,14 +49,7 @@ fn synthetic(set: &MarkerSet, task: Task, seed: u64) -> mocap_label::io::Trial {
 }
 
 fn one_thread(model: Model) -> Labeler {
-    Labeler::new(
-        model,
-        LabelSettings {
-            threads: 1,
-            ..LabelSettings::default()
-        },
-    )
-    .unwrap()
+    Labeler::new(model, LabelSettings::default().with_threads(1)).unwrap()
 }
 
 #[test]
@@ -120,11 +114,8 @@ fn the_rigid_check_labels_the_occluded_real_sample_better() {
     let trial = mocap_label::io::read_trial(&sample).unwrap();
     let model = Model::builtin("plug-in-gait").expect("built in");
     let with = one_thread(model.clone());
-    let mut settings = LabelSettings {
-        threads: 1,
-        ..LabelSettings::default()
-    };
-    settings.assign.rigid_check = false;
+    let mut settings = LabelSettings::default().with_threads(1);
+    settings.rigid.enabled = false;
     let without = Labeler::new(model, settings).unwrap();
     let c = Corruption {
         occlusions: 5.0,
@@ -174,9 +165,11 @@ fn builtin_plug_in_gait_labels_a_standing_trial_twice() {
     let once = Labeler::new(
         model,
         LabelSettings {
-            threads: 1,
-            refine_still: false,
-            ..LabelSettings::default()
+            still: StillSettings {
+                refine: false,
+                ..StillSettings::default()
+            },
+            ..LabelSettings::default().with_threads(1)
         },
     )
     .unwrap();
@@ -284,10 +277,7 @@ fn adaptive_inference_labels_as_every_window_does_with_fewer_windows() {
     let model = Model::builtin("plug-in-gait").expect("built in");
     let set = model.meta().markerset.clone();
     let adaptive = one_thread(model.clone());
-    let mut all = LabelSettings {
-        threads: 1,
-        ..LabelSettings::default()
-    };
+    let mut all = LabelSettings::default().with_threads(1);
     all.adaptive.enabled = false;
     let every = Labeler::new(model, all).unwrap();
     let cfg = SynthConfig {

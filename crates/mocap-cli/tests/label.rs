@@ -120,9 +120,9 @@ fn label_writes_trial_and_sidecar_and_json() {
 
 /// The built-in plug-in-gait model has the facing feature: the standing sample's windows
 /// are all labelled again with the direction faced (`refined_windows`), and
-/// `--single-pass` labels once. A parity-fixture model (no facing) never refines.
+/// `--set still.refine=false` labels once. A parity-fixture model (no facing) never refines.
 #[test]
-fn label_reports_the_second_pass_and_single_pass_turns_it_off() {
+fn label_reports_the_second_pass_and_a_setting_turns_it_off() {
     let d = tempfile::tempdir().unwrap();
     let (input, _) = copy_sample(&d);
     let json = |extra: &[&str]| {
@@ -144,11 +144,64 @@ fn label_reports_the_second_pass_and_single_pass_turns_it_off() {
     let v = json(&["--model", "plug-in-gait"]);
     assert!(v["windows"].as_u64().unwrap() > 1000);
     assert_eq!(v["refined_windows"], v["windows"]);
-    let v = json(&["--model", "plug-in-gait", "--single-pass"]);
+    let v = json(&["--model", "plug-in-gait", "--set", "still.refine=false"]);
     assert_eq!(v["refined_windows"], 0);
+    // A settings file and --set after it; --min-confidence last. The least confidence
+    // leaves more pieces unlabelled.
+    let file = d.path().join("settings.json");
+    std::fs::write(
+        &file,
+        r#"{"min_confidence": 0.2, "still": {"refine": false}}"#,
+    )
+    .unwrap();
+    let all = json(&["--model", "plug-in-gait"]);
+    let sure = json(&[
+        "--model",
+        "plug-in-gait",
+        "--settings",
+        file.to_str().unwrap(),
+        "--set",
+        "still.refine=true",
+        "--min-confidence",
+        "0.999",
+    ]);
+    assert_eq!(sure["refined_windows"], sure["windows"]);
+    assert!(
+        sure["unlabelled"].as_u64().unwrap() > all["unlabelled"].as_u64().unwrap(),
+        "{sure} vs {all}"
+    );
     let m = model();
     let v = json(&["--model", &m]);
     assert_eq!(v["refined_windows"], 0);
+}
+
+/// A misspelt or out-of-range setting is refused before anything is written, naming
+/// the key.
+#[test]
+fn label_refuses_unknown_and_out_of_range_settings() {
+    let d = tempfile::tempdir().unwrap();
+    let (input, _) = copy_sample(&d);
+    let out = d.path().join("o.c3d");
+    for (set, needle) in [
+        ("rigid.sprad_mm=10", "rigid.sprad_mm"),
+        ("rigid.spread_mm=-3", "rigid.spread_mm"),
+        ("links.max_gap_s=soon", "links.max_gap_s"),
+    ] {
+        let o = run(&[
+            "label",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--model",
+            "plug-in-gait",
+            "--set",
+            set,
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{set}");
+        let err = text(&o.stderr);
+        assert!(err.contains(needle), "{set}: {err}");
+        assert!(!out.exists(), "{set}: an output was written");
+    }
 }
 
 #[test]

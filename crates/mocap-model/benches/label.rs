@@ -18,14 +18,7 @@ fn bench(c: &mut Criterion) {
         dropout: 0.0,
     };
     let model = random_model(arch, serde_json::to_value(&cfg).expect("cfg"), 5).expect("model");
-    let labeler = Labeler::new(
-        model,
-        LabelSettings {
-            threads: 1,
-            ..Default::default()
-        },
-    )
-    .expect("labeler");
+    let labeler = Labeler::new(model, LabelSettings::default().with_threads(1)).expect("labeler");
     let t = trial(30, 1000, 2);
     let out = labeler.label(&t).expect("label");
     eprintln!(

@@ -3,8 +3,8 @@
 //! A trajectory piece needs only as many windows as it takes to be sure of its label. The
 //! [`crate::Labeler`] first runs the network on a sparse subset, [`sparse_windows`]: each
 //! piece's first and last window and windows spread at most
-//! [`AdaptiveSettings::spacing`] seconds apart between them (a piece shorter than
-//! [`AdaptiveSettings::min_duration`] gets all its windows). A piece whose sparse windows
+//! [`AdaptiveSettings::spacing_s`] seconds apart between them (a piece shorter than
+//! [`AdaptiveSettings::min_duration_s`] gets all its windows). A piece whose sparse windows
 //! agree ([`sure_classes`]) waits; every other piece gets all its windows, and the
 //! assignment runs on the union. A waiting piece is then **settled**
 //! ([`settled_pieces`]) when the label it was given is the class its windows agreed on
@@ -15,65 +15,8 @@
 //! Settled pieces keep the evidence of their sparse windows: the assignment reads
 //! a frame no window covers from its piece's mean.
 
-use serde::{Deserialize, Serialize};
-
 use crate::assign::{Assignment, WindowRef};
-
-/// Settings of adaptive inference (in seconds and probabilities, independent of the
-/// trial's rate).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct AdaptiveSettings {
-    /// On by default; off runs the network on every labelling window.
-    pub enabled: bool,
-    /// Longest time between the starts of a piece's sparse windows, seconds.
-    pub spacing: f64,
-    /// Pieces shorter than this (seconds from their first window's start to their last
-    /// one's) get all their windows at once: their windows are few, and a short piece's
-    /// label is the one most often contested.
-    pub min_duration: f64,
-    /// Least probability of a piece's label in each of its sparse windows for the piece
-    /// to be settled.
-    pub sure: f32,
-    /// Least gap between that probability and the window's second most likely class.
-    pub margin: f32,
-}
-
-impl Default for AdaptiveSettings {
-    fn default() -> Self {
-        AdaptiveSettings {
-            enabled: true,
-            spacing: 0.5,
-            min_duration: 1.0,
-            sure: 0.6,
-            margin: 0.2,
-        }
-    }
-}
-
-impl AdaptiveSettings {
-    /// Checks the ranges: a positive, finite spacing and probabilities in 0..=1.
-    pub fn check(&self) -> Result<(), String> {
-        if !(self.spacing.is_finite() && self.spacing > 0.0) {
-            return Err(format!(
-                "adaptive.spacing must be a positive number of seconds, not {}",
-                self.spacing
-            ));
-        }
-        if !(self.min_duration.is_finite() && self.min_duration >= 0.0) {
-            return Err(format!(
-                "adaptive.min_duration must be a number of seconds >= 0, not {}",
-                self.min_duration
-            ));
-        }
-        for (name, v) in [("sure", self.sure), ("margin", self.margin)] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(format!("adaptive.{name} must be in 0..=1, not {v}"));
-            }
-        }
-        Ok(())
-    }
-}
+pub use crate::settings::AdaptiveSettings;
 
 /// The sparse subset of `wins` (grouped by piece, in frame order within a piece, as the
 /// [`crate::Labeler`] makes them from [`mocap_features::labelling_windows`]), ascending: per piece its first and
@@ -313,20 +256,5 @@ mod tests {
         let done = vec![0, 2, 4, 6];
         let rest = unsettled_windows(&w, &done, &[true, false, true, false]);
         assert_eq!(rest, vec![3, 7]);
-    }
-
-    #[test]
-    fn settings_are_checked() {
-        assert!(AdaptiveSettings::default().check().is_ok());
-        let bad = AdaptiveSettings {
-            spacing: 0.0,
-            ..AdaptiveSettings::default()
-        };
-        assert!(bad.check().unwrap_err().contains("spacing"));
-        let bad = AdaptiveSettings {
-            sure: 1.5,
-            ..AdaptiveSettings::default()
-        };
-        assert!(bad.check().unwrap_err().contains("sure"));
     }
 }

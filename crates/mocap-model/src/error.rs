@@ -62,8 +62,8 @@ pub enum ModelError {
     #[error("cannot build a thread pool: {0}")]
     Threads(String),
     /// A setting is out of its documented range.
-    #[error("invalid setting: {0}")]
-    Setting(String),
+    #[error(transparent)]
+    Settings(#[from] crate::settings::SettingsError),
     /// The model's feature configuration or the trial could not be processed.
     #[error("features: {0}")]
     Features(String),

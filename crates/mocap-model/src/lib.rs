@@ -20,7 +20,7 @@
 //! let arch = Architecture { input_size: cfg.n_features(), hidden: 16, layers: 2, fc: 16,
 //!                           classes: 9, dropout: 0.0 };
 //! let model = testdata::random_model(arch, serde_json::to_value(&cfg).unwrap(), 7).unwrap();
-//! let labeler = Labeler::new(model, LabelSettings { threads: 1, ..Default::default() }).unwrap();
+//! let labeler = Labeler::new(model, LabelSettings::default().with_threads(1)).unwrap();
 //! let out = labeler.label(&trial).unwrap();
 //! // Markers 0, 3, 6 have a 15-frame gap: 8 + 3 pieces.
 //! assert_eq!(out.pieces.len(), 11);
@@ -45,13 +45,15 @@ mod labelled_trial;
 pub mod meta;
 mod model;
 pub mod select;
+pub mod settings;
 pub mod testdata;
 pub mod weights;
 
 pub use adaptive::AdaptiveSettings;
 pub use error::{ModelError, Result};
 pub use fused::Output;
-pub use labeler::{LabelSettings, Labeler, Labelled, PieceLabel, Timings};
+pub use labeler::{Labeler, Labelled, PieceLabel, Timings};
 pub use labelled_trial::LabelledTrial;
 pub use meta::{Architecture, ModelMeta};
 pub use model::{Backend, Model};
+pub use settings::{LabelSettings, SettingsError};

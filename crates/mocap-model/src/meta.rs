@@ -48,6 +48,11 @@ pub struct ModelMeta {
     /// Training summary (free form).
     #[serde(default)]
     pub training: serde_json::Value,
+    /// The label settings this model is meant to be run with, as a partial
+    /// [`crate::LabelSettings`] tree (missing keys take the defaults; absent in older
+    /// files and in the built-in models, which use the defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settings: Option<crate::LabelSettings>,
 }
 
 impl ModelMeta {
@@ -92,7 +97,16 @@ impl ModelMeta {
         if markers == 0 {
             return Err(ModelError::Meta("no marker classes".into()));
         }
+        if let Some(s) = &self.settings {
+            s.check()?;
+        }
         Ok(())
+    }
+
+    /// The label settings to start from for this model: [`ModelMeta::settings`], or the
+    /// defaults.
+    pub fn label_settings(&self) -> crate::LabelSettings {
+        self.settings.unwrap_or_default()
     }
 
     /// Number of marker classes (classes without the "unlabelled" class).

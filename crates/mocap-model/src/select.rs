@@ -5,8 +5,9 @@ use mocap_io::Trial;
 
 use crate::builtin;
 use crate::error::{ModelError, Result};
-use crate::labeler::{LabelSettings, Labeler, Labelled};
+use crate::labeler::{Labeler, Labelled};
 use crate::model::Model;
+use crate::settings::LabelSettings;
 
 /// The built-in model chosen for a trial, and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,10 +73,8 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     let sample = fit_sample(trial);
     let mut scored: Vec<(f64, usize)> = Vec::with_capacity(candidates.len());
     for (i, (_, _, model)) in candidates.iter().enumerate() {
-        let settings = LabelSettings {
-            refine_still: false,
-            ..LabelSettings::default()
-        };
+        let mut settings = LabelSettings::default();
+        settings.still.refine = false;
         let labeler = Labeler::new(model.clone(), settings)?;
         let labelled = labeler.label(&sample)?;
         scored.push((fit_score(&labelled, &sample), i));

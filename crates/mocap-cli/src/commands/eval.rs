@@ -91,7 +91,7 @@ pub(crate) struct Report {
 pub(crate) struct NetworkRow {
     /// Windows the network saw.
     pub(crate) windows: usize,
-    /// Labelling windows of the trials (all of which it sees with `--all-windows`).
+    /// Labelling windows of the trials (all of which it sees with `--set adaptive.enabled=false`).
     pub(crate) all_windows: usize,
     /// Time in the network, ms.
     pub(crate) network_ms: f64,
@@ -150,7 +150,8 @@ pub fn run(args: Args) -> CmdResult {
                         Model::builtin(&c.name)?
                     }
                 };
-                labeler = Some(Labeler::new(model, args.common.settings()?)?);
+                let settings = args.common.settings_for(&model)?;
+                labeler = Some(Labeler::new(model, settings)?);
             }
             let lab = labeler.as_ref().expect("set above");
             let set = &lab.model().meta().markerset;
@@ -161,19 +162,12 @@ pub fn run(args: Args) -> CmdResult {
                 seed: args.seed.wrapping_add(i as u64),
             };
             let case = prepare(&trial, set, &corruption);
-            let mut labelled = lab.label(&case.trial)?;
+            let labelled = lab.label(&case.trial)?;
             let t = &labelled.timings;
             network.windows += labelled.windows;
             network.all_windows += labelled.all_windows;
             network.network_ms += t.network_ms;
             network.label_ms += t.preprocess_ms + t.features_ms + t.network_ms + t.assignment_ms;
-            if let Some(p) = args.common.min_confidence {
-                for piece in labelled.pieces.iter_mut() {
-                    if piece.confidence < p {
-                        piece.label = None;
-                    }
-                }
-            }
             let mut truth = Vec::with_capacity(labelled.pieces.len());
             let mut pred = Vec::with_capacity(labelled.pieces.len());
             for p in &labelled.pieces {

@@ -50,76 +50,21 @@ pub struct LabelOptions {
     /// Threads for the network (0 = all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Two pieces with the same label closer than this (mean distance, mm) are one marker
-    /// seen twice (a ghost) and both keep the label; farther apart, the one with less
-    /// evidence for it (confidence x frames) becomes unlabelled.
-    #[arg(long)]
-    pub ghost_distance: Option<f64>,
-    /// Turn off the bilateral check (left/right pairs found on the wrong side of the body
-    /// are exchanged; on by default).
-    #[arg(long)]
-    pub no_side_check: bool,
-    /// Turn off the rigid check (the distances the trial's labels keep between markers of
-    /// one segment: a piece far from where its label's partners say it should be loses
-    /// the label, an unlabelled piece that fits a free label takes it; on by default).
-    #[arg(long)]
-    pub no_rigid_check: bool,
-    /// Longest gap, in seconds, across which an unlabelled piece takes the label of the
-    /// trajectory it continues (its end within 25 mm of where the labelled markers
-    /// around it say that marker went; 0 turns this off) [default: 0.5].
-    #[arg(long, value_parser = parse_seconds)]
-    pub link_gap: Option<f64>,
-    /// Label once: with a model that has the facing feature, frames where the subject
-    /// stands still are otherwise labelled a second time knowing which way the first
-    /// pass's labels face (the first pass sees one in 8 of their windows, so a static
-    /// trial's network time grows by about an eighth).
-    #[arg(long)]
-    pub single_pass: bool,
-    /// Most frames between the starts of a trajectory's windows. Windows are spread evenly
-    /// so each trajectory's ends are seen; a larger step runs the network on fewer windows
-    /// [default: 0 = the model's labelling step, at most 1.5 window lengths; 15 frames for
-    /// the built-in models].
-    #[arg(long)]
-    pub step: Option<usize>,
-    /// Run the network on every labelling window. By default it first sees the windows of
-    /// each trajectory of 1 s or more 0.5 s apart, and all its windows only when its label
-    /// is not sure from those (another class first in one of them, a probability under
-    /// 0.6, a runner-up within 0.2, or a later check changing it).
-    #[arg(long)]
-    pub all_windows: bool,
     #[command(flatten)]
     pub tuning: SettingsArgs,
 }
 
 impl LabelOptions {
-    /// The label settings these options give: the defaults, then `--settings` and
-    /// `--set`, then the flags.
-    pub fn settings(&self) -> Result<LabelSettings, SettingsError> {
-        let mut s = self.tuning.apply(LabelSettings::default())?;
-        s.threads = self.threads;
-        if let Some(d) = self.ghost_distance {
-            s.assign.ghost_distance = d;
+    /// The label settings these options give for `model`: the settings its model.json
+    /// carries (the defaults when none), then `--settings` and `--set`, then
+    /// `--min-confidence` and `--threads`.
+    pub fn settings_for(&self, model: &Model) -> Result<LabelSettings, SettingsError> {
+        let mut s = self.tuning.apply(model.meta().label_settings())?;
+        s.network.threads = self.threads;
+        if let Some(p) = self.min_confidence {
+            s.min_confidence = p;
         }
-        s.assign.side_check &= !self.no_side_check;
-        s.assign.rigid_check &= !self.no_rigid_check;
-        if let Some(g) = self.link_gap {
-            s.assign.link_gap = g;
-        }
-        s.refine_still &= !self.single_pass;
-        if let Some(step) = self.step {
-            s.step = step;
-        }
-        s.adaptive.enabled &= !self.all_windows;
         Ok(s)
-    }
-}
-
-fn parse_seconds(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("{s:?} is not a number"))?;
-    if (0.0..=60.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} s is not in [0, 60]"))
     }
 }
 
@@ -174,7 +119,7 @@ pub struct Summary {
     pub missing: Vec<String>,
     /// Unlabelled pieces.
     pub unlabelled: usize,
-    /// Pieces labelled by continuity across a gap (`--link-gap`), not by the network.
+    /// Pieces labelled by continuity across a gap (`links.max_gap_s`), not by the network.
     pub linked: usize,
     /// Pieces whose label the rigid check changed (gave one, took it off or exchanged it).
     pub rigid: usize,
@@ -184,7 +129,7 @@ pub struct Summary {
     pub mean_confidence: f64,
     /// Windows the network saw.
     pub windows: usize,
-    /// Labelling windows of the trial (the network sees them all with `--all-windows`).
+    /// Labelling windows of the trial (the network sees them all with `--set adaptive.enabled=false`).
     pub all_windows: usize,
     /// Of those, windows of still frames labelled a second time with the direction the
     /// first pass's labels face (models with the facing feature).
@@ -250,7 +195,8 @@ pub fn label_trial(
             Some(c) => Model::builtin(&c.name)?,
             None => resolve_model(opts, &trial)?.0,
         };
-        cache.push((key.clone(), Labeler::new(model, opts.settings()?)?));
+        let settings = opts.settings_for(&model)?;
+        cache.push((key.clone(), Labeler::new(model, settings)?));
     }
     let labeler = &cache
         .iter()
@@ -258,16 +204,7 @@ pub fn label_trial(
         .expect("inserted above")
         .1;
     let chosen = choice.map_or_else(|| "given".to_string(), |c| c.reason);
-    let mut labelled = labeler.label_owned(trial)?;
-    if let Some(p) = opts.min_confidence {
-        for (i, piece) in labelled.pieces.iter_mut().enumerate() {
-            if piece.label.is_some() && piece.confidence < p {
-                piece.label = None;
-                piece.name = None;
-                labelled.assignment.label[i] = None;
-            }
-        }
-    }
+    let labelled = labeler.label_owned(trial)?;
     // The labelled trial streams to the file frame by frame (it can hold far more points
     // than the input: one per unlabelled piece).
     let out = labelled.frames();

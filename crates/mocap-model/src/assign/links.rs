@@ -9,32 +9,26 @@
 //!
 //! - the piece is unlabelled, and the label is free over all its frames (no piece has it
 //!   there: so a ghost of a labelled marker never takes that marker's label);
-//! - a piece with the label ends at most `link_gap` frames before it starts (or starts at
-//!   most `link_gap` frames after it ends);
-//! - where the marker went during the gap is predicted from its [`NEIGHBOURS`] nearest
+//! - a piece with the label ends at most `max_gap` frames before it starts (or starts at
+//!   most `max_gap` frames after it ends);
+//! - where the marker went during the gap is predicted from its [`LinkThresholds::neighbours`] nearest
 //!   labelled markers (they move with the same body segment, mostly): the known end plus
 //!   their mean displacement over the gap, or the known end's own velocity when no
-//!   labelled neighbour spans the gap; the piece's end must be within `link_distance` of
+//!   labelled neighbour spans the gap; the piece's end must be within `distance` of
 //!   that prediction;
 //! - a piece that matches two labels takes the nearer only when the other is at least
-//!   twice as far ([`AMBIGUITY`]), and of two overlapping pieces that match one label (a
+//!   twice as far ([`LinkThresholds::ambiguity`]), and of two overlapping pieces that match one label (a
 //!   marker and its ghost) the nearer takes it only when the other is at least twice as
 //!   far; otherwise they stay unlabelled.
 //!
 //! Links are made nearest first; a linked piece can be linked to in turn, for up to
-//! [`MAX_ROUNDS`] rounds.
+//! [`LinkThresholds::rounds`] rounds.
 
-use super::{dist, pieces_by_label, AssignSettings, Span, Tracks};
+use super::{dist, pieces_by_label, LinkThresholds, Span, Tracks};
 
-/// Labelled markers whose displacement over the gap predicts the hidden marker's.
-pub const NEIGHBOURS: usize = 3;
-
-/// A piece matching two labels takes the nearer only when the other is this many times
-/// farther.
-pub const AMBIGUITY: f64 = 2.0;
-
-/// Rounds of linking (each can extend the chains of the previous one by a piece).
-pub const MAX_ROUNDS: usize = 8;
+/// The most labelled neighbours a prediction uses, whatever
+/// [`LinkThresholds::neighbours`] says (they are kept on the stack).
+pub const MAX_NEIGHBOURS: usize = 16;
 
 /// The point of label `l` at frame `f` (from any of its pieces).
 fn label_at(tracks: &Tracks, pieces: &[usize], f: usize) -> Option<[f64; 3]> {
@@ -54,12 +48,14 @@ fn predict(
     known: usize,
     fk: usize,
     fu: usize,
+    neighbours: usize,
 ) -> Option<[f64; 3]> {
     let spans = tracks.spans();
     let pk = tracks.get(fk, known)?;
     // The nearest labelled markers with a point at both frames, nearest first (on the
     // stack: this runs for every candidate link).
-    let mut near = [(f64::INFINITY, [0.0f64; 3]); NEIGHBOURS];
+    let k_max = neighbours.clamp(1, MAX_NEIGHBOURS);
+    let mut near = [(f64::INFINITY, [0.0f64; 3]); MAX_NEIGHBOURS];
     let mut count = 0;
     for (k, pieces) in groups.iter().enumerate() {
         if k == l {
@@ -72,10 +68,10 @@ fn predict(
         let d = dist(a, pk);
         let shift = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let at_pos = near[..count].partition_point(|n| n.0 <= d);
-        if at_pos < NEIGHBOURS {
-            near.copy_within(at_pos..NEIGHBOURS - 1, at_pos + 1);
+        if at_pos < k_max {
+            near.copy_within(at_pos..k_max - 1, at_pos + 1);
             near[at_pos] = (d, shift);
-            count = (count + 1).min(NEIGHBOURS);
+            count = (count + 1).min(k_max);
         }
     }
     if count > 0 {
@@ -110,21 +106,21 @@ fn predict(
 }
 
 /// Runs step 7 on the final labels (one per piece of `tracks`): unlabelled pieces
-/// continuing a labelled trajectory across a gap of at most `s.link_gap` frames, whose
-/// ends are within `s.link_distance` (trial units) of where the marker was predicted to
+/// continuing a labelled trajectory across a gap of at most `t.max_gap` frames, whose
+/// ends are within `t.distance` (trial units) of where the marker was predicted to
 /// be, take the label (see the module docs). A linked piece's `conf` becomes that of the piece it continues (the one the
 /// network labelled, through any chain of links). Returns the linked pieces, in the order
-/// they were linked. Does nothing when `s.link_gap < 1` or `s.link_distance` is 0.
+/// they were linked. Does nothing when `t.max_gap < 1` or `t.distance` is 0.
 pub fn link(
     tracks: &Tracks,
     label: &mut [Option<usize>],
     conf: &mut [f32],
     n_labels: usize,
-    s: &AssignSettings,
+    t: &LinkThresholds,
 ) -> Vec<usize> {
     let spans = tracks.spans();
     let mut linked = Vec::new();
-    if !(s.link_gap >= 1.0 && s.link_distance > 0.0) {
+    if !(t.max_gap >= 1.0 && t.distance > 0.0) {
         return linked;
     }
     // A linked piece is as trustworthy as the piece it continues.
@@ -137,10 +133,10 @@ pub fn link(
             }
         })
         .collect();
-    let max_gap = s.link_gap.floor() as usize;
+    let max_gap = t.max_gap.floor() as usize;
     let n = spans.len().min(label.len());
     let mut matches: Vec<(f64, usize, usize)> = Vec::new();
-    for _ in 0..MAX_ROUNDS {
+    for _ in 0..t.rounds {
         let groups = pieces_by_label(label, spans, n_labels);
         let mut found: Vec<(f64, usize, usize, usize)> = Vec::new();
         for b in 0..n {
@@ -162,17 +158,19 @@ pub fn link(
                     .filter(|&&p| spans[p].first > sb.last)
                     .min_by_key(|&&p| spans[p].first);
                 let mut best = (f64::INFINITY, usize::MAX);
-                if let Some(&a) = before.filter(|&&a| trust[a] >= s.link_min_confidence) {
+                if let Some(&a) = before.filter(|&&a| trust[a] >= t.min_confidence) {
                     if sb.first - spans[a].last - 1 <= max_gap {
-                        let pred = predict(tracks, &groups, l, a, spans[a].last, sb.first);
+                        let pred =
+                            predict(tracks, &groups, l, a, spans[a].last, sb.first, t.neighbours);
                         if let (Some(p), Some(q)) = (pred, tracks.get(sb.first, b)) {
                             best = (dist(p, q), a);
                         }
                     }
                 }
-                if let Some(&c) = after.filter(|&&c| trust[c] >= s.link_min_confidence) {
+                if let Some(&c) = after.filter(|&&c| trust[c] >= t.min_confidence) {
                     if spans[c].first - sb.last - 1 <= max_gap {
-                        let pred = predict(tracks, &groups, l, c, spans[c].first, sb.last);
+                        let pred =
+                            predict(tracks, &groups, l, c, spans[c].first, sb.last, t.neighbours);
                         if let (Some(p), Some(q)) = (pred, tracks.get(sb.last, b)) {
                             let d = dist(p, q);
                             if d < best.0 {
@@ -181,7 +179,7 @@ pub fn link(
                         }
                     }
                 }
-                if best.0 < s.link_distance * AMBIGUITY {
+                if best.0 < t.distance * t.ambiguity {
                     matches.push((best.0, l, best.1));
                 }
             }
@@ -189,8 +187,8 @@ pub fn link(
             let Some(&(d, l, src)) = matches.first() else {
                 continue;
             };
-            let clear = matches.get(1).is_none_or(|m| m.0 >= AMBIGUITY * d);
-            if d < s.link_distance && clear {
+            let clear = matches.get(1).is_none_or(|m| m.0 >= t.ambiguity * d);
+            if d < t.distance && clear {
                 found.push((d, b, l, src));
             }
         }
@@ -205,7 +203,7 @@ pub fn link(
             for i in start..end {
                 let (d, b, _, _) = found[i];
                 contested[i] = found[start..end].iter().any(|&(d2, b2, _, _)| {
-                    b2 != b && spans[b].overlaps(&spans[b2]) && d2 < AMBIGUITY * d
+                    b2 != b && spans[b].overlaps(&spans[b2]) && d2 < t.ambiguity * d
                 });
             }
             start = end;
@@ -248,6 +246,7 @@ mod tests {
     use ndarray::Array3;
 
     use super::*;
+    use crate::assign::AssignSettings;
 
     const FRAMES: usize = 100;
 
@@ -292,12 +291,12 @@ mod tests {
         )
     }
 
-    fn settings(gap: f64) -> AssignSettings {
-        AssignSettings {
-            link_gap: gap,
-            link_distance: 25.0,
-            link_min_confidence: 0.5,
-            ..AssignSettings::default()
+    fn settings(gap: f64) -> LinkThresholds {
+        LinkThresholds {
+            max_gap: gap,
+            distance: 25.0,
+            min_confidence: 0.5,
+            ..AssignSettings::default().links
         }
     }
 
@@ -411,7 +410,7 @@ mod tests {
         ]);
         let mut label = vec![Some(0), Some(1), None];
         let mut s = settings(20.0);
-        s.link_distance = 60.0;
+        s.distance = 60.0;
         let tracks = Tracks::dense(pts.view(), &spans);
         let linked = link(&tracks, &mut label, &mut [0.9, 0.9, 0.0], 2, &s);
         assert!(linked.is_empty(), "an ambiguous piece was linked");

@@ -9,23 +9,23 @@
 //! uses them, as labelling skeletons in tracking software do, but with no template:
 //!
 //! 1. **Distances.** For every pair of labels seen together in at least
-//!    [`MIN_PAIR_SAMPLES`] of [`PAIR_FRAMES`] sampled frames, the median distance and the
+//!    [`RigidThresholds::min_pair_samples`] of [`RigidThresholds::pair_frames`] sampled frames, the median distance and the
 //!    spread (median absolute deviation x 1.4826). Pairs at most `max_distance` apart whose
 //!    spread is at most `spread`, and whose third quartile of deviation is at most
-//!    [`QUARTILE_SPREAD`] x `spread`, are *rigid*; each label's rigid partners are its
+//!    [`RigidThresholds::quartile_spread`] x `spread`, are *rigid*; each label's rigid partners are its
 //!    checks.
 //! 2. **Fit.** A piece fits a label at a sampled frame and partner when its distance to
 //!    the partner's piece there is within `max(rigid_tolerance, 3 x spread)` of the
-//!    median. Its fit is the share of such checks that pass (at most [`SAMPLES`] frames of
+//!    median. Its fit is the share of such checks that pass (at most [`RigidThresholds::samples`] frames of
 //!    the piece are sampled, evenly).
-//! 3. **Verify.** A labelled piece with at least [`MIN_CHECKS`] checks and a fit below
-//!    [`REJECT_FIT`] loses its label (all such pieces at once, before anything is
+//! 3. **Verify.** A labelled piece with at least [`RigidThresholds::min_checks`] checks and a fit below
+//!    [`RigidThresholds::reject_fit`] loses its label (all such pieces at once, before anything is
 //!    relabelled).
-//! 4. **Relabel.** Unlabelled pieces of at least [`MIN_FRAMES`] frames, longest first,
-//!    take a label that is free over all their frames, has at least [`MIN_CHECKS`] checks
-//!    and a fit of at least [`ACCEPT_FIT`], and that the network gave a mean probability
-//!    of at least [`MIN_PROB`]. Of several, the one the network found most probable among
-//!    those whose fit is within [`FIT_MARGIN`] of the best. A piece that follows an
+//! 4. **Relabel.** Unlabelled pieces of at least [`RigidThresholds::min_frames`] frames, longest first,
+//!    take a label that is free over all their frames, has at least [`RigidThresholds::min_checks`] checks
+//!    and a fit of at least [`RigidThresholds::accept_fit`], and that the network gave a mean probability
+//!    of at least [`RigidThresholds::min_prob`]. Of several, the one the network found most probable among
+//!    those whose fit is within [`RigidThresholds::fit_margin`] of the best. A piece that follows an
 //!    overlapping labelled (or longer) piece closely is its ghost and is skipped. A
 //!    relabelled piece's
 //!    confidence is the network's mean probability of its new label.
@@ -33,50 +33,15 @@
 //! The distances are learned from the labels as the earlier steps left them; one wrong
 //! piece of a label is outvoted by the median of the right ones. A label the network got
 //! wrong for most of the trial has no rigid partners and is left as it is. The caller
-//! ([`crate::assign::assign_with_sides`]) runs the step up to [`ROUNDS`] times, linking
+//! ([`crate::assign::assign_with_sides`]) runs the step up to [`RigidThresholds::rounds`] times, linking
 //! (step 7) after each, so the second round learns from the first's corrections.
 //!
 //! Measured on the five real Plug-in Gait trials with `mocap-label eval --occlude 5
 //! --ghosts 3`, eval seeds 1-6: accuracy 0.926 without the step, 0.958 with it; clean
 //! trials are unchanged (1.000), held-out synthetic ones gain (0.998 -> 1.000 clean).
 
+pub use super::RigidThresholds;
 use super::{dist, mean_distance, Span, Tracks};
-
-/// A rigid pair's third quartile of absolute deviation from the median is at most this
-/// many times the spread threshold (so a pose held in most frames does not make two
-/// markers a joint apart look rigid, while up to a quarter of wrong labels does not hide
-/// a rigid pair).
-pub const QUARTILE_SPREAD: f64 = 1.5;
-
-/// Rounds of the step the assignment runs (each after the last one's links).
-pub const ROUNDS: usize = 2;
-
-/// Pairs need this many sampled frames with both labels to have a distance.
-pub const MIN_PAIR_SAMPLES: usize = 20;
-
-/// At most this many frames of the trial are sampled for the pair distances.
-pub const PAIR_FRAMES: usize = 300;
-
-/// At most this many frames of a piece are sampled for its fit.
-pub const SAMPLES: usize = 40;
-
-/// A fit needs this many checks (sampled frames x rigid partners present) to count.
-pub const MIN_CHECKS: usize = 8;
-
-/// A labelled piece with a fit below this loses its label.
-pub const REJECT_FIT: f64 = 0.5;
-
-/// An unlabelled piece takes a free label with at least this fit.
-pub const ACCEPT_FIT: f64 = 0.8;
-
-/// Labels whose fits are within this of the best are told apart by the network.
-pub const FIT_MARGIN: f64 = 0.1;
-
-/// The network's mean probability a relabelled piece's new label needs.
-pub const MIN_PROB: f64 = 0.001;
-
-/// Relabelling considers pieces of at least this many frames.
-pub const MIN_FRAMES: usize = 3;
 
 const NONE: u32 = u32::MAX;
 
@@ -135,22 +100,6 @@ impl Occupancy {
     }
 }
 
-/// The thresholds of the step, in the trial's length unit.
-#[derive(Debug, Clone, Copy)]
-pub struct RigidThresholds {
-    /// A pair of labels is rigid when its distance's spread is at most this.
-    pub spread: f64,
-    /// A check passes when the distance is within `max(tolerance, 3 x spread)` of the
-    /// median.
-    pub tolerance: f64,
-    /// Pairs farther apart than this (median) are not checked: the more joints between
-    /// two markers, the less a held pose says about their distance.
-    pub max_distance: f64,
-    /// A piece within this mean distance of an overlapping piece that is labelled, or
-    /// longer, is taken for its ghost and not relabelled.
-    pub near: f64,
-}
-
 fn median(v: &mut [f32]) -> f32 {
     let k = v.len() / 2;
     let (_, m, _) = v.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
@@ -170,7 +119,7 @@ fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Par
     // Every label's point at the sampled frames (NaN where none), then each pair's
     // distances in one flat buffer: no allocation per frame or pair.
     let frames: Vec<usize> = if occ.frames > 0 {
-        sampled(0, occ.frames - 1, PAIR_FRAMES).collect()
+        sampled(0, occ.frames - 1, t.pair_frames).collect()
     } else {
         Vec::new()
     };
@@ -196,7 +145,7 @@ fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Par
                     d.push(dd);
                 }
             }
-            if d.len() < MIN_PAIR_SAMPLES {
+            if d.len() < t.min_pair_samples {
                 continue;
             }
             let m = median(&mut d);
@@ -209,7 +158,7 @@ fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Par
             let spread = median(&mut d) as f64 * 1.4826;
             let k = d.len() * 3 / 4;
             let (_, q3, _) = d.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
-            if spread <= t.spread && (*q3 as f64) <= QUARTILE_SPREAD * t.spread {
+            if spread <= t.spread && (*q3 as f64) <= t.quartile_spread * t.spread {
                 pairs.push((a, b, m, spread));
             }
         }
@@ -239,6 +188,7 @@ fn fit(
     partners: &[Partner],
     p: usize,
     span: Span,
+    samples: usize,
 ) -> (usize, usize) {
     let (mut good, mut checks) = (0, 0);
     if span.is_empty() || partners.is_empty() {
@@ -248,7 +198,7 @@ fn fit(
     if last < span.first {
         return (0, 0);
     }
-    for f in sampled(span.first, last, SAMPLES) {
+    for f in sampled(span.first, last, samples) {
         let Some(x) = tracks.get(f, p) else {
             continue;
         };
@@ -335,8 +285,8 @@ pub fn check(
         let Some(l) = label[p].filter(|&l| l < n_labels) else {
             continue;
         };
-        let (good, checks) = fit(tracks, &occ, &rigid[l], p, spans[p]);
-        if checks >= MIN_CHECKS && (good as f64) < REJECT_FIT * checks as f64 {
+        let (good, checks) = fit(tracks, &occ, &rigid[l], p, spans[p], t.samples);
+        if checks >= t.min_checks && (good as f64) < t.reject_fit * checks as f64 {
             changes.rejected.push(p);
         }
     }
@@ -352,7 +302,7 @@ pub fn check(
 
     // Step 4: relabel, longest first.
     let mut pool: Vec<usize> = (0..n)
-        .filter(|&p| label[p].is_none() && spans[p].len() >= MIN_FRAMES)
+        .filter(|&p| label[p].is_none() && spans[p].len() >= t.min_frames)
         .collect();
     pool.sort_by(|&a, &b| spans[b].len().cmp(&spans[a].len()).then(a.cmp(&b)));
     let mut cands: Vec<(f64, f64, usize)> = Vec::with_capacity(n_labels);
@@ -367,15 +317,15 @@ pub fn check(
             }
             // Cheapest test first: the network's probability, then the frames, then the fit.
             let prob = mean_prob(p, l);
-            if prob < MIN_PROB || !occ.free(spans[p], l) {
+            if prob < t.min_prob || !occ.free(spans[p], l) {
                 continue;
             }
-            let (good, checks) = fit(tracks, &occ, partners, p, spans[p]);
-            if checks < MIN_CHECKS {
+            let (good, checks) = fit(tracks, &occ, partners, p, spans[p], t.samples);
+            if checks < t.min_checks {
                 continue;
             }
             let f = good as f64 / checks as f64;
-            if f >= ACCEPT_FIT {
+            if f >= t.accept_fit {
                 cands.push((f, prob, l));
             }
         }
@@ -384,7 +334,7 @@ pub fn check(
         };
         let Some(&(_, prob, l)) = cands
             .iter()
-            .filter(|c| c.0 >= best - FIT_MARGIN)
+            .filter(|c| c.0 >= best - t.fit_margin)
             .max_by(|x, y| x.1.total_cmp(&y.1).then(y.2.cmp(&x.2)))
         else {
             continue;
@@ -405,11 +355,24 @@ mod tests {
     /// A piece: its frames and where it is at each.
     type Track<'a> = (Span, &'a dyn Fn(usize) -> [f64; 3]);
 
+    /// The defaults, for a millimetre trial.
     const T: RigidThresholds = RigidThresholds {
+        enabled: true,
         spread: 12.0,
         tolerance: 15.0,
         near: 30.0,
         max_distance: 450.0,
+        quartile_spread: 1.5,
+        rounds: 2,
+        min_pair_samples: 20,
+        pair_frames: 300,
+        samples: 40,
+        min_checks: 8,
+        reject_fit: 0.5,
+        accept_fit: 0.8,
+        fit_margin: 0.1,
+        min_prob: 0.001,
+        min_frames: 3,
     };
 
     /// Frames x pieces x 3, NaN outside each piece's span.

@@ -1,4 +1,9 @@
-//! Settings of the assignment stage. Every threshold is here, with its meaning and default.
+//! The assignment's settings as its steps take them: lengths in the trial's unit, times
+//! in frames. [`crate::LabelSettings`] holds the same settings in millimetres and seconds
+//! and resolves them against a trial ([`crate::LabelSettings::resolve`]); a direct caller
+//! of [`crate::assign::assign`] gives them here. The defaults are those of
+//! [`crate::LabelSettings`] for a millimetre trial, except [`LinkThresholds::max_gap`]:
+//! 0.5 frames, so that by default a direct caller links nothing.
 
 use serde::{Deserialize, Serialize};
 
@@ -15,132 +20,115 @@ pub enum GhostPolicy {
     Merge,
 }
 
-/// Thresholds of the assignment (thesis 5.3.11-5.3.12 made robust).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+/// Settings of the assignment (thesis 5.3.11-5.3.12 made robust); each field means what
+/// the same field of [`crate::LabelSettings`] means, in the units given here.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AssignSettings {
-    /// Probabilities are clipped to `[clip, 1 - clip]` before taking logs (default 1e-6;
-    /// keeps every weight finite, the Hungarian solver loops on infinities).
+    /// See [`crate::settings::AssignStepSettings::clip`].
     pub clip: f64,
-    /// A piece may stay unlabelled in a segment; doing so scores `ln(max(min_prob, p_unl))`
-    /// where `p_unl` is the model's "unlabelled" class probability (0 without that class).
-    /// So a piece is left unlabelled when every label it could take is less probable than
-    /// `min_prob` (default 0.1: one tenth; with 30-60 classes a chance-level probability is
-    /// 0.02-0.03, so a label below 0.1 is not better than a guess).
+    /// See [`crate::settings::AssignStepSettings::min_prob`].
     pub min_prob: f64,
-    /// Step 7 ([`crate::assign::links`]): the longest gap, in frames as given to
-    /// [`crate::assign::assign`], that an unlabelled piece may bridge to take the label of
-    /// the trajectory it continues. The Labeler takes **seconds** here and converts with
-    /// the trial's rate (default 0.5 s); a direct caller of `assign` gives frames, and the
-    /// default 0.5, below one frame, links nothing. 0 = no linking.
-    pub link_gap: f64,
-    /// Step 7: how far, in the trial's length unit as given to [`crate::assign::assign`]
-    /// (the Labeler converts from mm; default 25 mm: below the 40 mm between distinct
-    /// markers of one segment), the piece's end may be from where the marker was
-    /// predicted to be.
-    pub link_distance: f64,
-    /// Step 7: only a piece the network labelled with at least this confidence (or one
-    /// linked to such a piece) is continued (default 0.5).
-    pub link_min_confidence: f64,
-    /// Log-probabilities are multiplied by this and rounded to i64 for the solver
-    /// (default 1e6: resolution 1e-6 in log-probability).
+    /// See [`crate::settings::AssignStepSettings::weight_scale`].
     pub weight_scale: f64,
-    /// Two overlapping pieces with the same label are a ghost pair when their mean distance
-    /// over the common frames is below this, in the trial's length unit as given to
-    /// [`crate::assign::assign`] (the Labeler converts from mm; default 10 mm: half a
-    /// marker's diameter, while distinct markers on one segment are >= 40 mm apart).
+    /// See [`crate::settings::AssignStepSettings::max_rounds`].
+    pub max_rounds: usize,
+    /// Ghost pairs are closer than this, trial units (default 10).
     pub ghost_distance: f64,
     /// What to do with ghost pairs.
     pub ghost_policy: GhostPolicy,
-    /// Rounds of "demote the weaker duplicate (less confidence x frames), re-solve its segments" before the
-    /// remaining duplicates are simply made unlabelled (default 8).
-    pub max_rounds: usize,
-    /// Whether the bilateral check runs (default true; see [`crate::assign::sides`]). It
-    /// needs the marker set's left/right pairs ([`crate::assign::Sides`]) and does nothing
-    /// without them.
-    pub side_check: bool,
-    /// Whether the rigid check runs (default true; see [`crate::assign::rigid`]).
-    pub rigid_check: bool,
-    /// Rigid check: a pair of labels is rigid when the spread of its distance over the
-    /// trial is at most this, in the trial's length unit as given to
-    /// [`crate::assign::assign`] (the Labeler converts from mm; default 12 mm: markers
-    /// of one segment move by a few mm over skin, markers two segments apart by tens of
-    /// mm).
-    pub rigid_spread: f64,
-    /// Rigid check: a piece's distance to a rigid partner passes when within this (or 3
-    /// spreads, if more) of the pair's median, same unit (default 15 mm: below the 40 mm
-    /// between distinct markers of one segment).
-    pub rigid_tolerance: f64,
-    /// Rigid check: pairs of labels farther apart than this (median over the trial), same
-    /// unit, are not checked (default 450 mm: a segment's length).
-    pub rigid_max_distance: f64,
+    /// Step 6, the bilateral check.
+    pub sides: SideThresholds,
+    /// Step 7, links across gaps.
+    pub links: LinkThresholds,
+    /// Step 8, the rigid check.
+    pub rigid: RigidThresholds,
+}
+
+/// Step 6 ([`crate::assign::sides`]); the half window and margin are in
+/// [`crate::assign::Sides`], with the pairs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SideThresholds {
+    /// Whether the check runs.
+    pub enabled: bool,
+    /// See [`crate::settings::SideSettings::min_mirror_prob`].
+    pub min_mirror_prob: f64,
+    /// See [`crate::settings::SideSettings::min_frames`].
+    pub min_frames: usize,
+    /// See [`crate::settings::SideSettings::min_share`].
+    pub min_share: f64,
+    /// See [`crate::settings::SideSettings::min_cos`].
+    pub min_cos: f64,
+    /// See [`crate::settings::SideSettings::min_support`].
+    pub min_support: f64,
+    /// See [`crate::settings::SideSettings::passes`].
+    pub passes: usize,
+}
+
+/// Step 7 ([`crate::assign::links`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkThresholds {
+    /// The longest gap bridged, frames (below 1: no linking; default 0.5).
+    pub max_gap: f64,
+    /// How far a piece's end may be from the prediction, trial units (default 25).
+    pub distance: f64,
+    /// See [`crate::settings::LinkSettings::min_confidence`].
+    pub min_confidence: f64,
+    /// See [`crate::settings::LinkSettings::neighbours`] (at most
+    /// [`crate::assign::links::MAX_NEIGHBOURS`] are used).
+    pub neighbours: usize,
+    /// See [`crate::settings::LinkSettings::ambiguity`].
+    pub ambiguity: f64,
+    /// See [`crate::settings::LinkSettings::rounds`].
+    pub rounds: usize,
+}
+
+/// Step 8 ([`crate::assign::rigid`]); lengths in trial units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidThresholds {
+    /// Whether the check runs.
+    pub enabled: bool,
+    /// A pair of labels is rigid when its distance's spread is at most this (default 12).
+    pub spread: f64,
+    /// A check passes when the distance is within `max(tolerance, 3 x spread)` of the
+    /// median (default 15).
+    pub tolerance: f64,
+    /// A piece within this mean distance of an overlapping piece that is labelled, or
+    /// longer, is taken for its ghost and not relabelled (default 30).
+    pub near: f64,
+    /// Pairs farther apart than this (median) are not checked (default 450).
+    pub max_distance: f64,
+    /// See [`crate::settings::RigidSettings::quartile_spread`].
+    pub quartile_spread: f64,
+    /// See [`crate::settings::RigidSettings::rounds`].
+    pub rounds: usize,
+    /// See [`crate::settings::RigidSettings::min_pair_samples`].
+    pub min_pair_samples: usize,
+    /// See [`crate::settings::RigidSettings::pair_frames`].
+    pub pair_frames: usize,
+    /// See [`crate::settings::RigidSettings::samples`].
+    pub samples: usize,
+    /// See [`crate::settings::RigidSettings::min_checks`].
+    pub min_checks: usize,
+    /// See [`crate::settings::RigidSettings::reject_fit`].
+    pub reject_fit: f64,
+    /// See [`crate::settings::RigidSettings::accept_fit`].
+    pub accept_fit: f64,
+    /// See [`crate::settings::RigidSettings::fit_margin`].
+    pub fit_margin: f64,
+    /// See [`crate::settings::RigidSettings::min_prob`].
+    pub min_prob: f64,
+    /// See [`crate::settings::RigidSettings::min_frames`].
+    pub min_frames: usize,
 }
 
 impl Default for AssignSettings {
+    /// [`crate::LabelSettings::default`] resolved for a millimetre trial, with a
+    /// [`LinkThresholds::max_gap`] of 0.5 frames (no linking).
     fn default() -> Self {
-        AssignSettings {
-            clip: 1e-6,
-            min_prob: 0.1,
-            weight_scale: 1e6,
-            ghost_distance: 10.0,
-            link_gap: 0.5,
-            link_distance: 25.0,
-            link_min_confidence: 0.5,
-            ghost_policy: GhostPolicy::KeepBoth,
-            max_rounds: 8,
-            side_check: true,
-            rigid_check: true,
-            rigid_spread: 12.0,
-            rigid_tolerance: 15.0,
-            rigid_max_distance: 450.0,
-        }
-    }
-}
-
-impl AssignSettings {
-    /// Checks the ranges: `0 < clip < 0.5`, `clip <= min_prob < 1`, `weight_scale` in
-    /// `[1, 1e9]`, `ghost_distance >= 0`, `link_gap >= 0`, `link_distance >= 0`,
-    /// `0 <= link_min_confidence <= 1`.
-    pub fn check(&self) -> Result<(), String> {
-        if !(self.clip > 0.0 && self.clip < 0.5) {
-            return Err(format!("clip {} not in (0, 0.5)", self.clip));
-        }
-        if !(self.min_prob >= self.clip && self.min_prob < 1.0) {
-            return Err(format!("min_prob {} not in [clip, 1)", self.min_prob));
-        }
-        if !(self.weight_scale >= 1.0 && self.weight_scale <= 1e9) {
-            return Err(format!(
-                "weight_scale {} not in [1, 1e9]",
-                self.weight_scale
-            ));
-        }
-        if self.ghost_distance.is_nan() || self.ghost_distance < 0.0 {
-            return Err(format!(
-                "ghost_distance {} is negative",
-                self.ghost_distance
-            ));
-        }
-        if !(self.link_gap >= 0.0 && self.link_distance >= 0.0) {
-            return Err(format!(
-                "link_gap {} and link_distance {} must be >= 0",
-                self.link_gap, self.link_distance
-            ));
-        }
-        if !(self.rigid_spread >= 0.0
-            && self.rigid_tolerance >= 0.0
-            && self.rigid_max_distance >= 0.0)
-        {
-            return Err(format!(
-                "rigid_spread {}, rigid_tolerance {} and rigid_max_distance {} must be >= 0",
-                self.rigid_spread, self.rigid_tolerance, self.rigid_max_distance
-            ));
-        }
-        if !(0.0..=1.0).contains(&self.link_min_confidence) {
-            return Err(format!(
-                "link_min_confidence {} not in [0, 1]",
-                self.link_min_confidence
-            ));
-        }
-        Ok(())
+        let mut s = crate::LabelSettings::default()
+            .resolve(1.0, 0.001, &[] as &[&str])
+            .assign;
+        s.links.max_gap = 0.5;
+        s
     }
 }

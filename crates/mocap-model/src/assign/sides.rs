@@ -14,12 +14,12 @@
 //! vector points against the left direction made by the *other* pairs. Such a piece gets
 //! its probabilities mirrored (each left label's probability exchanged with its right
 //! partner's) in all its segments, which are then solved again, provided the network gave
-//! the mirrored label some probability ([`MIN_MIRROR_PROB`]). A whole body labelled as its
+//! the mirrored label some probability ([`SideThresholds::min_mirror_prob`]). A whole body labelled as its
 //! mirror image is consistent and is not changed. Where the partner label is absent, the
 //! piece's side of the midline (the mean of the pairs' midpoints) decides, beyond
 //! [`Sides::margin`].
 
-use super::Tracks;
+use super::{SideThresholds, Tracks};
 
 /// The bilateral pairs of a marker set and the smoothing of the check.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -73,31 +73,13 @@ impl Sides {
     }
 }
 
-/// A piece found on the wrong side is mirrored only when the network gave its mirrored
-/// label at least this mean probability over the piece's segments: the network's own
-/// left/right doubt. Measured on held-out synthetic trials with `--occlude 5 --ghosts 3`,
-/// mirroring without it costs the IOR models 0.5-1.6 points (spins, where the pass-1
-/// labels that define the body's sides are poor); with 0.05 the real Plug-in Gait trials
-/// keep most of their gain.
-pub const MIN_MIRROR_PROB: f64 = 0.05;
-
-/// Frames of decisive evidence a piece needs before it is mirrored: at least this many ...
-const MIN_FRAMES: usize = 10;
-/// ... and at least this share of its decisive frames must say "wrong side".
-const MIN_SHARE: f64 = 0.75;
-/// A frame is decisive when the cosine between the pair's vector and the others' left
-/// direction is beyond this (feet far apart front to back are not).
-const MIN_COS: f64 = 0.25;
-/// The others' summed, averaged directions must be at least this long (about one pair
-/// clearly agreeing) for a frame to count.
-const MIN_SUPPORT: f64 = 0.5;
-
 /// Pieces labelled on the wrong side (see the module docs), ascending. `label` is the
 /// current label per piece; pieces in `skip` are never returned.
 pub(crate) fn wrong_side(
     tracks: &Tracks,
     label: &[Option<usize>],
     sides: &Sides,
+    t: &SideThresholds,
     skip: &[bool],
 ) -> Vec<usize> {
     let spans = tracks.spans();
@@ -232,7 +214,7 @@ pub(crate) fn wrong_side(
                 };
                 let o = left[f];
                 let on = (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt();
-                if on < MIN_SUPPORT {
+                if on < t.min_support {
                     continue;
                 }
                 let m = mid[f];
@@ -255,18 +237,18 @@ pub(crate) fn wrong_side(
                 left[f][2] - mine[2],
             ];
             let on = (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt();
-            if on < MIN_SUPPORT {
+            if on < t.min_support {
                 continue;
             }
             let cos = (u[0] * o[0] + u[1] * o[1] + u[2] * o[2]) / on;
-            if cos > MIN_COS {
+            if cos > t.min_cos {
                 agree += 1;
-            } else if cos < -MIN_COS {
+            } else if cos < -t.min_cos {
                 disagree += 1;
             }
         }
         let decisive = agree + disagree;
-        if disagree >= MIN_FRAMES && disagree as f64 >= MIN_SHARE * decisive as f64 {
+        if disagree >= t.min_frames && disagree as f64 >= t.min_share * decisive as f64 {
             out.push(p);
         }
     }
@@ -276,6 +258,17 @@ pub(crate) fn wrong_side(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The default thresholds.
+    const T: SideThresholds = SideThresholds {
+        enabled: true,
+        min_mirror_prob: 0.05,
+        min_frames: 10,
+        min_share: 0.75,
+        min_cos: 0.25,
+        min_support: 0.5,
+        passes: 2,
+    };
     use crate::assign::Span;
     use ndarray::Array3;
 
@@ -330,27 +323,57 @@ mod tests {
         };
         let right = [Some(0), Some(1), Some(2), Some(3), Some(4), Some(5)];
         let skip = [false; 6];
-        assert!(wrong_side(&Tracks::dense(pts.view(), &spans), &right, &sides, &skip).is_empty());
+        assert!(wrong_side(
+            &Tracks::dense(pts.view(), &spans),
+            &right,
+            &sides,
+            &T,
+            &skip
+        )
+        .is_empty());
         let swapped = [Some(0), Some(1), Some(2), Some(3), Some(5), Some(4)];
         assert_eq!(
-            wrong_side(&Tracks::dense(pts.view(), &spans), &swapped, &sides, &skip),
+            wrong_side(
+                &Tracks::dense(pts.view(), &spans),
+                &swapped,
+                &sides,
+                &T,
+                &skip
+            ),
             vec![4, 5]
         );
         let mirrored = [Some(1), Some(0), Some(3), Some(2), Some(5), Some(4)];
-        assert!(
-            wrong_side(&Tracks::dense(pts.view(), &spans), &mirrored, &sides, &skip).is_empty()
-        );
+        assert!(wrong_side(
+            &Tracks::dense(pts.view(), &spans),
+            &mirrored,
+            &sides,
+            &T,
+            &skip
+        )
+        .is_empty());
         // Skipped pieces are not reported.
         let skip = [false, false, false, false, true, false];
         assert_eq!(
-            wrong_side(&Tracks::dense(pts.view(), &spans), &swapped, &sides, &skip),
+            wrong_side(
+                &Tracks::dense(pts.view(), &spans),
+                &swapped,
+                &sides,
+                &T,
+                &skip
+            ),
             vec![5]
         );
         // A right piece labelled left while the left label is nowhere: the midline says so.
         let skip = [false; 6];
         let lonely = [Some(0), Some(1), Some(2), Some(3), None, Some(4)];
         assert_eq!(
-            wrong_side(&Tracks::dense(pts.view(), &spans), &lonely, &sides, &skip),
+            wrong_side(
+                &Tracks::dense(pts.view(), &spans),
+                &lonely,
+                &sides,
+                &T,
+                &skip
+            ),
             vec![5]
         );
         let no_margin = Sides {
@@ -361,6 +384,7 @@ mod tests {
             &Tracks::dense(pts.view(), &spans),
             &lonely,
             &no_margin,
+            &T,
             &skip
         )
         .is_empty());

@@ -285,16 +285,6 @@ fn duplicate_is_resolved_by_resolving_segments() {
     assert_eq!(b.label, vec![Some(0), None]);
 }
 
-#[test]
-fn settings_are_checked() {
-    assert!(AssignSettings::default().check().is_ok());
-    let bad = AssignSettings {
-        min_prob: 1.5,
-        ..Default::default()
-    };
-    assert!(bad.check().is_err());
-}
-
 /// Three left/right pairs (labels 2k left, 2k+1 right) standing 0.2-0.3 m apart along +Y;
 /// the network swaps pair 2 (0.6 on the mirrored label, 0.3 on the right one).
 fn three_pairs(frames: usize) -> (Array3<f32>, Vec<Span>) {
@@ -336,10 +326,8 @@ fn bilateral_check_unswaps_a_mirrored_pair() {
     let fixed = assign_with_sides(pts.view(), &spans, &ws, &pr, c6, &sides, &s);
     assert_eq!(fixed.label, (0..6).map(Some).collect::<Vec<_>>());
     // Without the check (or the pairs) the network's swap stands.
-    let off = AssignSettings {
-        side_check: false,
-        ..s
-    };
+    let mut off = s;
+    off.sides.enabled = false;
     let kept = assign_with_sides(pts.view(), &spans, &ws, &pr, c6, &sides, &off);
     assert_eq!(
         kept.label,

@@ -1,0 +1,452 @@
+//! The [`Labeler`]: a trial and a model in, a label and a confidence per trajectory piece
+//! out, and the labelled [`Trial`].
+
+use std::borrow::Cow;
+use std::time::Instant;
+
+use mocap_features::{
+    find_pieces, labelling_windows, model_output_points, prepare, FeatureConfig, FeatureExtractor,
+    Prepared, Window,
+};
+use mocap_io::Trial;
+
+use crate::adaptive;
+use crate::assign::{self, Assignment, Classes, Span, Tracks, WindowRef};
+use crate::error::{ModelError, Result};
+use crate::input::{self, PieceIndex};
+use crate::model::Model;
+use crate::settings::{LabelSettings, Resolved};
+
+mod labelled;
+mod network;
+mod schedule;
+
+pub use labelled::{Labelled, PieceLabel, Timings};
+use schedule::{first_pass_windows, still_frames, subset, touches, union};
+
+/// Labels trials with one model.
+#[derive(Debug)]
+pub struct Labeler {
+    model: Model,
+    settings: LabelSettings,
+    cfg: FeatureConfig,
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl Labeler {
+    /// A labeler for `model`. Fails when the model's feature configuration cannot be read,
+    /// does not give the network's input size, or a setting is out of range.
+    pub fn new(model: Model, settings: LabelSettings) -> Result<Labeler> {
+        settings.check()?;
+        let meta = model.meta();
+        // The saved step is the labelling step of a shipped model, the export's step of a
+        // freshly trained one (see `LabelSettings::step`).
+        let cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
+        cfg.validate()
+            .map_err(|e| ModelError::Features(e.to_string()))?;
+        if cfg.n_features() != meta.architecture.input_size {
+            return Err(ModelError::Meta(format!(
+                "the feature configuration gives {} features per frame, the network takes {}",
+                cfg.n_features(),
+                meta.architecture.input_size
+            )));
+        }
+        if meta.n_markers() != meta.markerset.len() {
+            return Err(ModelError::Meta(format!(
+                "{} marker classes but the marker set has {} markers",
+                meta.n_markers(),
+                meta.markerset.len()
+            )));
+        }
+        let pool = if settings.network.threads > 0 {
+            Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(settings.network.threads)
+                    .build()
+                    .map_err(|e| ModelError::Threads(e.to_string()))?,
+            )
+        } else {
+            None
+        };
+        Ok(Labeler {
+            model,
+            settings,
+            cfg,
+            pool,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &LabelSettings {
+        &self.settings
+    }
+
+    /// Reads a trial file (any format mocap-io reads) and labels it; `timings.read_ms`
+    /// includes the read.
+    pub fn label_path(&self, path: impl AsRef<std::path::Path>) -> Result<Labelled> {
+        let t0 = Instant::now();
+        let trial =
+            mocap_io::read_trial(path.as_ref()).map_err(|e| ModelError::Features(e.to_string()))?;
+        let read_ms = ms(t0);
+        let mut l = self.label_owned(trial)?;
+        l.timings.read_ms = read_ms;
+        Ok(l)
+    }
+
+    /// Labels a trial: split into pieces at gaps longer than the model's `max_gap`,
+    /// preprocess, cut windows, compute features, run the network over all windows in
+    /// batches, and assign (see [`crate::assign`]). With a model whose features have
+    /// `facing` and [`crate::settings::StillSettings::refine`], frames where the marker cloud is
+    /// still (no direction of motion) are labelled in two passes: the first runs the
+    /// network on one in [`crate::settings::StillSettings::first_pass_stride`] of their windows and assigns, the still
+    /// frames get the direction those labels face
+    /// ([`mocap_features::facing::facing_from_labels`]), and the second runs the network
+    /// on all their windows and assigns again. When the first pass's labels give no
+    /// direction, the second runs without one. Windows of moving frames go through the
+    /// network once.
+    ///
+    /// With [`LabelSettings::adaptive`] on (the default), the network first sees a sparse
+    /// subset of each long piece's windows; after the first assignment, the pieces those
+    /// do not settle get the rest of their windows (those over still frames after the
+    /// direction above), and a piece that the direction unsettles gets them last. See
+    /// [`crate::adaptive`].
+    ///
+    /// Each piece is read in its trajectory's point ([`mocap_features::find_pieces`]):
+    /// memory grows with frames x points, not frames x pieces, and the labels are those
+    /// of the trial split into one point per piece.
+    pub fn label(&self, trial: &Trial) -> Result<Labelled> {
+        self.label_cow(Cow::Borrowed(trial))
+    }
+
+    /// [`Labeler::label`] of a trial the caller no longer needs: without model outputs
+    /// among its points, the trial becomes the [`Labelled`]'s store of samples without a
+    /// copy. The same result as [`Labeler::label`].
+    pub fn label_owned(&self, trial: Trial) -> Result<Labelled> {
+        self.label_cow(Cow::Owned(trial))
+    }
+
+    fn label_cow(&self, trial: Cow<'_, Trial>) -> Result<Labelled> {
+        let mut tm = Timings::default();
+        let t0 = Instant::now();
+        let trial_rate = trial.rate;
+        // Model outputs stored as points (angles, forces, segment frames) are not markers.
+        let outputs = if self.cfg.exclude_model_outputs {
+            model_output_points(&trial)
+        } else {
+            Vec::new()
+        };
+        // Samples stored as data that code a gap ((0,0,0), Vicon's unsigned -1 word) are
+        // gaps in the markers; the model outputs written back keep them.
+        let parts = input::split(trial, &outputs);
+        let markers = &parts.tracks;
+        let mut pieces = find_pieces(markers, self.cfg.max_gap);
+        // Piece i lives in column `column[i]` of the markers; `source` is the input point.
+        let column: Vec<usize> = pieces.iter().map(|p| p.source).collect();
+        let index = PieceIndex::new(&pieces, markers.n_points());
+        for p in &mut pieces {
+            p.source = parts.kept.get(p.source).copied().unwrap_or(p.source);
+        }
+        let prepared = prepare(markers, &self.cfg);
+        tm.preprocess_ms = ms(t0);
+
+        let t1 = Instant::now();
+        let meta = self.model.meta();
+        // The settings in this trial's unit and frames.
+        let resolved = self.settings.resolve(
+            trial_rate,
+            prepared.unit_scale,
+            &meta.classes[..meta.n_markers()],
+        );
+        let wins = labelling_windows(&prepared, &self.cfg, self.labelling_step());
+        // The pieces' windows (a window's `marker` is its piece's point, the piece the
+        // one holding its first frame: a window lies within one piece).
+        let refs: Vec<WindowRef> = wins
+            .iter()
+            .map(|w| WindowRef {
+                piece: index
+                    .at(w.marker as usize, w.first as usize)
+                    .unwrap_or(usize::MAX),
+                first: w.first as usize,
+                last: w.last as usize,
+            })
+            .collect();
+        tm.features_ms = ms(t1);
+        // With `facing`, still frames are labelled twice (see `label`'s docs): the first
+        // pass needs only enough of their windows to tell which way the labels face.
+        let still: Option<Vec<bool>> = match &prepared.body {
+            Some(b) if self.cfg.facing && self.settings.still.refine => still_frames(b),
+            _ => None,
+        };
+        let mut run = Passes::new(self, prepared, wins, refs, tm);
+
+        let spans: Vec<Span> = pieces
+            .iter()
+            .map(|p| Span {
+                first: p.first,
+                last: p.last,
+            })
+            .collect();
+        let tracks = Tracks::new(markers.points.view(), &column, &spans)
+            .ok_or_else(|| ModelError::Features("pieces outside their trial".into()))?;
+        let solver = Solver {
+            tracks,
+            classes: Classes {
+                labels: meta.n_markers(),
+                unlabelled_class: meta.unlabelled_class,
+            },
+            resolved: &resolved,
+        };
+        let deferred = self.first_pass(&mut run, still.as_deref(), &resolved, pieces.len())?;
+        let mut assignment = run.solve(&solver);
+        let mut refined = 0;
+        let mut faced = false;
+        if let Some(mask) = &still {
+            // The direction the labels so far face; then the windows of still frames
+            // again with it (when there is one) and those not run yet.
+            let pairs = mocap_features::facing::bilateral_pairs(&meta.classes[..meta.n_markers()]);
+            let label_at = |f: usize, col: usize| {
+                index
+                    .at(col, f)
+                    .and_then(|i| assignment.label.get(i).copied().flatten())
+            };
+            let dir =
+                mocap_features::facing::facing_from_labels_at(&run.prepared, label_at, &pairs);
+            if let (Some(dir), Some(b)) = (dir, run.prepared.body.as_mut()) {
+                b.fill_still(dir);
+            }
+            let mut again = deferred;
+            if dir.is_some() {
+                faced = true;
+                let seen: Vec<usize> = run
+                    .done
+                    .iter()
+                    .copied()
+                    .filter(|&i| touches(mask, &run.refs[i]))
+                    .collect();
+                again = union(&again, &seen);
+                refined = again.len();
+            }
+            if !again.is_empty() {
+                run.run(&again)?;
+                assignment = run.solve(&solver);
+            }
+        }
+        if self.settings.adaptive.enabled {
+            // A waiting piece is settled when the assignment gave it the class its windows
+            // agree on (with the direction, when its still windows ran again) and no check
+            // touched it; the others get the rest of their windows.
+            let sure = run.sure_classes(pieces.len());
+            let unlabelled = meta.unlabelled_class.then_some(meta.n_markers());
+            let settled = adaptive::settled_pieces(&sure, &assignment, unlabelled);
+            let rest = adaptive::unsettled_windows(&run.refs, &run.done, &settled);
+            if !rest.is_empty() {
+                run.run(&rest)?;
+                if let (true, Some(mask)) = (faced, &still) {
+                    refined += rest
+                        .iter()
+                        .filter(|&&i| touches(mask, &run.refs[i]))
+                        .count();
+                }
+                assignment = run.solve(&solver);
+            }
+        }
+
+        // Labels below the least confidence asked for are dropped everywhere: the pieces,
+        // the assignment and so the labelled trial.
+        let least = self.settings.min_confidence;
+        if least > 0.0 {
+            for (l, &c) in assignment.label.iter_mut().zip(&assignment.confidence) {
+                if c < least {
+                    *l = None;
+                }
+            }
+        }
+        let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();
+        let out_pieces = pieces
+            .iter()
+            .enumerate()
+            .map(|(i, p)| PieceLabel {
+                source: p.source,
+                first: p.first,
+                last: p.last,
+                label: assignment.label[i],
+                name: assignment.label[i].map(|l| labels[l].clone()),
+                confidence: assignment.confidence[i],
+            })
+            .collect();
+        Ok(Labelled {
+            pieces: out_pieces,
+            assignment,
+            labels,
+            windows: run.done.len(),
+            all_windows: run.wins.len(),
+            refined_windows: refined,
+            timings: run.timings,
+            ghost_policy: self.settings.assign.ghost_policy,
+            parts,
+            column,
+        })
+    }
+
+    /// The labelling step in frames: [`crate::settings::WindowSettings::step_frames`], or
+    /// the model's saved step, at most one and a half window lengths (a training
+    /// export's sparse step is not a labelling step).
+    fn labelling_step(&self) -> usize {
+        match self.settings.windows.step_frames {
+            0 => self.cfg.step.min(self.cfg.window + self.cfg.window / 2),
+            step => step,
+        }
+    }
+
+    /// Runs the windows the first assignment needs and returns those that wait for the
+    /// direction the labels face (windows over the `still` frames not run yet).
+    ///
+    /// Without adaptive inference: every window of moving frames and one in
+    /// [`crate::settings::StillSettings::first_pass_stride`] of each piece's still ones
+    /// (all windows without `still`). With it: the sparse windows of each piece, then, of
+    /// the pieces whose sparse windows do not agree, the other windows of moving frames
+    /// and the same share of still ones.
+    fn first_pass(
+        &self,
+        run: &mut Passes,
+        still: Option<&[bool]>,
+        resolved: &Resolved,
+        n_pieces: usize,
+    ) -> Result<Vec<usize>> {
+        let stride = self.settings.still.first_pass_stride;
+        let all = run.wins.len();
+        let first_pass = still.map(|mask| first_pass_windows(&run.refs, mask, stride));
+        if !self.settings.adaptive.enabled {
+            run.run(
+                first_pass
+                    .as_deref()
+                    .unwrap_or(&(0..all).collect::<Vec<_>>()),
+            )?;
+            return Ok(match &first_pass {
+                Some(fp) => (0..all).filter(|i| fp.binary_search(i).is_err()).collect(),
+                None => Vec::new(),
+            });
+        }
+        let sparse = adaptive::sparse_windows(
+            &run.refs,
+            resolved.adaptive_spacing,
+            resolved.adaptive_min_duration,
+        );
+        run.run(&sparse)?;
+        // The pieces whose sparse windows agree wait; the others get their other
+        // windows: now those of moving frames and one in `stride` of still ones (the
+        // evidence a full first pass gives the direction), the other still ones after it.
+        let waiting: Vec<bool> = run
+            .sure_classes(n_pieces)
+            .iter()
+            .map(Option::is_some)
+            .collect();
+        let rest = adaptive::unsettled_windows(&run.refs, &run.done, &waiting);
+        let (now, later): (Vec<usize>, Vec<usize>) = match &first_pass {
+            Some(fp) => rest.into_iter().partition(|i| fp.binary_search(i).is_ok()),
+            None => (rest, Vec::new()),
+        };
+        if !now.is_empty() {
+            run.run(&now)?;
+        }
+        Ok(later)
+    }
+}
+
+/// The assignment's inputs that stay the same over a trial's passes.
+struct Solver<'a> {
+    tracks: Tracks<'a>,
+    classes: Classes,
+    resolved: &'a Resolved,
+}
+
+/// The network's evidence over one trial's labelling windows as the passes add to it:
+/// the windows, the features' inputs, the probabilities of the windows run so far.
+struct Passes<'l> {
+    labeler: &'l Labeler,
+    prepared: Prepared,
+    wins: Vec<Window>,
+    refs: Vec<WindowRef>,
+    extractor: FeatureExtractor,
+    /// `wins.len() x classes` probabilities; rows of windows not run yet are 0.
+    probs: Vec<f32>,
+    /// The windows run so far, ascending.
+    done: Vec<usize>,
+    timings: Timings,
+}
+
+impl<'l> Passes<'l> {
+    fn new(
+        labeler: &'l Labeler,
+        prepared: Prepared,
+        wins: Vec<Window>,
+        refs: Vec<WindowRef>,
+        timings: Timings,
+    ) -> Passes<'l> {
+        let c = labeler.model.meta().architecture.classes;
+        Passes {
+            labeler,
+            prepared,
+            probs: vec![0f32; wins.len() * c],
+            wins,
+            refs,
+            // A point holds its pieces: each continuous run is a neighbour of its own.
+            extractor: FeatureExtractor::new(&labeler.cfg).split_runs(true),
+            done: Vec::new(),
+            timings,
+        }
+    }
+
+    /// Runs the network over the windows `which` (ascending) and adds them to the done.
+    fn run(&mut self, which: &[usize]) -> Result<()> {
+        self.labeler.run_subset(
+            &self.prepared,
+            &self.wins,
+            which,
+            &mut self.extractor,
+            &mut self.probs,
+            &mut self.timings,
+        )?;
+        self.done = union(&self.done, which);
+        Ok(())
+    }
+
+    /// The assignment from the windows run so far, timed.
+    fn solve(&mut self, s: &Solver) -> Assignment {
+        let ta = Instant::now();
+        let c = self.labeler.model.meta().architecture.classes;
+        let (refs, rows) = subset(&self.done, &self.refs, &self.probs, c);
+        let a = assign::assign_tracks(
+            s.tracks,
+            &refs,
+            &rows,
+            s.classes,
+            &s.resolved.sides,
+            &s.resolved.assign,
+        );
+        self.timings.assignment_ms += ms(ta);
+        a
+    }
+
+    /// Per piece, the class its windows run so far agree on ([`adaptive::sure_classes`]).
+    fn sure_classes(&self, n_pieces: usize) -> Vec<Option<usize>> {
+        let c = self.labeler.model.meta().architecture.classes;
+        adaptive::sure_classes(
+            &self.refs,
+            &self.done,
+            &self.probs,
+            c,
+            n_pieces,
+            &self.labeler.settings.adaptive,
+        )
+    }
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
