@@ -15,3 +15,8 @@ pub use mocap_features as features;
 pub use mocap_io as io;
 pub use mocap_model as model;
 pub use mocap_synth as synth;
+
+/// The README's Rust examples, compiled and run by `cargo test --doc -p mocap-label`.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
