@@ -200,7 +200,7 @@ fn builtin_plug_in_gait_labels_a_standing_trial_twice() {
     assert!(a2 > a1 && a2 >= 0.975, "twice {a2} once {a1}");
 }
 
-/// Floors set below the figures measured when the models were shipped (README, "Built-in models and their accuracy"),
+/// Floors set below the figures measured when the models were shipped (`mocap-label models`, docs/HISTORY.md),
 /// so that a regression in features, network or assignment fails these tests.
 const ACCURACY_FLOOR: f64 = 0.95;
 const REAL_FLOOR: f64 = 0.85;

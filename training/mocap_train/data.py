@@ -1,4 +1,4 @@
-"""Reading (and, for tests and benchmarks, writing) the windows export of contract §2.
+"""Reading (and, for tests and benchmarks, writing) the windows export of docs/FORMATS.md.
 
 A windows folder holds ``manifest.json`` and shards ``windows-00000.safetensors``, ... with the
 tensors ``x`` f32 [N,T,F] (zeros after ``lengths[i]``), ``lengths`` i64 [N], ``y`` i64 [N],
@@ -154,7 +154,7 @@ def write_windows(
     trials: list[dict] | None = None,
     shard_size: int = 100_000,
 ) -> dict:
-    """Write a windows folder in the contract §2 format (for tests, benchmarks and toy data).
+    """Write a windows folder in the docs/FORMATS.md format (for tests, benchmarks and toy data).
 
     ``x`` is zeroed after each window's length before writing. Returns the manifest.
     """

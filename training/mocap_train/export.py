@@ -1,4 +1,4 @@
-"""Writing and reading the trained-model folder of contract §3.
+"""Writing and reading the trained-model folder (docs/FORMATS.md, "Model folder").
 
 ``model.json`` + ``model.safetensors`` (canonical, f32) + ``model.pt`` (``torch.save(state_dict)``,
 same keys). ``bn.num_batches_tracked`` is stored too (i64); readers ignore it.

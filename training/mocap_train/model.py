@@ -1,6 +1,6 @@
 """The thesis's network (chapter 5.3.6): stacked LSTM -> fc1 -> BatchNorm1d -> ReLU -> fc2.
 
-Tensor names are those of contract §3 (``lstm.*``, ``fc1.*``, ``bn.*``, ``fc2.*``).
+Tensor names are those of the model folder in docs/FORMATS.md (``lstm.*``, ``fc1.*``, ``bn.*``, ``fc2.*``).
 """
 
 from __future__ import annotations

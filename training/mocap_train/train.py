@@ -218,7 +218,7 @@ def train(
 ) -> TrainResult:
     """Train on a windows folder (or a loaded WindowSet) and write ``out``:
     ``checkpoints/last.pt`` after every epoch, ``train-log.{csv,json}``, and when all epochs are
-    done the model folder of contract §3 (``model.json``, ``model.safetensors``, ``model.pt``).
+    done the model folder of docs/FORMATS.md (``model.json``, ``model.safetensors``, ``model.pt``).
 
     ``resume``: continue from ``out/checkpoints/last.pt`` (a missing checkpoint starts afresh).
     ``stop_after``: train at most this many epochs in this call (training in tranches).

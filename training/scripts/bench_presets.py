@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Compare the training presets on a synthetic-but-learnable windows problem.
 
-Writes a toy windows export (contract §2), trains each preset on it with the thesis network and
+Writes a toy windows export (docs/FORMATS.md), trains each preset on it with the thesis network and
 prints/writes a JSON with per-epoch validation curves, wall time and training throughput.
 
     python training/scripts/bench_presets.py --windows 50000 --epochs 3 --out bench.json

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Write the torch/Rust parity fixture of contract §4.
+"""Write the torch/Rust parity fixture (crates/mocap-model/tests/fixtures/parity/README.md).
 
 Output (default: crates/mocap-model/tests/fixtures/parity/ of this repository):
 ``model.json``, ``model.safetensors``, ``model.pt`` (a small LabelNet, L=3 H=64 FC=64 F=38 C=12,

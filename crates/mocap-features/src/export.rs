@@ -1,4 +1,4 @@
-//! Training-set export (contract section 2): windows of labelled trials as safetensors
+//! Training-set export (docs/FORMATS.md): windows of labelled trials as safetensors
 //! shards plus `manifest.json`.
 //!
 //! Two passes over the trials, each trial read, reordered and prepared one at a time:

@@ -46,8 +46,8 @@ pub struct LabelSettings {
     /// training export's sparse step is not a labelling step): 15 frames for the built-in
     /// models, whose 10-frame windows then leave about one frame in three between windows
     /// (labelled from the windows around it, [`crate::assign`]) and the network runs on
-    /// two thirds of the windows of a 10-frame step, with the same accuracy (see the
-    /// README).
+    /// two thirds of the windows of a 10-frame step, with the same accuracy (see
+    /// docs/HISTORY.md, "Speed, the last release").
     pub step: usize,
     /// Adaptive inference: the network first sees a few windows of each piece and the
     /// rest only of pieces it is not sure of ([`crate::adaptive`]). On by default.

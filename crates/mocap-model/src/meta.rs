@@ -1,5 +1,5 @@
 //! `model.json`: the description that accompanies the weights of a trained model
-//! (contract §3, format `mocap-label-model/1`).
+//! (format `mocap-label-model/1`, described in docs/FORMATS.md).
 
 use serde::{Deserialize, Serialize};
 
@@ -8,7 +8,7 @@ use crate::error::{ModelError, Result};
 /// The format tag every `model.json` carries.
 pub const MODEL_FORMAT: &str = "mocap-label-model/1";
 
-/// Network sizes (contract §3 `architecture`).
+/// Network sizes (`architecture` in `model.json`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Architecture {
     /// Features per frame (F).
