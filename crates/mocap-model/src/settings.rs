@@ -625,6 +625,21 @@ mod tests {
         assert_eq!(s.check().unwrap_err().key, "adaptive.sure");
     }
 
+    /// docs/ALGORITHM.md shows the whole tree with its defaults: it must be this one.
+    #[test]
+    fn the_documented_tree_is_the_default_one() {
+        let doc = include_str!("../../../docs/ALGORITHM.md");
+        let at = doc
+            .find("## The settings tree at a glance")
+            .expect("the section exists");
+        let block = &doc[at..];
+        let start = block.find("```json").expect("a json block") + "```json".len();
+        let end = start + block[start..].find("```").expect("its end");
+        let shown: serde_json::Value = serde_json::from_str(&block[start..end]).unwrap();
+        let real = serde_json::to_value(LabelSettings::default()).unwrap();
+        assert_eq!(shown, real);
+    }
+
     /// Millimetres become the trial's unit, seconds its frames.
     #[test]
     fn resolving_converts_units_and_rates() {
