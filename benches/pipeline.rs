@@ -14,8 +14,8 @@ use std::path::Path;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use mocap_label::features::FeatureConfig;
 use mocap_label::io::read_trial;
-use mocap_label::model::testdata::random_model;
-use mocap_label::model::{Architecture, LabelSettings, Labeler, Model};
+use mocap_label::model::{LabelSettings, Labeler, Model};
+use mocap_testkit::random_model_for;
 
 fn sample() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("data/samples/nexgen-walk.c3d")
@@ -25,16 +25,7 @@ fn model() -> Model {
     if let Ok(m) = Model::builtin("plug-in-gait") {
         return m;
     }
-    let cfg = FeatureConfig::default();
-    let arch = Architecture {
-        input_size: cfg.n_features(),
-        hidden: 128,
-        layers: 3,
-        fc: 128,
-        classes: 40,
-        dropout: 0.0,
-    };
-    random_model(arch, serde_json::to_value(&cfg).expect("config"), 1).expect("model")
+    random_model_for(&FeatureConfig::default(), 128, 3, 40, 1).expect("model")
 }
 
 fn synthetic_40x1000() -> mocap_label::io::Trial {

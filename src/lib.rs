@@ -5,13 +5,25 @@
 //!
 //! - [`io`]: C3D, BTS TDF and TRC reading and writing, the [`io::Trial`] type, marker sets;
 //! - [`features`]: gap filling, Butterworth filtering, windows and network input features;
-//! - [`synth`]: the synthetic labelled-trial generator;
 //! - [`model`]: the LSTM network, assignment and the `Labeler`;
-//! - [`eval`]: the evaluation protocol (corrupt, shuffle, score).
+//! - `synth` (feature `synth`): the synthetic labelled-trial generator;
+//! - `eval` (feature `eval`): the evaluation protocol (corrupt, shuffle, score).
+//!
+//! # Features
+//!
+//! Both are on by default. An embedder that only reads, labels and writes trials can turn
+//! them off (`default-features = false`) and build neither crate:
+//!
+//! - `synth`: re-exports `mocap-synth` as `mocap_label::synth` (body model, marker sets,
+//!   motor tasks, tracker corruption);
+//! - `eval`: re-exports `mocap-eval` as `mocap_label::eval` (corrupt labelled trials,
+//!   label, score).
 #![forbid(unsafe_code)]
 
+#[cfg(feature = "eval")]
 pub use mocap_eval as eval;
 pub use mocap_features as features;
 pub use mocap_io as io;
 pub use mocap_model as model;
+#[cfg(feature = "synth")]
 pub use mocap_synth as synth;

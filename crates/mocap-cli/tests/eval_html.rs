@@ -2,16 +2,12 @@
 //! whose file name is markup) evaluated with corruption; the page has its sections, the
 //! JSON's headline figures, and escapes trial-derived text.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mocap-label"))
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use common::{bin, text};
 
 fn synth(out: &Path) {
     let o = bin()

@@ -2,49 +2,25 @@
 //! the small committed parity model (its marker set is generic, so these tests check the
 //! plumbing, files and JSON; accuracy is measured by `eval` with the built-in models).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mocap-label"))
-}
+use std::path::PathBuf;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn sample() -> PathBuf {
-    root().join("data/samples/nexgen-walk.c3d")
-}
-
-fn model() -> String {
-    root()
-        .join("crates/mocap-model/tests/fixtures/parity")
-        .display()
-        .to_string()
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
+use common::{parity_model, run, sample, text};
 
 /// The sample copied into `d` as walk.c3d, and its bytes (to check it is never changed).
-fn copy_sample(d: &tempfile::TempDir) -> (std::path::PathBuf, Vec<u8>) {
+fn copy_sample(d: &tempfile::TempDir) -> (PathBuf, Vec<u8>) {
     let input = d.path().join("walk.c3d");
     std::fs::copy(sample(), &input).unwrap();
     let before = std::fs::read(&input).unwrap();
     (input, before)
 }
 
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
 #[test]
 fn label_writes_trial_and_sidecar_and_json() {
     let d = tempfile::tempdir().unwrap();
     let (input, before) = copy_sample(&d);
-    let m = model();
+    let m = parity_model();
     let o = run(&[
         "label",
         input.to_str().unwrap(),
@@ -146,7 +122,7 @@ fn label_reports_the_second_pass_and_single_pass_turns_it_off() {
     assert_eq!(v["refined_windows"], v["windows"]);
     let v = json(&["--model", "plug-in-gait", "--single-pass"]);
     assert_eq!(v["refined_windows"], 0);
-    let m = model();
+    let m = parity_model();
     let v = json(&["--model", &m]);
     assert_eq!(v["refined_windows"], 0);
 }
@@ -155,7 +131,7 @@ fn label_reports_the_second_pass_and_single_pass_turns_it_off() {
 fn label_refuses_to_overwrite_its_input() {
     let d = tempfile::tempdir().unwrap();
     let (input, before) = copy_sample(&d);
-    let m = model();
+    let m = parity_model();
     let o = run(&[
         "label",
         input.to_str().unwrap(),
@@ -174,7 +150,7 @@ fn label_errors_name_the_file() {
     let d = tempfile::tempdir().unwrap();
     let bad = d.path().join("bad.c3d");
     std::fs::write(&bad, vec![7u8; 2048]).unwrap();
-    let m = model();
+    let m = parity_model();
     let o = run(&["label", bad.to_str().unwrap(), "--model", &m]);
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("bad.c3d"), "{}", text(&o.stderr));
@@ -202,7 +178,7 @@ fn batch_goes_on_after_a_corrupt_trial_and_resumes() {
     std::fs::write(data.join("b.c3d"), b"corrupt corrupt corrupt").unwrap();
     std::fs::copy(sample(), data.join("sub/c.c3d")).unwrap();
     let out = d.path().join("out");
-    let m = model();
+    let m = parity_model();
     let args = [
         "batch",
         data.to_str().unwrap(),
@@ -250,7 +226,7 @@ fn batch_goes_on_after_a_corrupt_trial_and_resumes() {
 
 #[test]
 fn eval_reports_the_protocol_keys() {
-    let m = model();
+    let m = parity_model();
     let s = sample();
     let o = run(&[
         "eval",

@@ -3,11 +3,9 @@
 //! best. Plug-in Gait (39 markers) and the CMU set (41) cannot be told apart by counting
 //! trajectories, nor the IOR full set (30) from its lower-body part (26) with extras.
 
-use std::process::Command;
+mod common;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mocap-label"))
-}
+use common::bin;
 
 #[test]
 fn unlabelled_trials_of_each_built_in_set_get_their_own_model() {

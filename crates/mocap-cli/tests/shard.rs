@@ -2,27 +2,12 @@
 //! trials labelled into one folder, their reports merged back into one run's report.
 
 use std::collections::BTreeSet;
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mocap-label"))
-}
-
-fn model() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../crates/mocap-model/tests/fixtures/parity")
-        .display()
-        .to_string()
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use common::{bin, parity_model, run, text};
 
 /// `count` clean 200-frame gait trials in `dir` (synth-00000.c3d, ...).
 fn synth(dir: &Path, count: usize, seed: u64) {
@@ -55,7 +40,11 @@ fn three_shards_label_every_trial_once_and_merge_into_one_report() {
     synth(&data, 3, 1);
     synth(&data.join("sub"), 2, 11);
     let out = d.path().join("out");
-    let (data_s, out_s, m) = (data.to_str().unwrap(), out.to_str().unwrap(), model());
+    let (data_s, out_s, m) = (
+        data.to_str().unwrap(),
+        out.to_str().unwrap(),
+        parity_model(),
+    );
     let mut all: Vec<String> = Vec::new();
     for i in 1..=3 {
         let shard = format!("{i}/3");

@@ -1,10 +1,8 @@
 //! End-to-end test of `mocap-label synth`: files written, read back, truth sidecar parsed.
 
-use std::process::Command;
+mod common;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mocap-label"))
-}
+use common::bin;
 
 #[test]
 fn synth_writes_labelled_c3d_tracker_and_truth() {

@@ -1,18 +1,11 @@
 //! `mocap-label windows` end to end on the committed Plug-in Gait sample.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn sample() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/samples/nexgen-walk.c3d")
-}
+use std::path::Path;
+use std::process::Output;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mocap-label"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use common::{run, sample};
 
 fn manifest(dir: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap()

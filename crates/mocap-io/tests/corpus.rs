@@ -9,6 +9,7 @@ use std::path::Path;
 
 use mocap_io::c3d::{self, WriteOptions};
 use mocap_io::FormatExtra;
+use mocap_testkit::realdata;
 
 struct Expect {
     points: Option<u64>,
@@ -185,8 +186,7 @@ fn committed_samples() {
 
 #[test]
 fn realdata_corpus() {
-    let Some(dir) = common::realdata_dir() else {
-        println!("SKIP: real-data folder not found (set MOCAP_REALDATA)");
+    let Some(dir) = realdata::require_dir() else {
         return;
     };
     let man = manifest(&dir);
@@ -247,8 +247,7 @@ fn processors_agree_on_the_same_trial() {
 /// marker was reconstructed.
 #[test]
 fn unsigned_invalid_residual_words_are_gaps() {
-    let Some(dir) = common::realdata_dir() else {
-        println!("SKIP: real-data folder not found (set MOCAP_REALDATA)");
+    let Some(dir) = realdata::require_dir() else {
         return;
     };
     let path = dir.join("c3d.org/sample23/Vicon_analysis.c3d");

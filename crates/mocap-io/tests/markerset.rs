@@ -5,30 +5,10 @@ use std::path::PathBuf;
 
 use mocap_io::markerset::MarkerSet;
 use mocap_io::trc;
-
-fn realdata() -> PathBuf {
-    std::env::var("MOCAP_REALDATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/realdata"
-            ))
-        })
-}
+use mocap_testkit::realdata::real_path as real;
 
 fn data(name: &str) -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data")).join(name)
-}
-
-fn real(rel: &str) -> Option<PathBuf> {
-    let p = realdata().join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("SKIP: {} not found", p.display());
-        None
-    }
 }
 
 #[test]

@@ -10,6 +10,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use mocap_io::c3d;
+use mocap_testkit::Rng;
 
 struct Counting;
 
@@ -53,25 +54,6 @@ fn budget(len: usize) -> usize {
     8 * len + 256 * 1024
 }
 
-/// SplitMix64: a tiny deterministic generator.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        if n == 0 {
-            0
-        } else {
-            (self.next() % n as u64) as usize
-        }
-    }
-}
-
 const LIES: [u16; 8] = [0, 1, 2, 255, 256, 32767, 32768, 65535];
 
 /// The `k`-th deterministic mutation of `orig` (with a description for failures).
@@ -89,36 +71,36 @@ fn mutate(orig: &[u8], k: usize, rng: &mut Rng) -> (Vec<u8>, String) {
     match k % 6 {
         0 => {
             // Truncation: near the start, at block edges, or anywhere.
-            let at = match rng.below(3) {
-                0 => rng.below(meta_end + 1),
-                1 => (rng.below(len / 512 + 1) * 512).min(len),
-                _ => rng.below(len + 1),
+            let at = match rng.below_by_remainder(3) {
+                0 => rng.below_by_remainder(meta_end + 1),
+                1 => (rng.below_by_remainder(len / 512 + 1) * 512).min(len),
+                _ => rng.below_by_remainder(len + 1),
             };
             m.truncate(at);
             desc = format!("truncate at {at}");
         }
         1 | 2 => {
             // Bit flips, mostly in the header and parameter section.
-            let n = 1 + rng.below(4);
+            let n = 1 + rng.below_by_remainder(4);
             let mut at = Vec::new();
             for _ in 0..n {
-                let i = if rng.below(4) == 0 {
-                    rng.below(len)
+                let i = if rng.below_by_remainder(4) == 0 {
+                    rng.below_by_remainder(len)
                 } else {
-                    rng.below(meta_end)
+                    rng.below_by_remainder(meta_end)
                 };
-                m[i] ^= 1 << rng.below(8);
+                m[i] ^= 1 << rng.below_by_remainder(8);
                 at.push(i);
             }
             desc = format!("bit flips at {at:?}");
         }
         3 => {
             // Header lies: counts, frame range, data start, analog per frame, rate.
-            let word = [2usize, 4, 6, 8, 16, 18][rng.below(6)];
-            let v = if rng.below(2) == 0 {
-                LIES[rng.below(LIES.len())]
+            let word = [2usize, 4, 6, 8, 16, 18][rng.below_by_remainder(6)];
+            let v = if rng.below_by_remainder(2) == 0 {
+                LIES[rng.below_by_remainder(LIES.len())]
             } else {
-                rng.next() as u16
+                rng.next_u64() as u16
             };
             let b = if orig.get(pstart + 3) == Some(&86) {
                 v.to_be_bytes()
@@ -130,19 +112,19 @@ fn mutate(orig: &[u8], k: usize, rng: &mut Rng) -> (Vec<u8>, String) {
         }
         4 => {
             // Parameter-section preamble lies: block count, processor, pointer.
-            match rng.below(3) {
+            match rng.below_by_remainder(3) {
                 0 if pstart + 2 < len => {
-                    let v = [0u8, 1, 255][rng.below(3)];
+                    let v = [0u8, 1, 255][rng.below_by_remainder(3)];
                     m[pstart + 2] = v;
                     desc = format!("parameter blocks = {v}");
                 }
                 1 if pstart + 3 < len => {
-                    let v = [84u8, 85, 86, 0][rng.below(4)];
+                    let v = [84u8, 85, 86, 0][rng.below_by_remainder(4)];
                     m[pstart + 3] = v;
                     desc = format!("processor = {v}");
                 }
                 _ => {
-                    let v = rng.below(256) as u8;
+                    let v = rng.below_by_remainder(256) as u8;
                     m[0] = v;
                     desc = format!("parameter pointer = {v}");
                 }
@@ -151,8 +133,8 @@ fn mutate(orig: &[u8], k: usize, rng: &mut Rng) -> (Vec<u8>, String) {
         _ => {
             // A lying 16-bit word inside the parameter section (dims, counts, offsets).
             if meta_end > pstart + 6 {
-                let i = pstart + 4 + rng.below(meta_end - pstart - 6);
-                let v = LIES[rng.below(LIES.len())];
+                let i = pstart + 4 + rng.below_by_remainder(meta_end - pstart - 6);
+                let v = LIES[rng.below_by_remainder(LIES.len())];
                 m[i..i + 2].copy_from_slice(&v.to_le_bytes());
                 desc = format!("parameter word at {i} = {v}");
             } else {
@@ -167,7 +149,7 @@ fn mutate(orig: &[u8], k: usize, rng: &mut Rng) -> (Vec<u8>, String) {
 #[test]
 fn mutations_never_panic_nor_overallocate() {
     let mut files = common::c3d_files(&common::committed_dir());
-    match common::realdata_dir() {
+    match mocap_testkit::realdata::dir() {
         Some(d) => files.extend(common::c3d_files(&d)),
         None => println!("SKIP (corpus part): real-data folder not found; committed samples only"),
     }
@@ -188,7 +170,7 @@ fn mutations_never_panic_nor_overallocate() {
     let mut failures = Vec::new();
     for (fi, (name, orig)) in inputs.iter().enumerate() {
         let n = if orig.len() > 1 << 20 { 40 } else { per_small };
-        let mut rng = Rng(0x5eed ^ (fi as u64) << 20);
+        let mut rng = Rng::new(0x5eed ^ (fi as u64) << 20);
         for k in 0..n {
             let (m, desc) = mutate(orig, k, &mut rng);
             let base = CURRENT.load(Ordering::Relaxed);

@@ -7,7 +7,8 @@ use mocap_io::tdf::{self, TdfInfo};
 use mocap_io::{Error, FormatExtra, Trial};
 
 mod common;
-use common::{fixture, real_file};
+use common::fixture;
+use mocap_testkit::realdata::real_bytes;
 
 fn info(t: &Trial) -> &TdfInfo {
     match &t.extra {
@@ -31,7 +32,7 @@ fn same_points(a: &Trial, b: &Trial) -> bool {
 
 #[test]
 fn gait9_reads_with_btk_figures() {
-    let Some(bytes) = real_file("BTKData/TDF/gait9.tdf") else {
+    let Some(bytes) = real_bytes("BTKData/TDF/gait9.tdf") else {
         return;
     };
     let t = tdf::read(&bytes).unwrap();
@@ -74,7 +75,7 @@ fn gait9_reads_with_btk_figures() {
 
 #[test]
 fn gait9_unchanged_writes_back_identical() {
-    let Some(bytes) = real_file("BTKData/TDF/gait9.tdf") else {
+    let Some(bytes) = real_bytes("BTKData/TDF/gait9.tdf") else {
         return;
     };
     let t = tdf::read(&bytes).unwrap();
@@ -131,7 +132,7 @@ fn check_relabel_write_back(bytes: &[u8]) {
 
 #[test]
 fn gait9_relabelled_write_back_keeps_other_blocks() {
-    let Some(bytes) = real_file("BTKData/TDF/gait9.tdf") else {
+    let Some(bytes) = real_bytes("BTKData/TDF/gait9.tdf") else {
         return;
     };
     check_relabel_write_back(&bytes);
@@ -220,8 +221,8 @@ fn foreign_trial_becomes_minimal_tdf() {
 #[test]
 fn empty_and_false_files_fail_cleanly() {
     for (bytes, name) in [
-        (real_file("BTKData/TDF/empty.tdf"), "empty"),
-        (real_file("BTKData/TDF/false.tdf"), "false"),
+        (real_bytes("BTKData/TDF/empty.tdf"), "empty"),
+        (real_bytes("BTKData/TDF/false.tdf"), "false"),
     ] {
         let Some(bytes) = bytes else { continue };
         let e = tdf::read(&bytes).unwrap_err();

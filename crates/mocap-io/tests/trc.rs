@@ -8,7 +8,8 @@ use std::path::PathBuf;
 use mocap_io::{trc, Error, Trial};
 
 mod common;
-use common::{fixture, real_file};
+use common::fixture;
+use mocap_testkit::realdata::real_bytes;
 
 fn valid_samples(t: &Trial) -> usize {
     t.visibility().iter().filter(|v| **v).count()
@@ -54,7 +55,7 @@ fn opensim_gait2354_files() {
             "Top.Head",
         ),
     ] {
-        let Some(bytes) = real_file(rel) else {
+        let Some(bytes) = real_bytes(rel) else {
             return;
         };
         let t = trc::read(&bytes).unwrap();
@@ -68,7 +69,7 @@ fn opensim_gait2354_files() {
         assert!(t.labels.iter().all(|l| !l.is_empty()), "{rel}");
         assert_round_trip(&t, rel);
     }
-    if let Some(bytes) = real_file("opensim/Gait2354/subject01_walk1.trc") {
+    if let Some(bytes) = real_bytes("opensim/Gait2354/subject01_walk1.trc") {
         let t = trc::read(&bytes).unwrap();
         // First data row: 1 0.000000 617.247620 1055.275020 170.781980 ...
         assert_eq!(t.point(0, 0), Some([617.24762, 1055.27502, 170.78198]));
@@ -77,7 +78,7 @@ fn opensim_gait2354_files() {
 
 #[test]
 fn btk_gait_trc_reads_the_named_markers() {
-    let Some(bytes) = real_file("BTKData/TRC/Gait.trc") else {
+    let Some(bytes) = real_bytes("BTKData/TRC/Gait.trc") else {
         return;
     };
     let t = trc::read(&bytes).unwrap();
@@ -111,7 +112,7 @@ fn btk_gait_trc_reads_the_named_markers() {
 #[test]
 fn empty_and_truncated_fail_cleanly() {
     for rel in ["BTKData/TRC/Empty.trc", "BTKData/TRC/Truncated.trc"] {
-        let Some(bytes) = real_file(rel) else {
+        let Some(bytes) = real_bytes(rel) else {
             continue;
         };
         let e = trc::read(&bytes).unwrap_err();

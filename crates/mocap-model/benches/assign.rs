@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use mocap_model::assign::{assign, join, AssignSettings, Classes, GhostPolicy};
-use mocap_model::testdata::problem;
+use mocap_testkit::problem;
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("assign");

@@ -4,20 +4,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mocap_features::FeatureConfig;
-use mocap_model::testdata::{random_model, trial};
-use mocap_model::{Architecture, LabelSettings, Labeler};
+use mocap_model::{LabelSettings, Labeler};
+use mocap_testkit::{moving_trial, random_model_for};
 
 fn bench(c: &mut Criterion) {
-    let cfg = FeatureConfig::default();
-    let arch = Architecture {
-        input_size: cfg.n_features(),
-        hidden: 256,
-        layers: 3,
-        fc: 256,
-        classes: 31,
-        dropout: 0.0,
-    };
-    let model = random_model(arch, serde_json::to_value(&cfg).expect("cfg"), 5).expect("model");
+    let model = random_model_for(&FeatureConfig::default(), 256, 3, 31, 5).expect("model");
     let labeler = Labeler::new(
         model,
         LabelSettings {
@@ -26,7 +17,7 @@ fn bench(c: &mut Criterion) {
         },
     )
     .expect("labeler");
-    let t = trial(30, 1000, 2);
+    let t = moving_trial(30, 1000, 2);
     let out = labeler.label(&t).expect("label");
     eprintln!(
         "{} pieces, {} windows, timings {:?}",

@@ -4,8 +4,8 @@
 //! crate measured here (1024^3).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use mocap_model::testdata::{random_input, random_model};
 use mocap_model::{Architecture, Backend, Output};
+use mocap_testkit::{random_input, random_model};
 
 const N: usize = 3000;
 const T: usize = 10;

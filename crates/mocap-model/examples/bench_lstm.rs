@@ -8,8 +8,8 @@
 
 use std::time::Instant;
 
-use mocap_model::testdata::{random_input, random_model};
 use mocap_model::{Architecture, Backend, Output};
+use mocap_testkit::{random_input, random_model};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

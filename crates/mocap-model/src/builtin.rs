@@ -2,7 +2,8 @@
 //!
 //! Each entry is `(name, model.json text, model.safetensors bytes)` taken with
 //! `include_str!`/`include_bytes!` from `crates/mocap-model/models/<name>/`. Adding a trained
-//! model is one line in [`REGISTRY`] (plus its two files in that folder).
+//! model is one line in [`REGISTRY`] (plus its two files in that folder). [`Model::builtin`]
+//! is defined here, so the model type does not depend on the registry.
 
 use crate::error::{ModelError, Result};
 use crate::model::Model;
@@ -41,6 +42,9 @@ pub fn names() -> Vec<&'static str> {
 }
 
 /// Loads a built-in model by name.
+///
+/// # Errors
+/// [`ModelError::UnknownBuiltin`] (listing the available names) for an unknown name.
 pub fn load(name: &str) -> Result<Model> {
     let (_, json, st) =
         REGISTRY
@@ -51,4 +55,14 @@ pub fn load(name: &str) -> Result<Model> {
                 available: names().into_iter().map(String::from).collect(),
             })?;
     Model::from_bytes(json, st)
+}
+
+impl Model {
+    /// A built-in model by name (see [`names`]); the same as [`load`].
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownBuiltin`] (listing the available names) for an unknown name.
+    pub fn builtin(name: &str) -> Result<Model> {
+        load(name)
+    }
 }

@@ -11,15 +11,17 @@
 //!   all windows, assignment; [`Labelled::to_trial`] gives the labelled trial.
 //!
 //! ```
-//! use mocap_model::{testdata, Architecture, LabelSettings, Labeler};
+//! use mocap_model::{Architecture, LabelSettings, Labeler};
 //! use mocap_features::FeatureConfig;
+//! // Generated inputs from the workspace's (unpublished) test helpers.
+//! use mocap_testkit::{moving_trial, random_model};
 //!
 //! // A generated 8-marker trial and a (random-weight) model with the default features.
-//! let trial = testdata::trial(8, 300, 1);
+//! let trial = moving_trial(8, 300, 1);
 //! let cfg = FeatureConfig::default();
 //! let arch = Architecture { input_size: cfg.n_features(), hidden: 16, layers: 2, fc: 16,
 //!                           classes: 9, dropout: 0.0 };
-//! let model = testdata::random_model(arch, serde_json::to_value(&cfg).unwrap(), 7).unwrap();
+//! let model = random_model(arch, serde_json::to_value(&cfg).unwrap(), 7).unwrap();
 //! let labeler = Labeler::new(model, LabelSettings { threads: 1, ..Default::default() }).unwrap();
 //! let out = labeler.label(&trial).unwrap();
 //! // Markers 0, 3, 6 have a 15-frame gap: 8 + 3 pieces.
@@ -45,7 +47,6 @@ mod labelled_trial;
 pub mod meta;
 mod model;
 pub mod select;
-pub mod testdata;
 pub mod weights;
 
 pub use adaptive::AdaptiveSettings;

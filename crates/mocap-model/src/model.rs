@@ -93,11 +93,6 @@ impl Model {
         })
     }
 
-    /// A built-in model by name (see [`crate::builtin::names`]).
-    pub fn builtin(name: &str) -> Result<Model> {
-        crate::builtin::load(name)
-    }
-
     /// The model's description.
     pub fn meta(&self) -> &ModelMeta {
         &self.meta

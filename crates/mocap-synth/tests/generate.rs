@@ -404,14 +404,9 @@ fn opensim_style_markers_scale_with_the_subject() {
 
 #[test]
 fn replays_a_mot_file() {
-    let root = std::env::var("MOCAP_REALDATA").unwrap_or_else(|_| {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/realdata").into()
-    });
-    let p = std::path::Path::new(&root).join("opensim/Gait2392-motions/normal.mot");
-    if !p.exists() {
-        println!("SKIP: {} not found", p.display());
+    let Some(p) = mocap_testkit::realdata::real_path("opensim/Gait2392-motions/normal.mot") else {
         return;
-    }
+    };
     let m = mot::read_mot(&p).unwrap();
     let mut c = cfg(Task::Replay, 400).clean();
     c.vertical = Vertical::Z;

@@ -19,21 +19,11 @@ use std::path::PathBuf;
 use mocap_io::{read_trial, Trial};
 use mocap_synth::math::{add, cross, dot, normalize, scale, sub};
 use mocap_synth::{generate, SynthConfig, Task, TaskWeight, Vertical};
+use mocap_testkit::realdata::real_path;
 
 const DIST_TOL: f64 = 0.10;
 const SPEED_TOL: f64 = 0.15;
 const SPEED_ABS: f64 = 30.0;
-
-fn realdata() -> PathBuf {
-    std::env::var("MOCAP_REALDATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/realdata"
-            ))
-        })
-}
 
 /// (segment pair kind, a, b).
 const PAIRS: &[(&str, &str, &str)] = &[
@@ -141,14 +131,9 @@ fn pct(v: &mut [f64], p: f64) -> f64 {
 /// The trials `files` (paths under `../shared/realdata`), or `None` after printing which
 /// one is missing or unreadable (the test then skips).
 fn real_trials(files: &[&str]) -> Option<Vec<Trial>> {
-    let root = realdata();
     let mut out = Vec::new();
     for f in files {
-        let p = root.join(f);
-        if !p.exists() {
-            println!("SKIP: {} not found", p.display());
-            return None;
-        }
+        let p = real_path(f)?;
         match read_trial(&p) {
             Ok(t) => out.push(t),
             Err(e) => {
@@ -351,11 +336,9 @@ fn standing_posture_matches_real_static_trials() {
         "/../../data/samples/nexgen-walk.c3d"
     ));
     let mut reals = vec![sample];
-    let cal = realdata().join("BTKData/PiG/PiG_Calibration-FlatFoot-One.c3d");
-    if cal.exists() {
-        reals.push(cal);
-    } else {
-        println!("SKIP (one trial): {} not found", cal.display());
+    match real_path("BTKData/PiG/PiG_Calibration-FlatFoot-One.c3d") {
+        Some(cal) => reals.push(cal),
+        None => println!("(going on with the shipped sample only)"),
     }
     let synth: Vec<Vec<(String, [f64; 3])>> = synthetic(Task::Static, 24)
         .iter()

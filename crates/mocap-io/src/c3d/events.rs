@@ -1,5 +1,6 @@
 //! Events: the header's event section and the EVENT group, to and from [`Trial::events`].
 
+use super::params::strings_param;
 use super::HeaderEvent;
 use crate::params::{Parameter, Parameters};
 use crate::Event;
@@ -72,17 +73,11 @@ pub fn encode(params: &mut Parameters, events: &[Event]) -> Vec<HeaderEvent> {
         "EVENT",
         Parameter::ints("USED", &[n.min(u16::MAX as usize) as u16 as i16], true),
     );
+    params.set("EVENT", strings_param("LABELS", &strings(|e| &e.label)));
+    params.set("EVENT", strings_param("CONTEXTS", &strings(|e| &e.context)));
     params.set(
         "EVENT",
-        super::write::strings_param("LABELS", &strings(|e| &e.label)),
-    );
-    params.set(
-        "EVENT",
-        super::write::strings_param("CONTEXTS", &strings(|e| &e.context)),
-    );
-    params.set(
-        "EVENT",
-        super::write::strings_param("DESCRIPTIONS", &strings(|e| &e.description)),
+        strings_param("DESCRIPTIONS", &strings(|e| &e.description)),
     );
     let times: Vec<f32> = events
         .iter()

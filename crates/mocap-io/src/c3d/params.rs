@@ -212,6 +212,16 @@ fn parse_record(
     })
 }
 
+/// A string-list parameter whose strings are cut to 255 characters (C3D's dimension
+/// limit), for the writer and the event encoder.
+pub(crate) fn strings_param(name: &str, values: &[String]) -> Parameter {
+    let cut: Vec<String> = values
+        .iter()
+        .map(|s| s.chars().take(255).collect())
+        .collect();
+    Parameter::strings(name, &cut)
+}
+
 /// Serialises `params` as a parameter section for `codec`'s processor: the preamble
 /// (0x01 0x50, block count, processor code), then each group followed by its parameters,
 /// the last record's "next" offset 0, padded with zeros to whole 512-byte blocks.

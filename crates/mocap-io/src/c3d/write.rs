@@ -3,6 +3,7 @@
 use super::data::{self, EncodeSpec, Layout};
 use super::floats::Codec;
 use super::header::Header;
+use super::params::strings_param;
 use super::{events, params, C3dInfo, Storage, WriteOptions};
 use crate::frames::{check_frame, FrameSamples, Frames};
 use crate::params::{Parameter, Parameters};
@@ -356,15 +357,6 @@ fn analog_rate_param(point_rate: f32, spf: usize) -> f32 {
 /// A count stored as a 16-bit integer (values above 32,767 keep their unsigned bits).
 fn count_param(name: &str, n: usize) -> Parameter {
     Parameter::ints(name, &[n.min(65535) as u16 as i16], true)
-}
-
-/// A string-list parameter whose strings are cut to 255 bytes (C3D's dimension limit).
-pub(crate) fn strings_param(name: &str, values: &[String]) -> Parameter {
-    let cut: Vec<String> = values
-        .iter()
-        .map(|s| s.chars().take(255).collect())
-        .collect();
-    Parameter::strings(name, &cut)
 }
 
 /// Writes `values` as `NAME` (first 255), `NAME2` (next 255), ... and removes stale

@@ -1,4 +1,5 @@
-//! Helpers shared by the mocap-io integration tests.
+//! Helpers shared by the mocap-io integration tests (the real-data folder is
+//! `mocap_testkit::realdata`).
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
@@ -6,37 +7,9 @@ use std::path::{Path, PathBuf};
 use mocap_io::params::{Group, Parameters};
 use mocap_io::Trial;
 
-/// The real-data folder: `$MOCAP_REALDATA`, else `<repo>/../shared/realdata`.
-pub fn realdata_dir() -> Option<PathBuf> {
-    let p = std::env::var_os("MOCAP_REALDATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/realdata"
-            ))
-        });
-    p.is_dir().then_some(p)
-}
-
 /// The committed small files.
 pub fn committed_dir() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data"))
-}
-
-/// The bytes of a real-data file (path relative to the real-data folder), or `None` with a
-/// printed `SKIP` line when the folder or the file is absent.
-pub fn real_file(rel: &str) -> Option<Vec<u8>> {
-    let p = realdata_dir()
-        .unwrap_or_else(|| PathBuf::from("../shared/realdata"))
-        .join(rel);
-    match std::fs::read(&p) {
-        Ok(b) => Some(b),
-        Err(_) => {
-            eprintln!("SKIP: {} not found", p.display());
-            None
-        }
-    }
 }
 
 /// The bytes of a committed file of `tests/data`.
