@@ -32,6 +32,7 @@ macro_rules! out {
 
 mod commands;
 mod html;
+mod peak_memory;
 mod settings_args;
 mod sidecar;
 

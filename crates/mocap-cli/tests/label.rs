@@ -143,6 +143,11 @@ fn label_reports_the_second_pass_and_a_setting_turns_it_off() {
     };
     let v = json(&["--model", "plug-in-gait"]);
     assert!(v["windows"].as_u64().unwrap() > 1000);
+    if cfg!(target_os = "linux") {
+        // The process's peak memory: the model, the trial and its output, well under 1 GB.
+        let mb = v["peak_rss_mb"].as_f64().expect("peak_rss_mb on Linux");
+        assert!(mb > 5.0 && mb < 1000.0, "{mb}");
+    }
     assert_eq!(v["refined_windows"], v["windows"]);
     let v = json(&["--model", "plug-in-gait", "--set", "still.refine=false"]);
     assert_eq!(v["refined_windows"], 0);

@@ -138,6 +138,10 @@ pub struct Summary {
     pub model: ModelSummary,
     /// Stage timings.
     pub timings_ms: TimingsMs,
+    /// The process's peak resident memory after labelling and writing, MB (`label` on
+    /// Linux; absent in batch reports, where trials share the process).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_rss_mb: Option<f64>,
 }
 
 /// The default output path of an input: `<stem>.labelled.c3d` (or `.tdf`) beside it.
@@ -295,6 +299,7 @@ fn summarise(
             write: write_ms,
             total: read_ms + t_total.elapsed().as_secs_f64() * 1e3,
         },
+        peak_rss_mb: None,
     }
 }
 
@@ -392,6 +397,9 @@ pub fn print_summary(s: &Summary) {
         "  time        {:.0} ms: read {:.1}, preprocess {:.1}, features {:.1}, network {:.1}, assignment {:.1}, write {:.1}",
         t.total, t.read, t.preprocess, t.features, t.network, t.assignment, t.write
     );
+    if let Some(mb) = s.peak_rss_mb {
+        outln!("  memory      peak {mb:.0} MB resident");
+    }
 }
 
 /// Runs `label`.
@@ -404,7 +412,7 @@ pub fn run(args: Args) -> CmdResult {
         .clone()
         .unwrap_or_else(|| default_output(&args.input));
     let mut cache = Vec::new();
-    let s = label_trial(
+    let mut s = label_trial(
         &args.input,
         trial,
         read_ms,
@@ -413,6 +421,7 @@ pub fn run(args: Args) -> CmdResult {
         &mut cache,
     )
     .map_err(|e| format!("{}: {e}", args.input.display()))?;
+    s.peak_rss_mb = crate::peak_memory::peak_rss_mb();
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&s)?);
     } else {

@@ -104,8 +104,8 @@ pub fn assign_tracks(
     let spans = tracks.spans();
     let width = classes.width();
     let n = spans.len();
-    let cov = Coverage::new(n, windows, probs, width);
-    let segments = Segments::new(spans, &cov);
+    // The per-frame coverage is only needed to average over the segments.
+    let segments = Segments::new(spans, &Coverage::new(n, windows, probs, width));
     let mut st = State::new(n);
     let mut fa = FrameAssignment {
         choices: vec![
@@ -194,6 +194,8 @@ pub fn assign_tracks(
     }
     st.demoted.sort_unstable();
     st.demoted.dedup();
+    // The segments' probabilities served the steps above; the result keeps the choices.
+    fa.segments.probs = Vec::new();
     Assignment {
         label: st.label,
         confidence: st.conf,

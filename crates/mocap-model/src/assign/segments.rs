@@ -17,6 +17,8 @@ pub struct Segments {
     /// Entry: visible piece, ascending within a segment.
     pub piece: Vec<usize>,
     /// Entry: the piece's probabilities averaged over the segment, entries x classes.
+    /// Empty in a finished [`crate::assign::Assignment`]: the steps of the assignment
+    /// use them, its result keeps only the choices.
     pub probs: Vec<f32>,
     /// Per piece, the segments it is visible in (ascending).
     pub of_piece: Vec<Vec<usize>>,

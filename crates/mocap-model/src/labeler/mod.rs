@@ -233,6 +233,8 @@ impl Labeler {
             }
             if !again.is_empty() {
                 run.run(&again)?;
+                // The last assignment goes before the next is made (bounded memory).
+                drop(assignment);
                 assignment = run.solve(&solver);
             }
         }
@@ -252,6 +254,8 @@ impl Labeler {
                         .filter(|&&i| touches(mask, &run.refs[i]))
                         .count();
                 }
+                // The last assignment goes before the next is made (bounded memory).
+                drop(assignment);
                 assignment = run.solve(&solver);
             }
         }
