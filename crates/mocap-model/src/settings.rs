@@ -635,9 +635,26 @@ mod tests {
         let block = &doc[at..];
         let start = block.find("```json").expect("a json block") + "```json".len();
         let end = start + block[start..].find("```").expect("its end");
-        let shown: serde_json::Value = serde_json::from_str(&block[start..end]).unwrap();
-        let real = serde_json::to_value(LabelSettings::default()).unwrap();
-        assert_eq!(shown, real);
+        let text = &block[start..end];
+        // The same values (f32 settings print as 0.6 there, 0.6000000238 from serde) ...
+        let shown: LabelSettings = serde_json::from_str(text).unwrap();
+        assert_eq!(shown, LabelSettings::default());
+        // ... and every key of the tree shown.
+        fn keys(v: &serde_json::Value, at: &str, out: &mut Vec<String>) {
+            if let Some(map) = v.as_object() {
+                for (k, x) in map {
+                    let key = format!("{at}{k}");
+                    keys(x, &format!("{key}."), out);
+                    out.push(key);
+                }
+            }
+        }
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        keys(&serde_json::from_str(text).unwrap(), "", &mut a);
+        keys(&serde_json::to_value(LabelSettings::default()).unwrap(), "", &mut b);
+        a.sort();
+        b.sort();
+        assert_eq!(a, b);
     }
 
     /// Millimetres become the trial's unit, seconds its frames.
