@@ -94,13 +94,25 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
-            let mut src = std::error::Error::source(&*e);
-            while let Some(s) = src {
-                eprintln!("  caused by: {s}");
-                src = s.source();
-            }
+            eprintln!("error: {}", message(&*e));
             ExitCode::from(1)
         }
     }
+}
+
+/// The one-line message of an error: its own text, then each cause in its chain that the
+/// text does not already hold (this project's errors hold their causes' text and return no
+/// source; some foreign errors return their cause instead, or as well).
+fn message(e: &dyn std::error::Error) -> String {
+    let mut line = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+        cause = c.source();
+    }
+    line
 }

@@ -84,17 +84,8 @@ impl std::fmt::Display for SettingsError {
     }
 }
 
-impl std::error::Error for SettingsError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            SettingsError::Read { source, .. } => Some(source),
-            SettingsError::Json { source, .. } | SettingsError::Type { source, .. } => {
-                Some(source)
-            }
-            _ => None,
-        }
-    }
-}
+/// The message holds the cause's text, so there is no separate source.
+impl std::error::Error for SettingsError {}
 
 impl SettingsArgs {
     /// `base` with the settings file and then each `--set` applied; `base` itself when

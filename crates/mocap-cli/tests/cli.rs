@@ -80,6 +80,34 @@ fn bad_file_exits_1_and_names_it() {
     assert!(stderr(&o).contains("missing.c3d"));
 }
 
+/// Counts the occurrences of `needle` in `hay`.
+fn count(hay: &str, needle: &str) -> usize {
+    hay.matches(needle).count()
+}
+
+#[test]
+fn an_error_is_one_line_naming_the_file_and_the_cause_once() {
+    let d = tempfile::tempdir().unwrap();
+    let missing = d.path().join("missing.c3d");
+    let cause = std::fs::read(&missing).unwrap_err().to_string();
+    let o = run(&["label", missing.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert_eq!(count(&err, "missing.c3d"), 1, "{err}");
+    assert_eq!(count(&err, &cause), 1, "{err}");
+    assert!(err.starts_with("error: "), "{err}");
+    // A file that is there but is no trial: the file and the format's complaint, once.
+    let bad = d.path().join("broken.c3d");
+    std::fs::write(&bad, b"this is not a c3d file at all, not even close").unwrap();
+    let o = run(&["label", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert_eq!(count(&err, "broken.c3d"), 1, "{err}");
+    assert_eq!(count(&err, "C3D"), 1, "{err}");
+}
+
 #[test]
 fn convert_roundtrip_and_refuses_its_input() {
     let d = tempfile::tempdir().unwrap();

@@ -100,34 +100,58 @@ pub use reorder::{model_output_points, reorder, without_points, Reordered};
 pub use windows::{labelling_windows, windows, Window};
 
 /// Everything that can go wrong in this crate.
-#[derive(Debug, thiserror::Error)]
+///
+/// The message ([`std::fmt::Display`]) is whole: it includes the message of the cause a
+/// variant carries, so [`std::error::Error::source`] returns `None` and a reporter that
+/// walks the cause chain prints each cause once. The typed cause stays in the variant.
+#[derive(Debug)]
 #[non_exhaustive]
 pub enum Error {
     /// An invalid setting.
-    #[error("invalid feature configuration: {0}")]
     Config(String),
     /// A buffer or array of the wrong size.
-    #[error("shape mismatch: {0}")]
     Shape(String),
     /// A window outside its trial.
-    #[error("bad window: {0}")]
     Window(String),
-    /// Reading a trial failed.
-    #[error(transparent)]
-    Trial(#[from] mocap_io::Error),
+    /// Reading a trial failed (its message names the file).
+    Trial(mocap_io::Error),
     /// Writing an export failed.
-    #[error("{path}: {source}")]
     Io {
         /// The file or folder concerned.
         path: std::path::PathBuf,
         /// The I/O error.
-        #[source]
         source: std::io::Error,
     },
     /// A JSON (de)serialisation failed.
-    #[error("JSON: {0}")]
-    Json(#[from] serde_json::Error),
+    Json(serde_json::Error),
     /// Nothing to export.
-    #[error("{0}")]
     Empty(String),
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::Config(what) => write!(f, "invalid feature configuration: {what}"),
+            Error::Shape(what) => write!(f, "shape mismatch: {what}"),
+            Error::Window(what) => write!(f, "bad window: {what}"),
+            Error::Trial(e) => write!(f, "{e}"),
+            Error::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            Error::Json(e) => write!(f, "JSON: {e}"),
+            Error::Empty(what) => write!(f, "{what}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<mocap_io::Error> for Error {
+    fn from(e: mocap_io::Error) -> Self {
+        Error::Trial(e)
+    }
+}
+
+impl From<serde_json::Error> for Error {
+    fn from(e: serde_json::Error) -> Self {
+        Error::Json(e)
+    }
 }

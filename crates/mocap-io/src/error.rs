@@ -8,17 +8,18 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// Errors from the format readers carry no path; [`crate::read_trial`] and
 /// [`crate::write_trial`] wrap them in [`Error::File`] so that a message always names the
 /// file and the problem.
-#[derive(Debug, thiserror::Error)]
+///
+/// The message ([`std::fmt::Display`]) is whole: it includes the message of the cause a
+/// variant carries, so [`std::error::Error::source`] returns `None` and a reporter that
+/// walks the cause chain prints each cause once. The typed cause stays in the variant.
+#[derive(Debug)]
 #[non_exhaustive]
 pub enum Error {
     /// An operating-system I/O error.
-    #[error("{0}")]
-    Io(#[from] std::io::Error),
+    Io(std::io::Error),
     /// The input ended before a structure that its headers announce.
-    #[error("truncated file: {0}")]
     Truncated(String),
     /// The bytes do not form a valid file of the expected format.
-    #[error("invalid {format} file: {reason}")]
     Invalid {
         /// Format name ("C3D", "TDF", "TRC", "XML").
         format: &'static str,
@@ -26,7 +27,6 @@ pub enum Error {
         reason: String,
     },
     /// A valid file that uses a feature this crate does not implement.
-    #[error("unsupported {format} feature: {reason}")]
     Unsupported {
         /// Format name.
         format: &'static str,
@@ -34,23 +34,48 @@ pub enum Error {
         reason: String,
     },
     /// The file extension names no format this crate reads or writes.
-    #[error("unknown file format (extension {0:?}); expected .c3d, .tdf or .trc")]
     UnknownFormat(String),
     /// A marker-set name or file could not be resolved.
-    #[error("marker set: {0}")]
     MarkerSet(String),
     /// A write would replace its own input.
-    #[error("refusing to overwrite the input file {0}")]
     WouldOverwriteInput(PathBuf),
     /// An error from one named file.
-    #[error("{path}: {source}")]
     File {
         /// The file that failed.
         path: PathBuf,
         /// The underlying error.
-        #[source]
         source: Box<Error>,
     },
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::Io(e) => write!(f, "{e}"),
+            Error::Truncated(what) => write!(f, "truncated file: {what}"),
+            Error::Invalid { format, reason } => write!(f, "invalid {format} file: {reason}"),
+            Error::Unsupported { format, reason } => {
+                write!(f, "unsupported {format} feature: {reason}")
+            }
+            Error::UnknownFormat(ext) => write!(
+                f,
+                "unknown file format (extension {ext:?}); expected .c3d, .tdf or .trc"
+            ),
+            Error::MarkerSet(what) => write!(f, "marker set: {what}"),
+            Error::WouldOverwriteInput(path) => {
+                write!(f, "refusing to overwrite the input file {}", path.display())
+            }
+            Error::File { path, source } => write!(f, "{}: {source}", path.display()),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<std::io::Error> for Error {
+    fn from(e: std::io::Error) -> Self {
+        Error::Io(e)
+    }
 }
 
 impl Error {

@@ -197,8 +197,7 @@ impl Labeler {
         // The saved step is the labelling step of a shipped model, the export's step of a
         // freshly trained one (see `LabelSettings::step`).
         let cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
-        cfg.validate()
-            .map_err(|e| ModelError::Features(e.to_string()))?;
+        cfg.validate()?;
         if cfg.n_features() != meta.architecture.input_size {
             return Err(ModelError::Meta(format!(
                 "the feature configuration gives {} features per frame, the network takes {}",
@@ -245,8 +244,7 @@ impl Labeler {
     /// includes the read.
     pub fn label_path(&self, path: impl AsRef<std::path::Path>) -> Result<Labelled> {
         let t0 = Instant::now();
-        let trial =
-            mocap_io::read_trial(path.as_ref()).map_err(|e| ModelError::Features(e.to_string()))?;
+        let trial = mocap_io::read_trial(path.as_ref())?;
         let read_ms = ms(t0);
         let mut l = self.label_owned(trial)?;
         l.timings.read_ms = read_ms;
@@ -377,7 +375,11 @@ impl Labeler {
             })
             .collect();
         let tracks = Tracks::new(markers.points.view(), &column, &spans)
-            .ok_or_else(|| ModelError::Features("pieces outside their trial".into()))?;
+            .ok_or_else(|| {
+                ModelError::Features(mocap_features::Error::Window(
+                    "pieces outside their trial".into(),
+                ))
+            })?;
         let meta = self.model.meta();
         let classes = Classes {
             labels: meta.n_markers(),
@@ -663,9 +665,7 @@ impl Labeler {
         for (ws, out) in wins.chunks(batch).zip(probs.chunks_mut(batch * c)) {
             let tf = Instant::now();
             let xs = &mut x[..ws.len() * t * f];
-            extractor
-                .compute(prepared, ws, xs)
-                .map_err(|e| ModelError::Features(e.to_string()))?;
+            extractor.compute(prepared, ws, xs)?;
             tm.features_ms += ms(tf);
             let tn = Instant::now();
             lengths.clear();
