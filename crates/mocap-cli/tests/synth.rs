@@ -88,3 +88,41 @@ fn synth_writes_labelled_c3d_tracker_and_truth() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// The labels of the trial `synth --print-config` describes with these arguments.
+fn configured_labels(args: &[&str]) -> Vec<String> {
+    let o = bin()
+        .args(["synth", "--print-config"])
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cfg: mocap_synth::SynthConfig = serde_json::from_slice(&o.stdout).unwrap();
+    cfg.markerset.labels().iter().map(|l| l.to_string()).collect()
+}
+
+#[test]
+fn an_explicit_markerset_overrides_the_config_and_the_config_the_default() {
+    let d = tempfile::tempdir().unwrap();
+    let config = d.path().join("ior.json");
+    let ior = mocap_synth::SynthConfig {
+        markerset: mocap_io::markerset::MarkerSet::builtin("ior-lower").unwrap(),
+        ..mocap_synth::SynthConfig::default()
+    };
+    std::fs::write(&config, serde_json::to_string(&ior).unwrap()).unwrap();
+    let labels = |name: &str| -> Vec<String> {
+        let set = mocap_io::markerset::MarkerSet::builtin(name).unwrap();
+        set.labels().iter().map(|l| l.to_string()).collect()
+    };
+    let config = config.to_str().unwrap();
+    assert_eq!(
+        configured_labels(&["--config", config, "--markerset", "plug-in-gait"]),
+        labels("plug-in-gait")
+    );
+    assert_eq!(configured_labels(&["--config", config]), labels("ior-lower"));
+    assert_eq!(configured_labels(&[]), labels("plug-in-gait"));
+    assert_eq!(
+        configured_labels(&["--markerset", "ior-full"]),
+        labels("ior-full")
+    );
+}

@@ -23,9 +23,10 @@ pub struct Args {
     /// Also print a JSON summary (trials, frames, files) on standard output.
     #[arg(long)]
     json: bool,
-    /// Marker set: a built-in name (ior-full, ior-lower, plug-in-gait) or a file (.xml, .osim, .json).
-    #[arg(long, default_value = "plug-in-gait")]
-    markerset: String,
+    /// Marker set: a built-in name (ior-full, ior-lower, plug-in-gait) or a file (.xml, .osim,
+    /// .json) [default: the --config's, else plug-in-gait].
+    #[arg(long)]
+    markerset: Option<String>,
     /// One task.
     #[arg(long, conflicts_with = "tasks")]
     task: Option<String>,
@@ -94,6 +95,9 @@ pub struct Args {
     print_config: bool,
 }
 
+/// The marker set without `--markerset` and `--config`.
+const DEFAULT_MARKERSET: &str = "plug-in-gait";
+
 fn parse_tasks(s: &str) -> Result<Vec<TaskWeight>, String> {
     s.split(',')
         .filter(|x| !x.trim().is_empty())
@@ -119,8 +123,10 @@ fn config(args: &Args) -> Result<SynthConfig, Box<dyn std::error::Error>> {
             .map_err(|e| format!("{}: {e}", p.display()))?,
         None => SynthConfig::default(),
     };
-    if args.config.is_none() || args.markerset != "plug-in-gait" {
-        cfg.markerset = MarkerSet::load(&args.markerset)?;
+    match (&args.markerset, &args.config) {
+        (Some(m), _) => cfg.markerset = MarkerSet::load(m)?,
+        (None, None) => cfg.markerset = MarkerSet::load(DEFAULT_MARKERSET)?,
+        (None, Some(_)) => {}
     }
     if let Some(t) = &args.task {
         cfg.tasks = parse_tasks(t)?;
