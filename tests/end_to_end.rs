@@ -164,10 +164,8 @@ fn builtin_plug_in_gait_labels_a_standing_trial_twice() {
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/samples/nexgen-walk.c3d");
     let trial = mocap_label::io::read_trial(&sample).unwrap();
     let model = Model::builtin("plug-in-gait").expect("built in");
-    let facing = model.meta().features["facing"].as_bool();
-    assert_eq!(
-        facing,
-        Some(true),
+    assert!(
+        model.meta().features.facing,
         "the shipped model has the facing feature"
     );
     let twice = one_thread(model.clone());

@@ -23,8 +23,8 @@ fn synth_writes_labelled_c3d_tracker_and_truth() {
             "120",
             "--seed",
             "3",
-            "--layout",
-            "both",
+            "--set",
+            "layout=both",
             "-o",
         ])
         .arg(&out)
@@ -82,11 +82,19 @@ fn synth_writes_labelled_c3d_tracker_and_truth() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown task"));
     let o = bin()
-        .args(["synth", "--side", "up", "-o"])
+        .args(["synth", "--set", "side=up", "-o"])
         .arg(&out)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("side"));
+    let o = bin()
+        .args(["synth", "--set", "sid=left", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown setting"));
 }
 
 /// The labels of the trial `synth --print-config` describes with these arguments.
@@ -98,7 +106,11 @@ fn configured_labels(args: &[&str]) -> Vec<String> {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let cfg: mocap_synth::SynthConfig = serde_json::from_slice(&o.stdout).unwrap();
-    cfg.markerset.labels().iter().map(|l| l.to_string()).collect()
+    cfg.markerset
+        .labels()
+        .iter()
+        .map(|l| l.to_string())
+        .collect()
 }
 
 #[test]
@@ -119,7 +131,10 @@ fn an_explicit_markerset_overrides_the_config_and_the_config_the_default() {
         configured_labels(&["--config", config, "--markerset", "plug-in-gait"]),
         labels("plug-in-gait")
     );
-    assert_eq!(configured_labels(&["--config", config]), labels("ior-lower"));
+    assert_eq!(
+        configured_labels(&["--config", config]),
+        labels("ior-lower")
+    );
     assert_eq!(configured_labels(&[]), labels("plug-in-gait"));
     assert_eq!(
         configured_labels(&["--markerset", "ior-full"]),

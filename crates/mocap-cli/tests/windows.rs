@@ -28,8 +28,8 @@ fn export_sample(out: &Path, variant: &str, flags: &[&str]) -> Output {
         "plug-in-gait",
         "--variant",
         variant,
-        "--step",
-        "50",
+        "--set",
+        "step=50",
         "--out",
         &o,
     ];
@@ -85,8 +85,8 @@ fn windows_exports_the_sample() {
         out2.to_str().unwrap(),
         "--config",
         out.join("manifest.json").to_str().unwrap(),
-        "--neighbours",
-        "4",
+        "--set",
+        "neighbours=4",
         s.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -114,31 +114,28 @@ fn windows_errors_exit_1() {
         "plug-in-gait",
         "--out",
         d.path().to_str().unwrap(),
-        "--window",
-        "0",
+        "--set",
+        "window=0",
         s.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("window"));
 }
 
-/// `--variant upright` and `--variant local` are stored as the body variant with the lab's
-/// horizontal axes or the per-window local heading, as models and `models` read them.
+/// Every `--variant` is stored by its name in the config, as models and `models` read it,
+/// and reads back as that variant.
 #[test]
 fn variants_are_stored_in_the_config() {
     let d = tempfile::tempdir().unwrap();
-    for (v, local) in [("upright", false), ("local", true), ("body", false)] {
+    for v in ["upright", "local", "body", "relative", "absolute"] {
         let out = d.path().join(v);
         let o = export_sample(&out, v, &[]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let c = &manifest(&out)["config"];
-        assert_eq!(c["variant"], "body", "{v}");
-        assert_eq!(c["local_heading"], local, "{v}");
-        assert_eq!(
-            c["heading_min_speed"].as_f64().unwrap() >= 1e9,
-            v != "body",
-            "{v}"
-        );
+        assert_eq!(c["variant"], v, "{v}");
+        assert!(c.get("local_heading").is_none(), "{v}");
+        let cfg: mocap_features::FeatureConfig = serde_json::from_value(c.clone()).unwrap();
+        assert_eq!(cfg.variant.name(), v);
     }
 }
 
@@ -165,4 +162,24 @@ fn own_height_is_stored_and_needs_a_body_variant() {
     let m = manifest(&out);
     assert_eq!(m["config"]["facing"], true);
     assert_eq!(m["features"], 65, "{m}");
+    // `--no-own-height` and `--no-facing` take them off a reused configuration; of a pair
+    // the last one given wins.
+    let config = out.join("manifest.json");
+    let out = d.path().join("n");
+    let o = export_sample(
+        &out,
+        "local",
+        &[
+            "--config",
+            config.to_str().unwrap(),
+            "--no-own-height",
+            "--facing",
+            "--no-facing",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = manifest(&out);
+    assert_eq!(m["config"]["own_height"], false);
+    assert_eq!(m["config"]["facing"], false);
+    assert_eq!(m["features"], 62, "{m}");
 }

@@ -9,8 +9,9 @@
 //!   work.
 //! - Heading: the cloud's horizontal velocity per frame (mean displacement of the points
 //!   visible in both frames, so points appearing or vanishing do not move it), averaged
-//!   over ±0.5 s; where its speed is at least `heading_min_speed` m/s, forward is its
-//!   direction. Frames where the cloud is (nearly) still take the nearest moving frame's
+//!   over ±0.5 s; with [`crate::config::Variant::Body`], where its speed is at least
+//!   `heading_min_speed` m/s, forward is its direction (the upright and local variants
+//!   never take a heading from it). Frames where the cloud is (nearly) still take the nearest moving frame's
 //!   heading; a trial that never moves (treadmill, static trial) uses the first
 //!   horizontal lab axis (X for Z-up and Y-up labs, Y for X-up) as forward.
 //! - Left = up x forward; body coordinates of a vector d are (d.forward, d.left, d.up).
@@ -142,6 +143,7 @@ impl BodyFrame {
             w[f + 1] = w[f] + wf;
         }
         let half = ((0.5 * r).round() as usize).max(1);
+        let heading_speed = cfg.variant.heading_speed(cfg.heading_min_speed);
         let mut fwd: Vec<Option<[f64; 2]>> = vec![None; nf];
         let mut motion = vec![[0.0f64; 3]; nf];
         for (f, (slot, mo)) in fwd.iter_mut().zip(motion.iter_mut()).enumerate() {
@@ -151,7 +153,7 @@ impl BodyFrame {
             if n > 0.0 {
                 let (x, y) = ((vx[b] - vx[a]) / n, (vy[b] - vy[a]) / n);
                 let s = (x * x + y * y).sqrt();
-                if s >= cfg.heading_min_speed && s > 0.0 {
+                if heading_speed.is_some_and(|min| s >= min) && s > 0.0 {
                     *slot = Some([x / s, y / s]);
                 }
                 if s >= FACING_MIN_SPEED {
@@ -335,9 +337,17 @@ mod tests {
         a
     }
 
+    /// The default settings with the body variant (the one whose heading follows motion).
+    fn body_cfg() -> FeatureConfig {
+        FeatureConfig {
+            variant: crate::config::Variant::Body,
+            ..FeatureConfig::default()
+        }
+    }
+
     #[test]
     fn detects_z_up_and_y_up() {
-        let cfg = FeatureConfig::default();
+        let cfg = body_cfg();
         for up in [1usize, 2] {
             let d = [0.6f64, 0.8];
             let b = BodyFrame::detect(&walker(up, d), 100.0, &cfg);
@@ -373,7 +383,7 @@ mod tests {
                 a[[f, p, 2]] = 1.0;
             }
         }
-        let b = BodyFrame::detect(&a, 100.0, &FeatureConfig::default());
+        let b = BodyFrame::detect(&a, 100.0, &body_cfg());
         assert_eq!((b.up_axis, b.up_sign), (2, 1.0));
     }
 
@@ -391,7 +401,7 @@ mod tests {
                 a[[f, p, 0]] = 0.0;
             }
         }
-        let b = BodyFrame::detect(&a, 100.0, &FeatureConfig::default());
+        let b = BodyFrame::detect(&a, 100.0, &body_cfg());
         assert!(!b.moving);
         assert_eq!(b.axes(0, 9)[0], [1.0, 0.0, 0.0]);
         assert_eq!(b.mean_motion(0, 199), [0.0; 3]);
@@ -402,7 +412,7 @@ mod tests {
     #[test]
     fn motion_is_recorded_without_a_heading() {
         let cfg = FeatureConfig {
-            heading_min_speed: crate::config::UPRIGHT_HEADING_SPEED,
+            variant: crate::config::Variant::Upright,
             ..FeatureConfig::default()
         };
         let b = BodyFrame::detect(&walker(2, [0.6, 0.8]), 100.0, &cfg);

@@ -6,7 +6,12 @@ use serde::{Deserialize, Serialize};
 use crate::Error;
 
 /// How the neighbour positions of a feature vector are expressed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+///
+/// Stored lower-case (`"local"`). Files written before the variant was one enum say
+/// `"body"` plus `local_heading: true` for [`Variant::Local`] and `"body"` plus a
+/// `heading_min_speed` of at least 1e9 m/s for [`Variant::Upright`]; they still load
+/// (see [`FeatureConfig`]'s deserialiser).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Variant {
     /// Neighbours' positions relative to the window's marker, in lab axes (the thesis's
@@ -17,11 +22,87 @@ pub enum Variant {
     /// (the thesis's first variant).
     Absolute,
     /// Relative positions expressed in a body-aligned frame (forward, left, up), with the
-    /// vertical axis detected from the trial and the heading from the marker cloud's motion.
+    /// vertical axis detected from the trial and the heading from the marker cloud's motion
+    /// (where it moves at least [`FeatureConfig::heading_min_speed`]).
     Body,
+    /// [`Variant::Body`] without the heading: the detected vertical is the third
+    /// coordinate, the horizontal axes stay the lab's.
+    Upright,
+    /// [`Variant::Upright`] with each window turned about the vertical so that its
+    /// neighbours' centroid lies ahead: forward is the horizontal direction from the
+    /// window's marker to the centroid of its neighbours (mean offsets over the window),
+    /// so the features do not change when the subject turns and need no motion (static
+    /// trials, treadmill). Left = up x forward keeps the handedness: a left marker's
+    /// features are not a right marker's. A window whose neighbours are all straight
+    /// above or below keeps the upright axes.
+    Local,
 }
 
-/// Which lab axis points up (used by [`Variant::Body`]).
+impl Variant {
+    /// Every variant, in the order of their names in help texts.
+    pub const ALL: [Variant; 5] = [
+        Variant::Relative,
+        Variant::Absolute,
+        Variant::Body,
+        Variant::Upright,
+        Variant::Local,
+    ];
+
+    /// The variant's name, as stored and as `mocap-label windows --variant` takes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variant::Relative => "relative",
+            Variant::Absolute => "absolute",
+            Variant::Body => "body",
+            Variant::Upright => "upright",
+            Variant::Local => "local",
+        }
+    }
+
+    /// Whether the features use the body-aligned frame (detected vertical, floor, the
+    /// direction of motion): [`Variant::Body`], [`Variant::Upright`] and
+    /// [`Variant::Local`], the only variants that take [`FeatureConfig::own_height`] and
+    /// [`FeatureConfig::facing`].
+    pub fn uses_body_frame(self) -> bool {
+        matches!(self, Variant::Body | Variant::Upright | Variant::Local)
+    }
+
+    /// The least speed (m/s) of the marker cloud for its direction of motion to be the
+    /// heading of the body frame: `heading_min_speed` for [`Variant::Body`], `None` for
+    /// the variants whose heading never follows the motion.
+    pub fn heading_speed(self, heading_min_speed: f64) -> Option<f64> {
+        match self {
+            Variant::Body => Some(heading_min_speed),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Variant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Variant {
+    type Err = Error;
+
+    /// Parses a [`Variant::name`].
+    fn from_str(s: &str) -> Result<Variant, Error> {
+        Variant::ALL
+            .into_iter()
+            .find(|v| v.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Variant::ALL.iter().map(|v| v.name()).collect();
+                Error::Config(format!(
+                    "unknown variant {s:?} (expected one of {})",
+                    names.join(", ")
+                ))
+            })
+    }
+}
+
+/// Which lab axis points up (used by the variants of the body frame).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Vertical {
@@ -97,8 +178,13 @@ impl Scales {
 /// `Default` gives the thesis's defaults: gaps of at most 3 frames interpolated, 2nd-order
 /// 6 Hz Butterworth filtfilt, 10-frame windows with step 5, the relative (inter-distance)
 /// variant, 10 neighbours, derivatives per second, no scales yet.
+///
+/// Serialised as its fields (missing ones take the defaults when read). Files written
+/// before [`Variant`] had five values still load: `"variant": "body"` with
+/// `"local_heading": true` reads as [`Variant::Local`], and with a `heading_min_speed` of
+/// at least 1e9 m/s (a speed no marker cloud reaches) as [`Variant::Upright`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(try_from = "StoredFeatureConfig")]
 pub struct FeatureConfig {
     /// How neighbour positions are expressed.
     pub variant: Variant,
@@ -123,33 +209,29 @@ pub struct FeatureConfig {
     /// that trials at 60 Hz and 500 Hz give comparable numbers. False = per frame
     /// (the thesis's and auto-marker-label's behaviour).
     pub rate_scaled: bool,
-    /// Which lab axis points up (only used by [`Variant::Body`]).
+    /// Which lab axis points up (used by the variants of the body frame,
+    /// [`Variant::uses_body_frame`]).
     pub vertical: Vertical,
     /// Minimum horizontal speed of the marker cloud, in metres per second, for its
-    /// direction of motion to define the heading of [`Variant::Body`].
+    /// direction of motion to define the heading of [`Variant::Body`] (the other variants
+    /// do not use it).
     pub heading_min_speed: f64,
     /// Whether model outputs stored as points (angles, forces, Plug-in Gait segment
     /// frames, ...; see [`crate::reorder::model_output_points`]) are removed before
     /// anything else, so that they are neither classes, "unlabelled" windows nor
     /// neighbours.
     pub exclude_model_outputs: bool,
-    /// With [`Variant::Body`]: each window's forward axis is the horizontal direction from
-    /// the window's marker to the centroid of its neighbours (mean offsets over the
-    /// window) instead of the body frame's heading, so the features do not change when
-    /// the subject turns about the vertical and need no motion (static trials, treadmill).
-    /// Left = up x forward keeps the handedness: a left marker's features are not a right
-    /// marker's. The "local" variant of `mocap-label windows`. False in older models.
-    pub local_heading: bool,
-    /// With [`Variant::Body`]: the own block starts with the window's marker's height
+    /// With a variant of the body frame ([`Variant::uses_body_frame`]): the own block
+    /// starts with the window's marker's height
     /// above the trial's floor level ([`crate::body::BodyFrame::floor`]), in metres and
     /// unscaled (it is of order 1). Relative positions alone cannot tell a leg from an
     /// arm (both are chains of markers); the height can. `mocap-label windows
     /// --own-height`. False in older models.
     pub own_height: bool,
-    /// With [`Variant::Body`]: the own block gets two values after the height, the mean
-    /// over the window of the direction the subject faces
+    /// With a variant of the body frame: the own block gets two values after the height,
+    /// the mean over the window of the direction the subject faces
     /// ([`crate::body::BodyFrame::mean_motion`]) along the window's forward and left
-    /// axes. With [`FeatureConfig::local_heading`] a marker at the front of the trunk
+    /// axes. With [`Variant::Local`] a marker at the front of the trunk
     /// sees its neighbours as one at the back does, mirrored, and the four head markers
     /// look alike turned by half a turn; the direction faced tells them apart. It is the
     /// direction of the marker cloud's motion where it moves; still frames have none
@@ -175,16 +257,11 @@ impl Default for FeatureConfig {
             vertical: Vertical::Auto,
             heading_min_speed: 0.2,
             exclude_model_outputs: true,
-            local_heading: false,
             own_height: false,
             facing: false,
         }
     }
 }
-
-/// The `heading_min_speed` (m/s) that no marker cloud reaches: [`Variant::Body`] with it
-/// keeps the lab's horizontal axes (the "upright" variant of `mocap-label windows`).
-pub const UPRIGHT_HEADING_SPEED: f64 = 1e9;
 
 /// Values per neighbour in a frame's feature vector: 3 coordinates, speed, acceleration,
 /// visibility flag.
@@ -193,28 +270,16 @@ pub const PER_NEIGHBOUR: usize = 6;
 impl FeatureConfig {
     /// Number of values of the per-frame block of the window's own marker:
     /// 2 (speed, acceleration) for [`Variant::Relative`], 5 for [`Variant::Absolute`]
-    /// (x, y, z, speed, acceleration), and for [`Variant::Body`] 2 plus 1 with
-    /// [`FeatureConfig::own_height`] (the height comes first) plus 2 with
+    /// (x, y, z, speed, acceleration), and for the variants of the body frame 2 plus 1
+    /// with [`FeatureConfig::own_height`] (the height comes first) plus 2 with
     /// [`FeatureConfig::facing`] (after the height).
     pub fn own_features(&self) -> usize {
         match self.variant {
             Variant::Absolute => 5,
-            Variant::Body => 2 + usize::from(self.own_height) + 2 * usize::from(self.facing),
+            Variant::Body | Variant::Upright | Variant::Local => {
+                2 + usize::from(self.own_height) + 2 * usize::from(self.facing)
+            }
             Variant::Relative => 2,
-        }
-    }
-
-    /// The variant's name as `mocap-label windows --variant` takes it: `relative`,
-    /// `absolute`, `body`, `local` for [`Variant::Body`] with
-    /// [`FeatureConfig::local_heading`], or `upright` for [`Variant::Body`] without a
-    /// heading (`heading_min_speed` at least [`UPRIGHT_HEADING_SPEED`]).
-    pub fn variant_name(&self) -> &'static str {
-        match self.variant {
-            Variant::Relative => "relative",
-            Variant::Absolute => "absolute",
-            Variant::Body if self.local_heading => "local",
-            Variant::Body if self.heading_min_speed >= UPRIGHT_HEADING_SPEED => "upright",
-            Variant::Body => "body",
         }
     }
 
@@ -229,8 +294,8 @@ impl FeatureConfig {
     }
 
     /// Checks the settings: window >= 1, step >= 1, filter order 1..=8, finite positive
-    /// cut-off, finite positive scales, `own_height`, `local_heading` and `facing` only
-    /// with [`Variant::Body`].
+    /// cut-off, finite positive scales, `own_height` and `facing` only with a variant of
+    /// the body frame ([`Variant::uses_body_frame`]).
     pub fn validate(&self) -> Result<(), Error> {
         let bad = |s: String| Err(Error::Config(s));
         if self.window == 0 {
@@ -253,15 +318,12 @@ impl FeatureConfig {
                 return bad(format!("filter cut-off {} Hz", self.filter.cutoff_hz));
             }
         }
-        for (on, name) in [
-            (self.own_height, "own_height"),
-            (self.local_heading, "local_heading"),
-            (self.facing, "facing"),
-        ] {
-            if on && self.variant != Variant::Body {
+        for (on, name) in [(self.own_height, "own_height"), (self.facing, "facing")] {
+            if on && !self.variant.uses_body_frame() {
                 return bad(format!(
-                    "{name} needs the body variant (it uses the detected vertical), not {}",
-                    self.variant_name()
+                    "{name} needs a variant of the body frame (body, upright or local: it \
+                     uses the detected vertical), not {}",
+                    self.variant
                 ));
             }
         }
@@ -285,6 +347,102 @@ impl FeatureConfig {
     }
 }
 
+/// The least `heading_min_speed` (m/s) with which files written before [`Variant`] had
+/// five values stored [`Variant::Upright`] (as [`Variant::Body`] with a heading no marker
+/// cloud reaches). Only read, never written.
+const LEGACY_UPRIGHT_SPEED: f64 = 1e9;
+
+/// [`FeatureConfig`] as stored: its fields, each defaulted, plus the `local_heading` of
+/// files written before [`Variant::Local`] existed.
+#[derive(Deserialize)]
+#[serde(default)]
+struct StoredFeatureConfig {
+    variant: Variant,
+    neighbours: usize,
+    window: usize,
+    step: usize,
+    max_gap: usize,
+    filter: FilterConfig,
+    scales: Option<Scales>,
+    unlabelled_class: bool,
+    markerset: String,
+    rate_scaled: bool,
+    vertical: Vertical,
+    heading_min_speed: f64,
+    exclude_model_outputs: bool,
+    /// Old form of [`Variant::Local`]: `"variant": "body"` with this true.
+    local_heading: bool,
+    own_height: bool,
+    facing: bool,
+}
+
+impl Default for StoredFeatureConfig {
+    fn default() -> Self {
+        let d = FeatureConfig::default();
+        StoredFeatureConfig {
+            variant: d.variant,
+            neighbours: d.neighbours,
+            window: d.window,
+            step: d.step,
+            max_gap: d.max_gap,
+            filter: d.filter,
+            scales: d.scales,
+            unlabelled_class: d.unlabelled_class,
+            markerset: d.markerset,
+            rate_scaled: d.rate_scaled,
+            vertical: d.vertical,
+            heading_min_speed: d.heading_min_speed,
+            exclude_model_outputs: d.exclude_model_outputs,
+            local_heading: false,
+            own_height: d.own_height,
+            facing: d.facing,
+        }
+    }
+}
+
+impl TryFrom<StoredFeatureConfig> for FeatureConfig {
+    type Error = String;
+
+    /// Maps the old forms: `body` + `local_heading` is [`Variant::Local`], `body` with a
+    /// `heading_min_speed` of at least 1e9 m/s is [`Variant::Upright`] (their
+    /// `heading_min_speed`, which they do not use, becomes the default).
+    fn try_from(s: StoredFeatureConfig) -> Result<FeatureConfig, String> {
+        let legacy_upright = s.heading_min_speed >= LEGACY_UPRIGHT_SPEED;
+        let variant = match (s.variant, s.local_heading) {
+            (Variant::Body | Variant::Upright | Variant::Local, true) => Variant::Local,
+            (v, true) => {
+                return Err(format!(
+                    "local_heading needs the body variant, not {v} (write \"variant\": \"local\")"
+                ))
+            }
+            (Variant::Body, false) if legacy_upright => Variant::Upright,
+            (v, false) => v,
+        };
+        let heading_min_speed = if legacy_upright && variant != Variant::Body {
+            FeatureConfig::default().heading_min_speed
+        } else {
+            s.heading_min_speed
+        };
+        Ok(FeatureConfig {
+            variant,
+            neighbours: s.neighbours,
+            window: s.window,
+            step: s.step,
+            max_gap: s.max_gap,
+            filter: s.filter,
+            scales: s.scales,
+            unlabelled_class: s.unlabelled_class,
+            markerset: s.markerset,
+            rate_scaled: s.rate_scaled,
+            vertical: s.vertical,
+            heading_min_speed,
+            exclude_model_outputs: s.exclude_model_outputs,
+            own_height: s.own_height,
+            facing: s.facing,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -302,21 +460,7 @@ mod tests {
             serde_json::from_str(r#"{"variant":"absolute","neighbours":3}"#).unwrap();
         assert_eq!(part.n_features(), 5 + 18);
         assert_eq!(part.window, 10);
-        assert_eq!(part.variant_name(), "absolute");
-        let upright = FeatureConfig {
-            variant: Variant::Body,
-            heading_min_speed: UPRIGHT_HEADING_SPEED,
-            ..FeatureConfig::default()
-        };
-        assert_eq!(upright.variant_name(), "upright");
-        let local = FeatureConfig {
-            local_heading: true,
-            ..upright.clone()
-        };
-        assert_eq!(local.variant_name(), "local");
-        // Older configs (no local_heading key) keep the body frame's heading.
-        let old: FeatureConfig = serde_json::from_str(r#"{"variant":"body"}"#).unwrap();
-        assert!(!old.local_heading);
+        assert_eq!(part.variant, Variant::Absolute);
         let mut bad = c.clone();
         bad.step = 0;
         assert!(bad.validate().is_err());
@@ -326,5 +470,62 @@ mod tests {
             ..Scales::ONE
         });
         assert!(bad.validate().is_err());
+        bad = FeatureConfig {
+            own_height: true,
+            ..FeatureConfig::default()
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("own_height"));
+    }
+
+    #[test]
+    fn every_variant_round_trips_by_its_name() {
+        for v in Variant::ALL {
+            assert_eq!(v.name().parse::<Variant>().unwrap(), v);
+            let c = FeatureConfig {
+                variant: v,
+                own_height: v.uses_body_frame(),
+                ..FeatureConfig::default()
+            };
+            let text = serde_json::to_string(&c).unwrap();
+            assert!(text.contains(&format!("\"variant\":\"{v}\"")), "{text}");
+            assert!(!text.contains("local_heading"), "{text}");
+            assert_eq!(serde_json::from_str::<FeatureConfig>(&text).unwrap(), c);
+        }
+        assert!("sideways".parse::<Variant>().is_err());
+    }
+
+    #[test]
+    fn the_old_forms_of_upright_and_local_load() {
+        let read = |s: &str| serde_json::from_str::<FeatureConfig>(s).unwrap();
+        let upright = read(r#"{"variant":"body","heading_min_speed":1000000000.0}"#);
+        assert_eq!(upright.variant, Variant::Upright);
+        assert_eq!(upright, read(r#"{"variant":"upright"}"#));
+        let local = read(
+            r#"{"variant":"body","heading_min_speed":1e9,"local_heading":true,"own_height":true}"#,
+        );
+        assert_eq!(local.variant, Variant::Local);
+        assert_eq!(local, read(r#"{"variant":"local","own_height":true}"#));
+        assert_eq!(local.n_features(), 3 + 6 * 10);
+        // Older configs (no local_heading key) keep the body frame's heading.
+        let body = read(r#"{"variant":"body","heading_min_speed":0.5}"#);
+        assert_eq!(body.variant, Variant::Body);
+        assert_eq!(body.heading_min_speed, 0.5);
+        assert_eq!(
+            body.variant.heading_speed(body.heading_min_speed),
+            Some(0.5)
+        );
+        assert_eq!(
+            upright.variant.heading_speed(upright.heading_min_speed),
+            None
+        );
+        let e =
+            serde_json::from_str::<FeatureConfig>(r#"{"variant":"relative","local_heading":true}"#)
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("local_heading"), "{e}");
     }
 }

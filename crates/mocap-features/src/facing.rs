@@ -144,7 +144,7 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{FeatureConfig, Variant, UPRIGHT_HEADING_SPEED};
+    use crate::config::{FeatureConfig, Variant};
     use crate::preprocess::prepare;
     use mocap_io::Trial;
 
@@ -182,9 +182,7 @@ mod tests {
 
     fn cfg() -> FeatureConfig {
         FeatureConfig {
-            variant: Variant::Body,
-            heading_min_speed: UPRIGHT_HEADING_SPEED,
-            local_heading: true,
+            variant: Variant::Local,
             facing: true,
             ..FeatureConfig::default()
         }

@@ -137,10 +137,10 @@ impl FeatureExtractor {
             ));
         }
         let body = match (self.cfg.variant, &prepared.body) {
-            (Variant::Body, None) => {
-                return Err(Error::Shape(
-                    "the body variant needs a trial prepared with variant body".into(),
-                ))
+            (v, None) if v.uses_body_frame() => {
+                return Err(Error::Shape(format!(
+                    "the {v} variant needs a trial prepared with a variant of the body frame"
+                )))
             }
             (_, b) => b.as_ref(),
         };
@@ -170,7 +170,7 @@ impl FeatureExtractor {
         Ok(())
     }
 
-    /// The window's axes for [`FeatureConfig::local_heading`]: forward is the horizontal
+    /// The window's axes for [`Variant::Local`]: forward is the horizontal
     /// part of the mean over the first `k` candidates (the chosen neighbours) of their mean
     /// offset from `m` over the frames both are visible; when that is shorter than
     /// [`LOCAL_HEADING_MIN`], the first neighbour whose horizontal mean offset is not;
@@ -360,7 +360,9 @@ impl FeatureExtractor {
         }
         self.cands[..k].sort_unstable_by(cand_order);
         let axes = match axes {
-            Some(ax) if self.cfg.local_heading => Some(self.local_axes(data, np, m, a, len, k, ax)),
+            Some(ax) if self.cfg.variant == Variant::Local => {
+                Some(self.local_axes(data, np, m, a, len, k, ax))
+            }
             other => other,
         };
         if let (true, Some(ax)) = (self.cfg.facing, axes) {
@@ -382,7 +384,7 @@ impl FeatureExtractor {
                     match self.cfg.variant {
                         Variant::Absolute => pq,
                         Variant::Relative => [pq[0] - pm[0], pq[1] - pm[1], pq[2] - pm[2]],
-                        Variant::Body => {
+                        Variant::Body | Variant::Upright | Variant::Local => {
                             let d = [pq[0] - pm[0], pq[1] - pm[1], pq[2] - pm[2]];
                             match axes {
                                 Some(ax) => [dot(ax[0], d), dot(ax[1], d), dot(ax[2], d)],
@@ -455,7 +457,7 @@ fn push_cand(
 }
 
 /// Shortest horizontal offset (metres) that may define a window's forward axis with
-/// [`FeatureConfig::local_heading`] (5 mm: shorter ones turn with marker noise).
+/// [`Variant::Local`] (5 mm: shorter ones turn with marker noise).
 pub const LOCAL_HEADING_MIN: f64 = 0.005;
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {

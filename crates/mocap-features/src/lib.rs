@@ -16,14 +16,14 @@
 //!
 //! | index | value |
 //! |---|---|
-//! | own block (relative, body: 2 values) | `[|v_m|, |a_m|]` |
-//! | own block (body with `own_height`: 3 values) | `[h_m, |v_m|, |a_m|]` |
-//! | own block (body with `own_height` and `facing`: 5 values) | `[h_m, g_f, g_l, |v_m|, |a_m|]` |
+//! | own block (relative, body, upright, local: 2 values) | `[|v_m|, |a_m|]` |
+//! | own block (body, upright, local with `own_height`: 3 values) | `[h_m, |v_m|, |a_m|]` |
+//! | own block (the same with `own_height` and `facing`: 5 values) | `[h_m, g_f, g_l, |v_m|, |a_m|]` |
 //! | own block (absolute: 5 values) | `[x_m, y_m, z_m, |v_m|, |a_m|]` (lab frame) |
 //! | then for k = 0..K, 6 values each | `[c0, c1, c2, |v_k|, |a_k|, vis_k]` |
 //!
 //! so F = 2 + 6K (relative, body), 3 + 6K (body with `own_height`), 5 + 6K (absolute,
-//! or body with both); `facing` without `own_height` gives `[g_f, g_l, |v_m|, |a_m|]`.
+//! or body with both; upright and local count as body here); `facing` without `own_height` gives `[g_f, g_l, |v_m|, |a_m|]`.
 //! The default (relative, K = 10) has F = 62. `h_m` is the marker's height above the
 //! trial's floor level ([`body::BodyFrame::floor`]) in metres, unscaled, 0 where the
 //! marker is missing. `(g_f, g_l)` is the window's mean direction faced
@@ -33,9 +33,10 @@
 //! Neighbour k's `c` is:
 //! - relative: `p_k - p_m` in lab axes;
 //! - body: `p_k - p_m` in the window's body frame (forward, left, up; see [`body`]);
-//!   with `local_heading` ("local" variant) forward is instead the horizontal direction
-//!   from m to its K neighbours' centroid over the window (`FeatureConfig::local_heading`),
-//!   so the window does not depend on where the subject faces;
+//! - upright: the same with the lab's horizontal axes (no heading from the motion);
+//! - local: the same with forward the horizontal direction from m to its K neighbours'
+//!   centroid over the window ([`Variant::Local`]), so the window does not depend on
+//!   where the subject faces;
 //! - absolute: `p_k` in lab axes.
 //!
 //! Units: positions in metres (converted from the trial's units), `|v|` and `|a|` are the
@@ -91,7 +92,7 @@ pub mod preprocess;
 pub mod reorder;
 pub mod windows;
 
-pub use config::{FeatureConfig, FilterConfig, Scales, Variant, Vertical, UPRIGHT_HEADING_SPEED};
+pub use config::{FeatureConfig, FilterConfig, Scales, Variant, Vertical};
 pub use export::{export, ExportOptions, ExportSummary, FileSource, MemorySource, TrialSource};
 pub use features::{compute_array, FeatureExtractor, ScaleAccumulator};
 pub use pieces::{find_pieces, split_pieces, split_pieces_with_gap, Piece};

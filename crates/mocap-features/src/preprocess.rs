@@ -22,7 +22,7 @@ use mocap_io::Trial;
 use ndarray::Array3;
 
 use crate::body::BodyFrame;
-use crate::config::{FeatureConfig, Variant};
+use crate::config::FeatureConfig;
 
 pub use crate::butter::{butter_lowpass, FiltScratch, Iir};
 pub use crate::gaps::runs;
@@ -39,7 +39,7 @@ pub struct Prepared {
     pub labels: Vec<String>,
     /// Metres per unit of the source trial (0.001 for mm).
     pub unit_scale: f64,
-    /// Body-aligned frame per frame ([`Variant::Body`] only).
+    /// Body-aligned frame per frame (variants of the body frame only, [`crate::Variant::uses_body_frame`]).
     pub body: Option<BodyFrame>,
 }
 
@@ -124,7 +124,7 @@ pub fn filter_for(cfg: &FeatureConfig, rate: f64) -> Option<Iir> {
 /// Preprocesses a trial: converts to metres (f64), marks a sample missing when any
 /// coordinate is not finite, fills interior gaps of at most `cfg.max_gap` frames
 /// linearly, low-pass filters every continuous run (see the module docs), and computes
-/// the body-aligned frame when `cfg.variant` is [`Variant::Body`]. Never panics.
+/// the body-aligned frame when `cfg.variant` uses it ([`crate::Variant::uses_body_frame`]). Never panics.
 pub fn prepare(trial: &Trial, cfg: &FeatureConfig) -> Prepared {
     let scale = unit_scale(&trial.units);
     let (nf, np) = (trial.frames(), trial.n_points());
@@ -162,10 +162,10 @@ pub fn prepare(trial: &Trial, cfg: &FeatureConfig) -> Prepared {
             }
         }
     }
-    let body = match cfg.variant {
-        Variant::Body => Some(BodyFrame::detect(&pts, trial.rate, cfg)),
-        _ => None,
-    };
+    let body = cfg
+        .variant
+        .uses_body_frame()
+        .then(|| BodyFrame::detect(&pts, trial.rate, cfg));
     Prepared {
         points: pts,
         rate: trial.rate,

@@ -219,7 +219,7 @@ fn random_trial(seed: u64, points: usize, frames: usize, missing: f64) -> Trial 
 
 #[test]
 fn never_nan_with_missing_data() {
-    for variant in [Variant::Relative, Variant::Absolute, Variant::Body] {
+    for variant in Variant::ALL {
         let mut t = random_trial(7, 15, 300, 0.08);
         // Points with no data, and a huge coordinate, are fine too.
         t.set_point(0, 3, Some([1e30, 0.0, 0.0]));
@@ -244,7 +244,7 @@ fn never_nan_with_missing_data() {
 
 #[test]
 fn invariant_to_point_order() {
-    for variant in [Variant::Relative, Variant::Absolute, Variant::Body] {
+    for variant in Variant::ALL {
         let t = random_trial(11, 12, 200, 0.03);
         let np = t.n_points();
         let perm: Vec<usize> = (0..np).map(|i| (i * 5 + 3) % np).collect(); // 5 coprime to 12
@@ -479,10 +479,8 @@ fn local_heading_is_turn_invariant_and_keeps_handedness() {
         move |v: [f64; 3]| [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
     };
     let mut cfg = FeatureConfig {
-        variant: Variant::Body,
+        variant: Variant::Local,
         neighbours: 5,
-        heading_min_speed: mocap_features::UPRIGHT_HEADING_SPEED,
-        local_heading: true,
         ..FeatureConfig::default()
     };
     let feats = |t: &Trial, cfg: &FeatureConfig| {
@@ -515,7 +513,7 @@ fn local_heading_is_turn_invariant_and_keeps_handedness() {
     let w = worst(&a, &m);
     assert!(w < 1e-3, "mirror: worst difference {w}");
     // Without the local heading, turning changes the features (the test can fail).
-    cfg.local_heading = false;
+    cfg.variant = Variant::Upright;
     let a = feats(&base, &cfg);
     let b = feats(&transform(&turn(1.9)), &cfg);
     assert!(worst(&a, &b) > 0.01);
@@ -524,10 +522,8 @@ fn local_heading_is_turn_invariant_and_keeps_handedness() {
 /// The "local" variant with the own height and `neighbours` neighbours.
 fn local_with_height(neighbours: usize) -> FeatureConfig {
     FeatureConfig {
-        variant: Variant::Body,
+        variant: Variant::Local,
         neighbours,
-        heading_min_speed: mocap_features::UPRIGHT_HEADING_SPEED,
-        local_heading: true,
         own_height: true,
         ..FeatureConfig::default()
     }
@@ -622,11 +618,11 @@ fn own_height_is_the_height_above_the_floor_level() {
     let e = rel.validate().unwrap_err().to_string();
     assert!(e.contains("own_height"), "{e}");
     let rel = FeatureConfig {
-        local_heading: true,
+        facing: true,
         ..FeatureConfig::default()
     };
     let e = rel.validate().unwrap_err().to_string();
-    assert!(e.contains("local_heading"), "{e}");
+    assert!(e.contains("facing"), "{e}");
 }
 
 /// `facing`: a Z-up "body" of a front column and a back column of markers walking at

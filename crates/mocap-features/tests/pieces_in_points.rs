@@ -15,8 +15,7 @@ use rand::{Rng, SeedableRng};
 /// four neighbours.
 fn cfg() -> FeatureConfig {
     FeatureConfig {
-        variant: Variant::Body,
-        local_heading: true,
+        variant: Variant::Local,
         own_height: true,
         facing: true,
         neighbours: 4,

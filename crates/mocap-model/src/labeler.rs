@@ -196,7 +196,7 @@ impl Labeler {
         let meta = model.meta();
         // The saved step is the labelling step of a shipped model, the export's step of a
         // freshly trained one (see `LabelSettings::step`).
-        let cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
+        let cfg: FeatureConfig = meta.features.clone();
         cfg.validate()?;
         if cfg.n_features() != meta.architecture.input_size {
             return Err(ModelError::Meta(format!(
@@ -374,12 +374,11 @@ impl Labeler {
                 last: p.last,
             })
             .collect();
-        let tracks = Tracks::new(markers.points.view(), &column, &spans)
-            .ok_or_else(|| {
-                ModelError::Features(mocap_features::Error::Window(
-                    "pieces outside their trial".into(),
-                ))
-            })?;
+        let tracks = Tracks::new(markers.points.view(), &column, &spans).ok_or_else(|| {
+            ModelError::Features(mocap_features::Error::Window(
+                "pieces outside their trial".into(),
+            ))
+        })?;
         let meta = self.model.meta();
         let classes = Classes {
             labels: meta.n_markers(),

@@ -1,6 +1,7 @@
 //! `model.json`: the description that accompanies the weights of a trained model
 //! (contract §3, format `mocap-label-model/1`).
 
+use mocap_features::FeatureConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ModelError, Result};
@@ -42,9 +43,11 @@ pub struct ModelMeta {
     pub unlabelled_class: bool,
     /// The marker set the classes come from.
     pub markerset: mocap_io::markerset::MarkerSet,
-    /// The feature configuration used to make the training windows, verbatim.
+    /// The feature configuration used to make the training windows (the export's
+    /// `config`; files that give none read as the defaults, and files written before the
+    /// variant was one enum still read, see [`FeatureConfig`]).
     #[serde(default)]
-    pub features: serde_json::Value,
+    pub features: FeatureConfig,
     /// Training summary (free form).
     #[serde(default)]
     pub training: serde_json::Value,
@@ -101,6 +104,74 @@ impl ModelMeta {
             self.classes.len().saturating_sub(1)
         } else {
             self.classes.len()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mocap_features::Variant;
+
+    /// The committed model.json files outside the built-in ones, from this crate's folder.
+    const FIXTURES: [&str; 2] = [
+        "../../benches/fixtures/pig-62/model.json",
+        "tests/fixtures/parity/model.json",
+    ];
+
+    /// The `features` of a model.json rewritten in today's form: `"variant": "local"` or
+    /// `"upright"` instead of `"body"` with `local_heading` or a 1e9 m/s heading speed.
+    fn in_todays_form(mut features: serde_json::Value) -> serde_json::Value {
+        let f = features.as_object_mut().expect("features is an object");
+        let local = f.remove("local_heading") == Some(serde_json::Value::Bool(true));
+        let upright = f["heading_min_speed"].as_f64().unwrap_or(0.0) >= 1e9;
+        if local || upright {
+            f.insert(
+                "variant".into(),
+                if local { "local" } else { "upright" }.into(),
+            );
+            f.insert("heading_min_speed".into(), 0.2.into());
+        }
+        features
+    }
+
+    #[test]
+    fn every_committed_model_json_loads_its_typed_features() {
+        let mut texts: Vec<(String, String)> = crate::builtin::names()
+            .iter()
+            .map(|n| {
+                let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+                let text = std::fs::read_to_string(dir.join(n).join("model.json")).unwrap();
+                (n.to_string(), text)
+            })
+            .collect();
+        assert!(!texts.is_empty());
+        for f in FIXTURES {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(f);
+            texts.push((f.to_string(), std::fs::read_to_string(path).unwrap()));
+        }
+        for (name, text) in &texts {
+            let meta = ModelMeta::from_json(text).unwrap();
+            let raw: serde_json::Value = serde_json::from_str(text).unwrap();
+            let today: FeatureConfig =
+                serde_json::from_value(in_todays_form(raw["features"].clone())).unwrap();
+            assert_eq!(meta.features, today, "{name}");
+            assert_eq!(
+                meta.features.n_features(),
+                meta.architecture.input_size,
+                "{name}"
+            );
+            meta.features.validate().unwrap();
+            let expected = if raw["features"]["local_heading"] == true {
+                Variant::Local
+            } else {
+                Variant::Relative
+            };
+            assert_eq!(meta.features.variant, expected, "{name}");
+            // Written again, the features read back the same.
+            let again: ModelMeta =
+                serde_json::from_str(&serde_json::to_string(&meta).unwrap()).unwrap();
+            assert_eq!(again, meta, "{name}");
         }
     }
 }

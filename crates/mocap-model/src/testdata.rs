@@ -45,8 +45,13 @@ impl Rng {
 
 /// A model with random weights (uniform in ±1/sqrt(H), like torch's init; BatchNorm with
 /// non-trivial statistics), `n_markers` marker classes named `M0..` plus "unlabelled",
-/// and the given feature configuration (JSON).
+/// and the given feature configuration (JSON as in `model.json`; `null` gives the default
+/// configuration).
 pub fn random_model(arch: Architecture, features: serde_json::Value, seed: u64) -> Result<Model> {
+    let features = match features {
+        serde_json::Value::Null => mocap_features::FeatureConfig::default(),
+        v => serde_json::from_value(v)?,
+    };
     let mut rng = Rng::new(seed);
     let n_markers = arch.classes.saturating_sub(1);
     let mut classes: Vec<String> = (0..n_markers).map(|i| format!("M{i}")).collect();

@@ -342,11 +342,7 @@ fn summarise(
             layers: meta.architecture.layers,
             hidden: meta.architecture.hidden,
             inputs: meta.architecture.input_size,
-            window: meta
-                .features
-                .get("window")
-                .and_then(|v| v.as_u64())
-                .unwrap_or(0) as usize,
+            window: meta.features.window,
             chosen,
         },
         timings_ms: TimingsMs {

@@ -29,7 +29,7 @@ struct Entry {
     inputs: usize,
     classes: usize,
     unlabelled_class: bool,
-    features: serde_json::Value,
+    features: mocap_features::FeatureConfig,
     training: serde_json::Value,
     accuracy: serde_json::Value,
 }
@@ -105,13 +105,11 @@ pub fn run(args: Args) -> CmdResult {
         outln!(
             "  features    {}, {} neighbours, window {} step {}, gaps <= {} filled, {} Hz low-pass",
             variant_label(f),
-            f.get("neighbours").and_then(|v| v.as_u64()).unwrap_or(0),
-            f.get("window").and_then(|v| v.as_u64()).unwrap_or(0),
-            f.get("step").and_then(|v| v.as_u64()).unwrap_or(0),
-            f.get("max_gap").and_then(|v| v.as_u64()).unwrap_or(0),
-            f.pointer("/filter/cutoff_hz")
-                .and_then(|v| v.as_f64())
-                .unwrap_or(0.0),
+            f.neighbours,
+            f.window,
+            f.step,
+            f.max_gap,
+            f.filter.cutoff_hz,
         );
         if let Some(obj) = e.accuracy.as_object() {
             for (k, v) in obj {
@@ -124,17 +122,12 @@ pub fn run(args: Args) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
-/// "NAME variant" (`FeatureConfig::variant_name`), with " + own height" and " + facing"
-/// when the model has them, or "? variant" when the model's feature configuration does
-/// not parse.
-fn variant_label(features: &serde_json::Value) -> String {
-    match serde_json::from_value::<mocap_features::FeatureConfig>(features.clone()) {
-        Ok(c) => format!(
-            "{} variant{}{}",
-            c.variant_name(),
-            if c.own_height { " + own height" } else { "" },
-            if c.facing { " + facing" } else { "" }
-        ),
-        Err(_) => "? variant".into(),
-    }
+/// "NAME variant", with " + own height" and " + facing" when the model has them.
+fn variant_label(c: &mocap_features::FeatureConfig) -> String {
+    format!(
+        "{} variant{}{}",
+        c.variant,
+        if c.own_height { " + own height" } else { "" },
+        if c.facing { " + facing" } else { "" }
+    )
 }

@@ -4,21 +4,28 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use mocap_io::markerset::MarkerSet;
-use mocap_synth::{mot, Layout, Side, SynthConfig, Task, TaskWeight, Vertical};
+use mocap_synth::{mot, Side, SynthConfig, Task, TaskWeight};
 
 use super::CmdResult;
+use crate::settings_args::SettingsArgs;
 
 /// Generate synthetic labelled trials (C3D) with a ground-truth JSON sidecar.
 ///
 /// Each trial is written as OUT.c3d (labelled: set markers, then GHOST_n / EXTRA_n points),
-/// OUT.truth.json (the ground truth) and, with --layout tracker|both, OUT.tracker.c3d
-/// (unlabelled tracks `*n`, truth in POINT:DESCRIPTIONS).
+/// OUT.truth.json (the ground truth) and, with `--set layout=tracker` or `both`,
+/// OUT.tracker.c3d (unlabelled tracks `*n`, truth in POINT:DESCRIPTIONS).
 #[derive(clap::Args)]
-#[command(after_help = "Examples:\n  \
+#[command(
+    after_help = "Every other setting (side, vertical, frames_max, rate_choices, layout, \
+subject, noise, occlusion, ghosts, extraneous, fragmentation, ...) is a key of the \
+configuration: `--print-config` shows them all, `--set KEY=VALUE` or `--settings FILE` change \
+them.\n\nExamples:\n  \
     mocap-label synth --markerset plug-in-gait --task gait --frames 2000 --rate 100 --seed 1 -o walk.c3d\n  \
     mocap-label synth --markerset ior-full --tasks gait:3,squat,jump --count 100 --out-dir data/synth\n  \
+    mocap-label synth --task gait --set layout=both --set side=left --set occlusion.enabled=false -o w.c3d\n  \
     mocap-label synth --markerset model.osim --task replay --mot normal.mot -o replay.c3d\n\
-    Tasks: static, gait, hip-rotation, squat, drop, step, jump, axel, pirouette, run, replay (needs --mot).")]
+    Tasks: static, gait, hip-rotation, squat, drop, step, jump, axel, pirouette, run, replay (needs --mot)."
+)]
 pub struct Args {
     /// Also print a JSON summary (trials, frames, files) on standard output.
     #[arg(long)]
@@ -33,27 +40,15 @@ pub struct Args {
     /// A task mix, comma-separated, each optionally weighted: `gait:3,squat,jump:0.5`.
     #[arg(long)]
     tasks: Option<String>,
-    /// Side for one-sided tasks (default: drawn per trial).
-    #[arg(long, value_parser = ["left", "right", "both"])]
-    side: Option<String>,
     /// Frames per trial.
     #[arg(long)]
     frames: Option<usize>,
-    /// Draw the frame count per trial uniformly in FRAMES..=FRAMES_MAX.
-    #[arg(long)]
-    frames_max: Option<usize>,
     /// Point rate in Hz.
     #[arg(long)]
     rate: Option<f64>,
-    /// Draw the rate per trial from this comma-separated list (e.g. 60,100,120,200).
-    #[arg(long, value_delimiter = ',')]
-    rates: Vec<f64>,
     /// Seed (trial i of a data set uses SEED + i).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Lab vertical axis.
-    #[arg(long, value_parser = ["z", "y", "random"])]
-    vertical: Option<String>,
     /// Output file (one trial).
     #[arg(short = 'o', long, conflicts_with = "out_dir")]
     output: Option<PathBuf>,
@@ -63,36 +58,21 @@ pub struct Args {
     /// Output folder for a data set: synth-00000.c3d, synth-00001.c3d, ...
     #[arg(long)]
     out_dir: Option<PathBuf>,
-    /// Base configuration (SynthConfig JSON); the other options override it.
+    /// Base configuration (SynthConfig JSON, whole or partial); --settings, --set and the
+    /// other options override it.
     #[arg(long)]
     config: Option<PathBuf>,
     /// OpenSim .mot motion for the `replay` task (joint angles, gait2392 names).
     #[arg(long)]
     mot: Option<PathBuf>,
-    /// Layouts to write.
-    #[arg(long, value_parser = ["labelled", "tracker", "both"])]
-    layout: Option<String>,
     /// Switch every corruption off (noise, occlusion, ghosts, extraneous, fragmentation).
     #[arg(long)]
     clean: bool,
-    /// No measurement noise.
-    #[arg(long)]
-    no_noise: bool,
-    /// No occlusions.
-    #[arg(long)]
-    no_occlusion: bool,
-    /// No ghost markers.
-    #[arg(long)]
-    no_ghosts: bool,
-    /// No extraneous markers.
-    #[arg(long)]
-    no_extraneous: bool,
-    /// No fragmentation or swaps in the tracker view.
-    #[arg(long)]
-    no_fragmentation: bool,
     /// Print the effective configuration as JSON and exit.
     #[arg(long)]
     print_config: bool,
+    #[command(flatten)]
+    settings: SettingsArgs,
 }
 
 /// The marker set without `--markerset` and `--config`.
@@ -117,12 +97,18 @@ fn parse_tasks(s: &str) -> Result<Vec<TaskWeight>, String> {
         .collect()
 }
 
+/// The configuration of a run: `--config` (else the defaults), then `--settings` and
+/// `--set`, then the options.
 fn config(args: &Args) -> Result<SynthConfig, Box<dyn std::error::Error>> {
-    let mut cfg = match &args.config {
-        Some(p) => serde_json::from_str::<SynthConfig>(&std::fs::read_to_string(p)?)
-            .map_err(|e| format!("{}: {e}", p.display()))?,
+    let base = match &args.config {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            serde_json::from_str::<SynthConfig>(&text)
+                .map_err(|e| format!("{}: {e}", p.display()))?
+        }
         None => SynthConfig::default(),
     };
+    let mut cfg = args.settings.apply(base)?;
     match (&args.markerset, &args.config) {
         (Some(m), _) => cfg.markerset = MarkerSet::load(m)?,
         (None, None) => cfg.markerset = MarkerSet::load(DEFAULT_MARKERSET)?,
@@ -137,47 +123,15 @@ fn config(args: &Args) -> Result<SynthConfig, Box<dyn std::error::Error>> {
     if let Some(t) = &args.tasks {
         cfg.tasks = parse_tasks(t)?;
     }
-    if let Some(s) = &args.side {
-        cfg.side = Some(match s.as_str() {
-            "left" => Side::Left,
-            "right" => Side::Right,
-            _ => Side::Both,
-        });
-    }
     if let Some(f) = args.frames {
         cfg.frames = f;
-    }
-    if args.frames_max.is_some() {
-        cfg.frames_max = args.frames_max;
     }
     if let Some(r) = args.rate {
         cfg.rate = r;
     }
-    if !args.rates.is_empty() {
-        cfg.rate_choices = args.rates.clone();
-    }
-    if let Some(v) = &args.vertical {
-        cfg.vertical = match v.as_str() {
-            "z" => Vertical::Z,
-            "y" => Vertical::Y,
-            _ => Vertical::Random,
-        };
-    }
-    if let Some(l) = &args.layout {
-        cfg.layout = match l.as_str() {
-            "tracker" => Layout::Tracker,
-            "both" => Layout::Both,
-            _ => Layout::Labelled,
-        };
-    }
     if args.clean {
         cfg = cfg.clean();
     }
-    cfg.noise.enabled &= !args.no_noise;
-    cfg.occlusion.enabled &= !args.no_occlusion;
-    cfg.ghosts.enabled &= !args.no_ghosts;
-    cfg.extraneous.enabled &= !args.no_extraneous;
-    cfg.fragmentation.enabled &= !args.no_fragmentation;
     cfg.validate()?;
     Ok(cfg)
 }

@@ -6,7 +6,11 @@ use std::time::Instant;
 
 use mocap_io::markerset::MarkerSet;
 
+use serde::{Deserialize, Serialize};
+
+use super::windows::{OwnBlockArgs, VariantArg};
 use super::CmdResult;
+use crate::settings_args::SettingsArgs;
 
 /// Epochs of the fast preset when `--epochs` is not given: with the other defaults (3,000
 /// synthetic trials, step 150, local features; then without the own height) ior-full
@@ -25,7 +29,10 @@ Python is $MOCAP_PYTHON, else training/.venv, else .venv at the repository root;
 exists, training/.venv is created and training/requirements.txt installed into it (torch, \
 about 3 GB).\n\nExamples:\n  mocap-label train --markerset plug-in-gait --out models/pig --synthetic 200\n  \
 mocap-label train --markerset my-set.xml --out models/mine --trials labelled/ --synthetic 100 --epochs 6\n  \
-mocap-label train --markerset ior-full --out models/ior --resume"
+mocap-label train --markerset ior-full --out models/ior --set step=80 --set preset=thesis\n  \
+mocap-label train --markerset ior-full --out models/ior --resume\n\n\
+Settings (--set KEY=VALUE, --settings FILE): tasks (the synthetic task mix), frames, rates, \
+step (of the training windows), preset (fast, thesis), seed, threads (torch)."
 )]
 pub struct Args {
     /// Marker set: a built-in name or a file (.xml, .osim, .json).
@@ -40,53 +47,83 @@ pub struct Args {
     /// Number of synthetic trials to generate.
     #[arg(long, default_value_t = 3000)]
     synthetic: usize,
-    /// Task mix for the synthetic trials (see `mocap-label synth --help`).
-    #[arg(
-        long,
-        default_value = "gait:3,static,hip-rotation,squat,drop,step,jump,axel,pirouette,run"
-    )]
-    tasks: String,
-    /// Frames per synthetic trial (drawn up to twice this).
-    #[arg(long, default_value_t = 250)]
-    frames: usize,
     /// Training epochs (default: 8 with the fast preset, as measured in
     /// training/README.md; the preset's own otherwise).
     #[arg(long)]
     epochs: Option<usize>,
-    /// Trainer preset: fast (default) or thesis.
-    #[arg(long, default_value = "fast")]
-    preset: String,
-    /// Step between window starts for the training set (the default trades windows of one
-    /// trial for more trials; labelling always covers every frame).
-    #[arg(long, default_value_t = 150)]
-    step: usize,
     /// Feature variant of the training windows (see `mocap-label windows --help`). The
     /// default, local, gives the highest accuracy on held-out synthetic trials and, with
     /// the own height, on the real Plug-in Gait trials (README, "Built-in models").
-    #[arg(long, default_value = "local", value_parser = super::windows::VARIANT_NAMES)]
-    variant: String,
-    /// Leave the marker's height above the floor level out of the features (it is in by
-    /// default with the body, upright and local variants: `mocap-label windows
-    /// --own-height`; the relative and absolute variants never have it).
-    #[arg(long)]
-    no_own_height: bool,
-    /// Leave the direction of the marker cloud's motion out of the features (it is in by
-    /// default with the body, upright and local variants: `mocap-label windows
-    /// --facing`).
-    #[arg(long)]
-    no_facing: bool,
-    /// Seed of the synthetic data and of training.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Torch threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
+    #[arg(long, value_enum, default_value = "local")]
+    variant: VariantArg,
+    /// The own height and the direction of motion are in the features by default with
+    /// the body, upright and local variants (`--no-own-height`, `--no-facing` leave them
+    /// out); the relative and absolute variants never have them.
+    #[command(flatten)]
+    own_block: OwnBlockArgs,
     /// Continue: keep generated data and resume training from the last checkpoint.
     #[arg(long)]
     resume: bool,
     /// Print a JSON summary at the end.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    settings: SettingsArgs,
+}
+
+/// The trainer's presets (`python -m mocap_train presets`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum Preset {
+    /// Few epochs, as measured in training/README.md.
+    Fast,
+    /// The thesis's settings.
+    Thesis,
+}
+
+impl Preset {
+    /// The name the trainer takes.
+    fn name(self) -> &'static str {
+        match self {
+            Preset::Fast => "fast",
+            Preset::Thesis => "thesis",
+        }
+    }
+}
+
+/// The tuning settings of `train` (`--settings FILE`, `--set KEY=VALUE`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct TrainSettings {
+    /// Task mix of the synthetic trials (as `mocap-label synth --tasks`).
+    tasks: String,
+    /// Frames per synthetic trial (drawn up to twice this).
+    frames: usize,
+    /// Point rates (Hz) the synthetic trials draw from.
+    rates: Vec<f64>,
+    /// Step between window starts of the training set (the default trades windows of one
+    /// trial for more trials; labelling always covers every frame).
+    step: usize,
+    /// Trainer preset.
+    preset: Preset,
+    /// Seed of the synthetic data and of training.
+    seed: u64,
+    /// Torch threads (0 = all cores).
+    threads: usize,
+}
+
+impl Default for TrainSettings {
+    fn default() -> Self {
+        TrainSettings {
+            tasks: "gait:3,static,hip-rotation,squat,drop,step,jump,axel,pirouette,run".into(),
+            frames: 250,
+            rates: vec![50.0, 60.0, 100.0, 120.0, 150.0, 200.0, 250.0],
+            step: 150,
+            preset: Preset::Fast,
+            seed: 1,
+            threads: 0,
+        }
+    }
 }
 
 /// Finds the training package folder (holding `mocap_train/`).
@@ -171,6 +208,7 @@ fn run_step(what: &str, cmd: &mut Command) -> Result<(), Box<dyn std::error::Err
 /// Runs `train`.
 pub fn run(args: Args) -> CmdResult {
     let t0 = Instant::now();
+    let settings = args.settings.apply(TrainSettings::default())?;
     let set = MarkerSet::load(&args.markerset)?;
     let training = training_dir().ok_or(
         "the training package (training/mocap_train) was not found; run from the repository or set MOCAP_TRAINING_DIR",
@@ -181,7 +219,9 @@ pub fn run(args: Args) -> CmdResult {
     let windows = work.join("windows");
     std::fs::create_dir_all(&work).map_err(|e| format!("{}: {e}", work.display()))?;
     let have_synth = synth.is_dir() && std::fs::read_dir(&synth)?.next().is_some();
+    let seed = settings.seed.to_string();
     if args.synthetic > 0 && !(args.resume && have_synth) {
+        let rates = serde_json::to_string(&settings.rates)?;
         run_step(
             &format!("synthetic trials ({} for {})", args.synthetic, set.name),
             Command::new(&exe)
@@ -190,42 +230,39 @@ pub fn run(args: Args) -> CmdResult {
                     "--markerset",
                     &args.markerset,
                     "--tasks",
-                    &args.tasks,
+                    &settings.tasks,
                 ])
                 .args([
                     "--frames",
-                    &args.frames.to_string(),
-                    "--frames-max",
-                    &(2 * args.frames).to_string(),
+                    &settings.frames.to_string(),
+                    "--set",
+                    &format!("frames_max={}", 2 * settings.frames),
                 ])
-                .args(["--rates", "50,60,100,120,150,200,250"])
-                .args([
-                    "--count",
-                    &args.synthetic.to_string(),
-                    "--seed",
-                    &args.seed.to_string(),
-                ])
+                .args(["--set", &format!("rate_choices={rates}")])
+                .args(["--count", &args.synthetic.to_string(), "--seed", &seed])
                 .arg("--out-dir")
                 .arg(&synth),
         )?;
     }
     if !(args.resume && windows.join("manifest.json").exists()) {
+        let variant = mocap_features::Variant::from(args.variant);
         let mut cmd = Command::new(&exe);
         cmd.args([
             "windows",
             "--markerset",
             &args.markerset,
-            "--unlabelled-class",
+            "--set",
+            "unlabelled_class=true",
             "--skip-unreadable",
         ])
-        .args(["--step", &args.step.to_string()])
-        .args(["--variant", &args.variant])
+        .args(["--set", &format!("step={}", settings.step)])
+        .args(["--variant", variant.name()])
         .arg("--out")
         .arg(&windows);
-        if !args.no_own_height && super::windows::is_body_variant(&args.variant) {
+        if variant.uses_body_frame() && args.own_block.own_height() != Some(false) {
             cmd.arg("--own-height");
         }
-        if !args.no_facing && super::windows::is_body_variant(&args.variant) {
+        if variant.uses_body_frame() && args.own_block.facing() != Some(false) {
             cmd.arg("--facing");
         }
         if args.synthetic > 0 {
@@ -245,16 +282,16 @@ pub fn run(args: Args) -> CmdResult {
         .arg(std::path::absolute(&args.out)?)
         .args([
             "--preset",
-            &args.preset,
+            settings.preset.name(),
             "--seed",
-            &args.seed.to_string(),
+            &seed,
             "--threads",
-            &args.threads.to_string(),
+            &settings.threads.to_string(),
         ]);
-    let epochs = match (args.epochs, args.preset.as_str()) {
+    let epochs = match (args.epochs, settings.preset) {
         (Some(e), _) => Some(e),
-        (None, "fast") => Some(FAST_EPOCHS),
-        (None, _) => None,
+        (None, Preset::Fast) => Some(FAST_EPOCHS),
+        (None, Preset::Thesis) => None,
     };
     if let Some(e) = epochs {
         cmd.args(["--epochs", &e.to_string()]);

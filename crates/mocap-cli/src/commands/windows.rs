@@ -3,18 +3,22 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use mocap_features::{
-    export, ExportOptions, FeatureConfig, FileSource, Variant, UPRIGHT_HEADING_SPEED,
-};
+use mocap_features::{export, ExportOptions, FeatureConfig, FileSource, Variant};
 use mocap_io::markerset::MarkerSet;
 
 use super::CmdResult;
+use crate::settings_args::SettingsArgs;
 
 /// Export a training set: feature windows of labelled trials as safetensors shards
 /// plus manifest.json (see the mocap-features crate docs for the feature layout).
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  mocap-label windows --markerset ior-full --out train/ data/*.c3d\n  mocap-label windows --markerset set.json --out val/ --config train/manifest.json val/*.c3d\n  mocap-label windows --markerset plug-in-gait --out w/ --variant body --neighbours 12 --unlabelled-class t.c3d"
+    after_help = "Every other feature setting (window, step, neighbours, max_gap, filter.cutoff_hz, \
+filter.order, filter.enabled, unlabelled_class, ...) is a key of the FeatureConfig that the \
+manifest's `config` shows: `--set KEY=VALUE` or `--settings FILE` change it.\n\nExamples:\n  \
+mocap-label windows --markerset ior-full --out train/ data/*.c3d\n  \
+mocap-label windows --markerset set.json --out val/ --config train/manifest.json val/*.c3d\n  \
+mocap-label windows --markerset plug-in-gait --out w/ --variant body --set neighbours=12 --set unlabelled_class=true t.c3d"
 )]
 pub struct Args {
     /// Print a JSON summary instead of the text one.
@@ -28,49 +32,20 @@ pub struct Args {
     #[arg(long)]
     out: PathBuf,
     /// Feature configuration JSON (a FeatureConfig, or an export's manifest.json whose
-    /// config, scales included, is reused). Options below override it.
+    /// config, scales included, is reused). --settings, --set and the options below
+    /// override it.
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Window length T in frames.
-    #[arg(long)]
-    window: Option<usize>,
-    /// Step between window starts in frames.
-    #[arg(long)]
-    step: Option<usize>,
-    /// Number of neighbours K.
-    #[arg(long)]
-    neighbours: Option<usize>,
-    /// Feature variant. `upright` is `body` without the heading: the detected vertical
-    /// becomes the third coordinate, the horizontal axes stay the lab's (stored as
-    /// `body` with a heading speed threshold of 1e9 m/s). `local` is `upright` with each
-    /// window turned about the vertical so that its neighbours' centroid lies ahead
-    /// (`local_heading`): the features no longer depend on where the subject faces.
-    #[arg(long, value_parser = VARIANT_NAMES)]
-    variant: Option<String>,
-    /// Add the marker's height above the trial's floor level to its own block
-    /// (`own_height`; body, upright and local variants only): it tells a leg from an arm.
-    #[arg(long)]
-    own_height: bool,
-    /// Add where the marker cloud moves, along the window's forward and left axes, to
-    /// its own block (`facing`; body, upright and local variants only; zero while the
-    /// subject stands still): it tells the front of the trunk from the back.
-    #[arg(long)]
-    facing: bool,
-    /// Give extraneous trajectories (labels not in the set) the class "unlabelled".
-    #[arg(long)]
-    unlabelled_class: bool,
-    /// Longest interior gap (frames) filled by linear interpolation.
-    #[arg(long)]
-    max_gap: Option<usize>,
-    /// Low-pass cut-off in Hz.
-    #[arg(long)]
-    cutoff: Option<f64>,
-    /// Butterworth order.
-    #[arg(long)]
-    order: Option<usize>,
-    /// Do not low-pass filter.
-    #[arg(long)]
-    no_filter: bool,
+    /// Feature variant. `body` expresses neighbours in a frame of the detected vertical
+    /// and the heading of the marker cloud's motion; `upright` is `body` without the
+    /// heading: the detected vertical becomes the third coordinate, the horizontal axes
+    /// stay the lab's. `local` is `upright` with each window turned about the vertical so
+    /// that its neighbours' centroid lies ahead: the features no longer depend on where
+    /// the subject faces.
+    #[arg(long, value_enum)]
+    variant: Option<VariantArg>,
+    #[command(flatten)]
+    own_block: OwnBlockArgs,
     /// Recompute the scales even when the configuration has some.
     #[arg(long)]
     rescale: bool,
@@ -80,18 +55,80 @@ pub struct Args {
     /// Skip unreadable trials (listed in the manifest) instead of failing.
     #[arg(long)]
     skip_unreadable: bool,
+    #[command(flatten)]
+    settings: SettingsArgs,
     /// Labelled trials (.c3d, .tdf, .trc) or folders (searched recursively).
     #[arg(required = true)]
     trials: Vec<PathBuf>,
 }
 
-/// The `--variant` names (`FeatureConfig::variant_name`'s).
-pub(super) const VARIANT_NAMES: [&str; 5] = ["relative", "absolute", "body", "upright", "local"];
+/// `--own-height`/`--no-own-height` and `--facing`/`--no-facing`, the same in `windows`
+/// and `train`: the last one given wins, neither keeps the command's default.
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub(super) struct OwnBlockArgs {
+    /// Add the marker's height above the trial's floor level to its own block
+    /// (`own_height`; body, upright and local variants only): it tells a leg from an arm.
+    #[arg(long, overrides_with = "no_own_height")]
+    own_height: bool,
+    /// Leave the marker's height out of its own block.
+    #[arg(long, overrides_with = "own_height")]
+    no_own_height: bool,
+    /// Add where the marker cloud moves, along the window's forward and left axes, to
+    /// its own block (`facing`; body, upright and local variants only; zero while the
+    /// subject stands still): it tells the front of the trunk from the back.
+    #[arg(long, overrides_with = "no_facing")]
+    facing: bool,
+    /// Leave the direction of motion out of the own block.
+    #[arg(long, overrides_with = "facing")]
+    no_facing: bool,
+}
 
-/// Whether the `--variant` name is one of [`Variant::Body`]'s (the only ones that take
-/// `--own-height` and `--facing`).
-pub(super) fn is_body_variant(name: &str) -> bool {
-    matches!(name, "body" | "upright" | "local")
+impl OwnBlockArgs {
+    /// `Some(true)` for `--own-height`, `Some(false)` for `--no-own-height`, else `None`.
+    pub(super) fn own_height(&self) -> Option<bool> {
+        toggle(self.own_height, self.no_own_height)
+    }
+
+    /// `Some(true)` for `--facing`, `Some(false)` for `--no-facing`, else `None`.
+    pub(super) fn facing(&self) -> Option<bool> {
+        toggle(self.facing, self.no_facing)
+    }
+}
+
+/// The value a `--X`/`--no-X` pair gives (clap keeps only the last of the two).
+fn toggle(on: bool, off: bool) -> Option<bool> {
+    match (on, off) {
+        (true, _) => Some(true),
+        (_, true) => Some(false),
+        _ => None,
+    }
+}
+
+/// The feature variants as `--variant` takes them (one per [`Variant`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(super) enum VariantArg {
+    /// Neighbours relative to the marker, in lab axes.
+    Relative,
+    /// Neighbours and the marker in lab axes.
+    Absolute,
+    /// Relative, in the body frame (detected vertical, heading of the motion).
+    Body,
+    /// Relative, in the detected vertical and the lab's horizontal axes.
+    Upright,
+    /// Upright, turned so that the neighbours' centroid lies ahead.
+    Local,
+}
+
+impl From<VariantArg> for Variant {
+    fn from(v: VariantArg) -> Variant {
+        match v {
+            VariantArg::Relative => Variant::Relative,
+            VariantArg::Absolute => Variant::Absolute,
+            VariantArg::Body => Variant::Body,
+            VariantArg::Upright => Variant::Upright,
+            VariantArg::Local => Variant::Local,
+        }
+    }
 }
 
 fn load_config(path: &Path) -> Result<FeatureConfig, Box<dyn std::error::Error>> {
@@ -108,52 +145,19 @@ fn load_config(path: &Path) -> Result<FeatureConfig, Box<dyn std::error::Error>>
 /// Runs `windows`.
 pub fn run(args: Args) -> CmdResult {
     let set = MarkerSet::load(&args.markerset)?;
-    let mut cfg = match &args.config {
+    let base = match &args.config {
         Some(p) => load_config(p)?,
         None => FeatureConfig::default(),
     };
-    if let Some(v) = args.window {
-        cfg.window = v;
+    let mut cfg = args.settings.apply(base)?;
+    if let Some(v) = args.variant {
+        cfg.variant = v.into();
     }
-    if let Some(v) = args.step {
-        cfg.step = v;
+    if let Some(on) = args.own_block.own_height() {
+        cfg.own_height = on;
     }
-    if let Some(v) = args.neighbours {
-        cfg.neighbours = v;
-    }
-    if let Some(v) = &args.variant {
-        cfg.variant = if is_body_variant(v) {
-            Variant::Body
-        } else if v == "absolute" {
-            Variant::Absolute
-        } else {
-            Variant::Relative
-        };
-        if v == "upright" || v == "local" {
-            cfg.heading_min_speed = UPRIGHT_HEADING_SPEED;
-        }
-        cfg.local_heading = v == "local";
-    }
-    if args.own_height {
-        cfg.own_height = true;
-    }
-    if args.facing {
-        cfg.facing = true;
-    }
-    if args.unlabelled_class {
-        cfg.unlabelled_class = true;
-    }
-    if let Some(v) = args.max_gap {
-        cfg.max_gap = v;
-    }
-    if let Some(v) = args.cutoff {
-        cfg.filter.cutoff_hz = v;
-    }
-    if let Some(v) = args.order {
-        cfg.filter.order = v;
-    }
-    if args.no_filter {
-        cfg.filter.enabled = false;
+    if let Some(on) = args.own_block.facing() {
+        cfg.facing = on;
     }
     if args.rescale {
         cfg.scales = None;
