@@ -33,7 +33,6 @@ macro_rules! out {
 mod commands;
 mod html;
 mod settings_args;
-mod sidecar;
 
 use std::process::ExitCode;
 

@@ -44,7 +44,9 @@ mod labeler;
 mod labelled_trial;
 pub mod meta;
 mod model;
+pub mod resolve;
 pub mod select;
+pub mod sidecar;
 pub mod testdata;
 pub mod weights;
 
@@ -55,3 +57,4 @@ pub use labeler::{LabelSettings, Labeler, Labelled, PieceLabel, Timings};
 pub use labelled_trial::LabelledTrial;
 pub use meta::{Architecture, ModelMeta};
 pub use model::{Backend, Model};
+pub use resolve::ModelChoice;

@@ -5,12 +5,12 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use mocap_io::{read_trial, write_frames_checked, Format, Frames, Trial};
-use mocap_model::{select, LabelSettings, Labeler, Labelled, Model};
+use mocap_model::sidecar::{self, Sidecar};
+use mocap_model::{LabelSettings, Labeler, Labelled, ModelChoice};
 use serde::Serialize;
 
 use super::CmdResult;
 use crate::settings_args::{SettingsArgs, SettingsError};
-use crate::sidecar::{self, PieceRecord, PointRecord, Sidecar};
 
 /// Label the markers of a C3D or TDF trial with a trained model.
 #[derive(clap::Args, Clone)]
@@ -208,22 +208,6 @@ pub fn default_output(input: &Path) -> PathBuf {
     input.with_file_name(format!("{stem}.labelled.{ext}"))
 }
 
-/// Resolves the model for a trial: the one named by `--model`, else the best built-in.
-pub fn resolve_model(
-    opts: &LabelOptions,
-    trial: &Trial,
-) -> Result<(Model, String), Box<dyn std::error::Error>> {
-    if let Some(m) = &opts.model {
-        let path = Path::new(m);
-        if path.exists() {
-            return Ok((Model::load(path)?, format!("given: {}", path.display())));
-        }
-        return Ok((Model::builtin(m)?, "given: built-in".to_string()));
-    }
-    let choice = select::choose_builtin(trial, opts.markerset.as_deref())?;
-    Ok((Model::builtin(&choice.name)?, choice.reason))
-}
-
 /// Labels `trial` (already read from `input`) and writes `output` and its sidecar.
 pub fn label_trial(
     input: &Path,
@@ -236,28 +220,19 @@ pub fn label_trial(
     let t_total = Instant::now();
     // The built-in model is chosen once per trial (by fit, it labels a sample with every
     // candidate).
-    let choice = match &opts.model {
-        Some(_) => None,
-        None => Some(select::choose_builtin(&trial, opts.markerset.as_deref())?),
-    };
-    let key = match (&opts.model, &choice) {
-        (Some(m), _) => m.clone(),
-        (None, Some(c)) => c.name.clone(),
-        (None, None) => unreachable!("a choice is made when no model is given"),
-    };
-    if !cache.iter().any(|(k, _)| *k == key) {
-        let model = match &choice {
-            Some(c) => Model::builtin(&c.name)?,
-            None => resolve_model(opts, &trial)?.0,
-        };
-        cache.push((key.clone(), Labeler::new(model, opts.settings()?)?));
+    let choice = ModelChoice::for_trial(opts.model.as_deref(), opts.markerset.as_deref(), &trial)?;
+    if !cache.iter().any(|(k, _)| *k == choice.key) {
+        cache.push((
+            choice.key.clone(),
+            Labeler::new(choice.load()?, opts.settings()?)?,
+        ));
     }
     let labeler = &cache
         .iter()
-        .find(|(k, _)| *k == key)
+        .find(|(k, _)| *k == choice.key)
         .expect("inserted above")
         .1;
-    let chosen = choice.map_or_else(|| "given".to_string(), |c| c.reason);
+    let chosen = choice.reason;
     let mut labelled = labeler.label_owned(trial)?;
     if let Some(p) = opts.min_confidence {
         for (i, piece) in labelled.pieces.iter_mut().enumerate() {
@@ -274,7 +249,7 @@ pub fn label_trial(
     let tw = Instant::now();
     write_frames_checked(&out, output, input)?;
     let meta = labeler.model().meta();
-    let side = sidecar_of(&labelled, input, &meta.name, out.info().rate, out.frames());
+    let side = Sidecar::of_labelled(&labelled, input, &meta.name, out.info().rate, out.frames());
     let side_path = sidecar::path_for(output);
     mocap_io::atomic_write(&side_path, serde_json::to_string_pretty(&side)?.as_bytes())
         .map_err(|e| e.in_file(&side_path))?;
@@ -354,55 +329,6 @@ fn summarise(
             write: write_ms,
             total: read_ms + t_total.elapsed().as_secs_f64() * 1e3,
         },
-    }
-}
-
-/// The sidecar of a label run, in the point order of [`Labelled::to_trial`].
-fn sidecar_of(l: &Labelled, input: &Path, model: &str, rate: f64, frames: usize) -> Sidecar {
-    let mut points = Vec::new();
-    for (c, name) in l.labels.iter().enumerate() {
-        let pieces: Vec<PieceRecord> = l
-            .pieces
-            .iter()
-            .filter(|p| p.label == Some(c))
-            .map(|p| PieceRecord {
-                first: p.first,
-                last: p.last,
-                confidence: p.confidence,
-                manual: false,
-            })
-            .collect();
-        if pieces.is_empty() {
-            continue;
-        }
-        points.push(PointRecord {
-            index: points.len(),
-            label: Some(name.clone()),
-            confidence: sidecar::weighted_confidence(&pieces),
-            pieces,
-        });
-    }
-    for p in l.pieces.iter().filter(|p| p.label.is_none()) {
-        points.push(PointRecord {
-            index: points.len(),
-            label: None,
-            confidence: p.confidence,
-            pieces: vec![PieceRecord {
-                first: p.first,
-                last: p.last,
-                confidence: p.confidence,
-                manual: false,
-            }],
-        });
-    }
-    Sidecar {
-        format: sidecar::FORMAT.to_string(),
-        input: input.display().to_string(),
-        model: model.to_string(),
-        rate,
-        frames,
-        points,
-        corrections: Vec::new(),
     }
 }
 

@@ -8,7 +8,7 @@ use mocap_io::corrections::{self, Applied, Corrections};
 use mocap_io::{is_generic_label, read_trial, write_trial_checked, Trial};
 
 use super::CmdResult;
-use crate::sidecar::{self, PieceRecord, PointRecord, Sidecar};
+use mocap_model::sidecar::{self, PieceRecord, PointRecord, Sidecar};
 
 /// Apply label corrections (a fixes JSON downloaded from the report page) to a labelled
 /// trial, and write the corrected trial with its sidecar.

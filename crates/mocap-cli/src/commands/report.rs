@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use mocap_io::{atomic_write, is_generic_label, read_trial, same_file, Trial};
 
 use super::CmdResult;
-use crate::sidecar::{self, PieceRecord, PointRecord, Sidecar};
+use mocap_model::sidecar::{self, PieceRecord, PointRecord, Sidecar};
 
 /// Write a self-contained HTML report of a labelled trial: a 3D view (markers, sticks,
 /// colour by confidence, frame slider, play), corrections made in the page and

@@ -6,7 +6,7 @@
 use mocap_io::Trial;
 use serde_json::{json, Value};
 
-use crate::sidecar::PointRecord;
+use mocap_model::sidecar::PointRecord;
 
 /// Most samples (frames x points) the page embeds; longer trials are embedded every
 /// `stride` frames (about 30 MB of page at most).
@@ -190,7 +190,7 @@ pub fn data(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sidecar::PieceRecord;
+    use mocap_model::sidecar::PieceRecord;
 
     #[test]
     fn base64_matches_rfc4648() {
