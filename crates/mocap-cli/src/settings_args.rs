@@ -266,7 +266,12 @@ mod tests {
     fn set_replaces_the_dotted_keys_in_order() {
         let out = args(
             None,
-            &["rigid.spread_mm=10", "rigid.enabled=false", "rigid.policy=merge", "threads=2"],
+            &[
+                "rigid.spread_mm=10",
+                "rigid.enabled=false",
+                "rigid.policy=merge",
+                "threads=2",
+            ],
         )
         .apply(Outer::default())
         .unwrap();
@@ -304,12 +309,21 @@ mod tests {
             .apply(Outer::default())
             .unwrap_err()
             .to_string();
-        assert!(e.contains("rigid.sprad_mm") && e.contains("spread_mm"), "{e}");
-        let e = args(None, &["rigid=1"]).apply(Outer::default()).unwrap_err();
+        assert!(
+            e.contains("rigid.sprad_mm") && e.contains("spread_mm"),
+            "{e}"
+        );
+        let e = args(None, &["rigid=1"])
+            .apply(Outer::default())
+            .unwrap_err();
         assert!(e.to_string().contains("rigid.enabled"), "{e}");
-        let e = args(None, &["threads=fast"]).apply(Outer::default()).unwrap_err();
+        let e = args(None, &["threads=fast"])
+            .apply(Outer::default())
+            .unwrap_err();
         assert!(matches!(e, SettingsError::Type { .. }), "{e}");
-        let e = args(None, &["threads"]).apply(Outer::default()).unwrap_err();
+        let e = args(None, &["threads"])
+            .apply(Outer::default())
+            .unwrap_err();
         assert!(matches!(e, SettingsError::Syntax(_)), "{e}");
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("bad.json");
@@ -320,7 +334,9 @@ mod tests {
             .to_string();
         assert!(e.contains("rigid.nope") && e.contains("bad.json"), "{e}");
         let missing = dir.path().join("missing.json");
-        let e = args(Some(missing), &[]).apply(Outer::default()).unwrap_err();
+        let e = args(Some(missing), &[])
+            .apply(Outer::default())
+            .unwrap_err();
         assert!(e.to_string().contains("missing.json"), "{e}");
     }
 }

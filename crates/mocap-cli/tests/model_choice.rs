@@ -32,7 +32,13 @@ fn unlabelled_trials_of_each_built_in_set_get_their_own_model() {
                 "--frames",
                 "300",
             ])
-            .args(["--seed", &(70 + k).to_string(), "--set", "layout=tracker", "-o"])
+            .args([
+                "--seed",
+                &(70 + k).to_string(),
+                "--set",
+                "layout=tracker",
+                "-o",
+            ])
             .arg(&trial)
             .output()
             .unwrap();
