@@ -31,6 +31,9 @@ about 3 GB).\n\nExamples:\n  mocap-label train --markerset plug-in-gait --out mo
 mocap-label train --markerset my-set.xml --out models/mine --trials labelled/ --synthetic 100 --epochs 6\n  \
 mocap-label train --markerset ior-full --out models/ior --set step=80 --set preset=thesis\n  \
 mocap-label train --markerset ior-full --out models/ior --resume\n\n\
+The own height and the direction of motion are in the features by default with the body, \
+upright and local variants (--no-own-height, --no-facing leave them out); the relative and \
+absolute variants never have them.\n\n\
 Settings (--set KEY=VALUE, --settings FILE): tasks (the synthetic task mix), frames, rates, \
 step (of the training windows), preset (fast, thesis), seed, threads (torch)."
 )]
@@ -56,9 +59,6 @@ pub struct Args {
     /// the own height, on the real Plug-in Gait trials (README, "Built-in models").
     #[arg(long, value_enum, default_value = "local")]
     variant: VariantArg,
-    /// The own height and the direction of motion are in the features by default with
-    /// the body, upright and local variants (`--no-own-height`, `--no-facing` leave them
-    /// out); the relative and absolute variants never have them.
     #[command(flatten)]
     own_block: OwnBlockArgs,
     /// Continue: keep generated data and resume training from the last checkpoint.
