@@ -16,14 +16,14 @@
 //!
 //! | index | value |
 //! |---|---|
-//! | own block (relative, body: 2 values) | `[|v_m|, |a_m|]` |
-//! | own block (body with `own_height`: 3 values) | `[h_m, |v_m|, |a_m|]` |
-//! | own block (body with `own_height` and `facing`: 5 values) | `[h_m, g_f, g_l, |v_m|, |a_m|]` |
+//! | own block (relative, body, upright, local: 2 values) | `[|v_m|, |a_m|]` |
+//! | own block (body, upright, local with `own_height`: 3 values) | `[h_m, |v_m|, |a_m|]` |
+//! | own block (the same with `own_height` and `facing`: 5 values) | `[h_m, g_f, g_l, |v_m|, |a_m|]` |
 //! | own block (absolute: 5 values) | `[x_m, y_m, z_m, |v_m|, |a_m|]` (lab frame) |
 //! | then for k = 0..K, 6 values each | `[c0, c1, c2, |v_k|, |a_k|, vis_k]` |
 //!
 //! so F = 2 + 6K (relative, body), 3 + 6K (body with `own_height`), 5 + 6K (absolute,
-//! or body with both); `facing` without `own_height` gives `[g_f, g_l, |v_m|, |a_m|]`.
+//! or body with both; upright and local count as body here); `facing` without `own_height` gives `[g_f, g_l, |v_m|, |a_m|]`.
 //! The default (relative, K = 10) has F = 62. `h_m` is the marker's height above the
 //! trial's floor level ([`body::BodyFrame::floor`]) in metres, unscaled, 0 where the
 //! marker is missing. `(g_f, g_l)` is the window's mean direction faced
@@ -33,9 +33,10 @@
 //! Neighbour k's `c` is:
 //! - relative: `p_k - p_m` in lab axes;
 //! - body: `p_k - p_m` in the window's body frame (forward, left, up; see [`body`]);
-//!   with `local_heading` ("local" variant) forward is instead the horizontal direction
-//!   from m to its K neighbours' centroid over the window (`FeatureConfig::local_heading`),
-//!   so the window does not depend on where the subject faces;
+//! - upright: the same with the lab's horizontal axes (no heading from the motion);
+//! - local: the same with forward the horizontal direction from m to its K neighbours'
+//!   centroid over the window ([`Variant::Local`]), so the window does not depend on
+//!   where the subject faces;
 //! - absolute: `p_k` in lab axes.
 //!
 //! Units: positions in metres (converted from the trial's units), `|v|` and `|a|` are the
@@ -91,7 +92,7 @@ pub mod preprocess;
 pub mod reorder;
 pub mod windows;
 
-pub use config::{FeatureConfig, FilterConfig, Scales, Variant, Vertical, UPRIGHT_HEADING_SPEED};
+pub use config::{FeatureConfig, FilterConfig, Scales, Variant, Vertical};
 pub use export::{export, ExportOptions, ExportSummary, FileSource, MemorySource, TrialSource};
 pub use features::{compute_array, FeatureExtractor, ScaleAccumulator};
 pub use pieces::{find_pieces, split_pieces, split_pieces_with_gap, Piece};
@@ -100,34 +101,58 @@ pub use reorder::{model_output_points, reorder, without_points, Reordered};
 pub use windows::{labelling_windows, windows, Window};
 
 /// Everything that can go wrong in this crate.
-#[derive(Debug, thiserror::Error)]
+///
+/// The message ([`std::fmt::Display`]) is whole: it includes the message of the cause a
+/// variant carries, so [`std::error::Error::source`] returns `None` and a reporter that
+/// walks the cause chain prints each cause once. The typed cause stays in the variant.
+#[derive(Debug)]
 #[non_exhaustive]
 pub enum Error {
     /// An invalid setting.
-    #[error("invalid feature configuration: {0}")]
     Config(String),
     /// A buffer or array of the wrong size.
-    #[error("shape mismatch: {0}")]
     Shape(String),
     /// A window outside its trial.
-    #[error("bad window: {0}")]
     Window(String),
-    /// Reading a trial failed.
-    #[error(transparent)]
-    Trial(#[from] mocap_io::Error),
+    /// Reading a trial failed (its message names the file).
+    Trial(mocap_io::Error),
     /// Writing an export failed.
-    #[error("{path}: {source}")]
     Io {
         /// The file or folder concerned.
         path: std::path::PathBuf,
         /// The I/O error.
-        #[source]
         source: std::io::Error,
     },
     /// A JSON (de)serialisation failed.
-    #[error("JSON: {0}")]
-    Json(#[from] serde_json::Error),
+    Json(serde_json::Error),
     /// Nothing to export.
-    #[error("{0}")]
     Empty(String),
+}
+
+impl std::fmt::Display for Error {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Error::Config(what) => write!(f, "invalid feature configuration: {what}"),
+            Error::Shape(what) => write!(f, "shape mismatch: {what}"),
+            Error::Window(what) => write!(f, "bad window: {what}"),
+            Error::Trial(e) => write!(f, "{e}"),
+            Error::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            Error::Json(e) => write!(f, "JSON: {e}"),
+            Error::Empty(what) => write!(f, "{what}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<mocap_io::Error> for Error {
+    fn from(e: mocap_io::Error) -> Self {
+        Error::Trial(e)
+    }
+}
+
+impl From<serde_json::Error> for Error {
+    fn from(e: serde_json::Error) -> Self {
+        Error::Json(e)
+    }
 }

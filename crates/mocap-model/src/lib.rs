@@ -46,8 +46,10 @@ mod labeler;
 mod labelled_trial;
 pub mod meta;
 mod model;
+pub mod resolve;
 pub mod select;
 pub mod settings;
+pub mod sidecar;
 pub mod weights;
 
 pub use adaptive::AdaptiveSettings;
@@ -57,4 +59,5 @@ pub use labeler::{Labeler, Labelled, PieceLabel, Timings};
 pub use labelled_trial::LabelledTrial;
 pub use meta::{Architecture, ModelMeta};
 pub use model::{Backend, Model};
+pub use resolve::ModelChoice;
 pub use settings::{LabelSettings, SettingsError};

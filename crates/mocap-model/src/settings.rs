@@ -651,7 +651,11 @@ mod tests {
         }
         let (mut a, mut b) = (Vec::new(), Vec::new());
         keys(&serde_json::from_str(text).unwrap(), "", &mut a);
-        keys(&serde_json::to_value(LabelSettings::default()).unwrap(), "", &mut b);
+        keys(
+            &serde_json::to_value(LabelSettings::default()).unwrap(),
+            "",
+            &mut b,
+        );
         a.sort();
         b.sort();
         assert_eq!(a, b);

@@ -41,9 +41,8 @@ impl Labeler {
         let meta = model.meta();
         // The saved step is the labelling step of a shipped model, the export's step of a
         // freshly trained one (see `LabelSettings::step`).
-        let cfg: FeatureConfig = serde_json::from_value(meta.features.clone())?;
-        cfg.validate()
-            .map_err(|e| ModelError::Features(e.to_string()))?;
+        let cfg: FeatureConfig = meta.features.clone();
+        cfg.validate()?;
         if cfg.n_features() != meta.architecture.input_size {
             return Err(ModelError::Meta(format!(
                 "the feature configuration gives {} features per frame, the network takes {}",
@@ -90,8 +89,7 @@ impl Labeler {
     /// includes the read.
     pub fn label_path(&self, path: impl AsRef<std::path::Path>) -> Result<Labelled> {
         let t0 = Instant::now();
-        let trial =
-            mocap_io::read_trial(path.as_ref()).map_err(|e| ModelError::Features(e.to_string()))?;
+        let trial = mocap_io::read_trial(path.as_ref())?;
         let read_ms = ms(t0);
         let mut l = self.label_owned(trial)?;
         l.timings.read_ms = read_ms;
@@ -191,8 +189,11 @@ impl Labeler {
                 last: p.last,
             })
             .collect();
-        let tracks = Tracks::new(markers.points.view(), &column, &spans)
-            .ok_or_else(|| ModelError::Features("pieces outside their trial".into()))?;
+        let tracks = Tracks::new(markers.points.view(), &column, &spans).ok_or_else(|| {
+            ModelError::Features(mocap_features::Error::Window(
+                "pieces outside their trial".into(),
+            ))
+        })?;
         let solver = Solver {
             tracks,
             classes: Classes {

@@ -6,7 +6,7 @@ use std::time::Instant;
 use mocap_features::{FeatureExtractor, Prepared, Window};
 
 use super::{ms, Labeler, Timings};
-use crate::error::{ModelError, Result};
+use crate::error::Result;
 use crate::fused::Output;
 
 impl Labeler {
@@ -53,9 +53,7 @@ impl Labeler {
         for (ws, out) in wins.chunks(batch).zip(probs.chunks_mut(batch * c)) {
             let tf = Instant::now();
             let xs = &mut x[..ws.len() * t * f];
-            extractor
-                .compute(prepared, ws, xs)
-                .map_err(|e| ModelError::Features(e.to_string()))?;
+            extractor.compute(prepared, ws, xs)?;
             tm.features_ms += ms(tf);
             let tn = Instant::now();
             lengths.clear();
