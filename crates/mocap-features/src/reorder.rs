@@ -2,7 +2,6 @@
 
 use mocap_io::markerset::MarkerSet;
 use mocap_io::Trial;
-use ndarray::s;
 
 /// A labelled trial in marker-set order, with the trajectories the set does not know
 /// appended after the set's markers.
@@ -78,18 +77,8 @@ pub fn reorder(trial: &Trial, set: &MarkerSet) -> Reordered {
     }
     for (i, &sp) in extra.iter().enumerate() {
         let q = n_set + i;
-        out.labels[q] = trial.labels[sp].clone();
-        out.descriptions[q] = trial.descriptions.get(sp).cloned().unwrap_or_default();
         source[q] = Some(sp);
-        out.points
-            .slice_mut(s![.., q, ..])
-            .assign(&trial.points.slice(s![.., sp, ..]));
-        out.residuals
-            .slice_mut(s![.., q])
-            .assign(&trial.residuals.slice(s![.., sp]));
-        out.camera_masks
-            .slice_mut(s![.., q])
-            .assign(&trial.camera_masks.slice(s![.., sp]));
+        out.copy_point(q, trial, sp);
     }
     let substitutes = (n_set..total)
         .filter(|&q| set.substitute_of(&out.labels[q]).is_some())
@@ -231,26 +220,11 @@ pub fn without_points(trial: &Trial, drop: &[usize]) -> (Trial, Vec<usize>) {
     let keep: Vec<usize> = (0..trial.n_points())
         .filter(|p| !drop.contains(p))
         .collect();
-    let nf = trial.frames();
-    let mut out = Trial::new(nf, keep.len(), trial.rate);
-    out.units = trial.units.clone();
+    let mut out = trial.select_points(&keep);
     out.first_frame = trial.first_frame;
     out.analog = trial.analog.clone();
     out.events = trial.events.clone();
     out.parameters = trial.parameters.clone();
-    for (i, &p) in keep.iter().enumerate() {
-        out.labels[i] = trial.labels[p].clone();
-        out.descriptions[i] = trial.descriptions.get(p).cloned().unwrap_or_default();
-        out.points
-            .slice_mut(s![.., i, ..])
-            .assign(&trial.points.slice(s![.., p, ..]));
-        out.residuals
-            .slice_mut(s![.., i])
-            .assign(&trial.residuals.slice(s![.., p]));
-        out.camera_masks
-            .slice_mut(s![.., i])
-            .assign(&trial.camera_masks.slice(s![.., p]));
-    }
     (out, keep)
 }
 

@@ -142,6 +142,38 @@ impl Trial {
         self.points.shape()[0]
     }
 
+    /// Makes point `to` of this trial a copy of point `from` of `src` (samples,
+    /// residuals, camera masks, label and description). Nothing happens when either
+    /// index is out of range or the trials' frame counts differ.
+    pub fn copy_point(&mut self, to: usize, src: &Trial, from: usize) {
+        if to >= self.n_points() || from >= src.n_points() || self.frames() != src.frames() {
+            return;
+        }
+        self.labels[to] = src.labels.get(from).cloned().unwrap_or_default();
+        self.descriptions[to] = src.descriptions.get(from).cloned().unwrap_or_default();
+        self.points
+            .slice_mut(ndarray::s![.., to, ..])
+            .assign(&src.points.slice(ndarray::s![.., from, ..]));
+        self.residuals
+            .slice_mut(ndarray::s![.., to])
+            .assign(&src.residuals.slice(ndarray::s![.., from]));
+        self.camera_masks
+            .slice_mut(ndarray::s![.., to])
+            .assign(&src.camera_masks.slice(ndarray::s![.., from]));
+    }
+
+    /// The points `which` of this trial, in that order (samples, residuals, camera masks,
+    /// labels and descriptions), with its units and rate; nothing else (no analog data,
+    /// events or parameters, first frame 1). Indices out of range give empty points.
+    pub fn select_points(&self, which: &[usize]) -> Trial {
+        let mut out = Trial::new(self.frames(), which.len(), self.rate);
+        out.units = self.units.clone();
+        for (i, &p) in which.iter().enumerate() {
+            out.copy_point(i, self, p);
+        }
+        out
+    }
+
     /// Number of points (trajectories).
     pub fn n_points(&self) -> usize {
         self.points.shape()[1]

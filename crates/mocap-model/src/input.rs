@@ -11,7 +11,7 @@ use std::borrow::Cow;
 
 use mocap_features::Piece;
 use mocap_io::Trial;
-use ndarray::{s, Array2, Array3};
+use ndarray::{Array2, Array3};
 
 /// An input trial split for labelling.
 #[derive(Debug, Clone)]
@@ -56,13 +56,13 @@ pub(crate) fn split(trial: Cow<'_, Trial>, outputs: &[usize]) -> Parts {
             (t, rest)
         }
         t => {
-            let mut rest = columns(&t, outputs);
+            let mut rest = Trial::select_points(&t, outputs);
             rest.first_frame = t.first_frame;
             rest.analog = t.analog.clone();
             rest.events = t.events.clone();
             rest.parameters = t.parameters.clone();
             rest.extra = t.extra.clone();
-            (columns(&t, &kept), rest)
+            (Trial::select_points(&t, &kept), rest)
         }
     };
     tracks.hide_coded_gaps();
@@ -72,27 +72,6 @@ pub(crate) fn split(trial: Cow<'_, Trial>, outputs: &[usize]) -> Parts {
         rest,
         prefix,
     }
-}
-
-/// The points `which` of `trial` (samples, residuals, camera masks, labels and
-/// descriptions), with its units and rate; nothing else.
-fn columns(trial: &Trial, which: &[usize]) -> Trial {
-    let mut out = Trial::new(trial.frames(), which.len(), trial.rate);
-    out.units = trial.units.clone();
-    for (i, &p) in which.iter().enumerate() {
-        out.labels[i] = trial.labels.get(p).cloned().unwrap_or_default();
-        out.descriptions[i] = trial.descriptions.get(p).cloned().unwrap_or_default();
-        out.points
-            .slice_mut(s![.., i, ..])
-            .assign(&trial.points.slice(s![.., p, ..]));
-        out.residuals
-            .slice_mut(s![.., i])
-            .assign(&trial.residuals.slice(s![.., p]));
-        out.camera_masks
-            .slice_mut(s![.., i])
-            .assign(&trial.camera_masks.slice(s![.., p]));
-    }
-    out
 }
 
 /// Where the pieces of each column are: pieces come grouped by column (their `source`

@@ -12,9 +12,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::assign::links::MAX_NEIGHBOURS;
-use crate::assign::{
-    AssignSettings, GhostPolicy, LinkThresholds, RigidThresholds, SideThresholds, Sides,
-};
+use crate::assign::{AssignSettings, GhostPolicy, LinkThresholds, RigidThresholds, Sides};
 use crate::model::Backend;
 
 /// Why a setting was refused: the dotted key, the value and the range it must be in.
@@ -521,40 +519,18 @@ impl LabelSettings {
             max_rounds: a.max_rounds,
             ghost_distance: mm(a.ghost_distance_mm),
             ghost_policy: a.ghost_policy,
-            sides: SideThresholds {
-                enabled: d.enabled,
-                min_mirror_prob: d.min_mirror_prob,
-                min_frames: d.min_frames,
-                min_share: d.min_share,
-                min_cos: d.min_cos,
-                min_support: d.min_support,
-                passes: d.passes,
-            },
+            sides: *d,
             links: LinkThresholds {
+                settings: *l,
                 max_gap: l.max_gap_s * rate,
                 distance: mm(l.distance_mm),
-                min_confidence: l.min_confidence,
-                neighbours: l.neighbours,
-                ambiguity: l.ambiguity,
-                rounds: l.rounds,
             },
             rigid: RigidThresholds {
-                enabled: r.enabled,
+                settings: *r,
                 spread: mm(r.spread_mm),
                 tolerance: mm(r.tolerance_mm),
                 near: r.ghost_tolerances * mm(r.tolerance_mm),
                 max_distance: mm(r.max_distance_mm),
-                quartile_spread: r.quartile_spread,
-                rounds: r.rounds,
-                min_pair_samples: r.min_pair_samples,
-                pair_frames: r.pair_frames,
-                samples: r.samples,
-                min_checks: r.min_checks,
-                reject_fit: r.reject_fit,
-                accept_fit: r.accept_fit,
-                fit_margin: r.fit_margin,
-                min_prob: r.min_prob,
-                min_frames: r.min_frames,
             },
         };
         Resolved {

@@ -11,23 +11,25 @@
 //!   there: so a ghost of a labelled marker never takes that marker's label);
 //! - a piece with the label ends at most `max_gap` frames before it starts (or starts at
 //!   most `max_gap` frames after it ends);
-//! - where the marker went during the gap is predicted from its [`LinkThresholds::neighbours`] nearest
+//! - where the marker went during the gap is predicted from its [`LinkSettings::neighbours`] nearest
 //!   labelled markers (they move with the same body segment, mostly): the known end plus
 //!   their mean displacement over the gap, or the known end's own velocity when no
 //!   labelled neighbour spans the gap; the piece's end must be within `distance` of
 //!   that prediction;
 //! - a piece that matches two labels takes the nearer only when the other is at least
-//!   twice as far ([`LinkThresholds::ambiguity`]), and of two overlapping pieces that match one label (a
+//!   twice as far ([`LinkSettings::ambiguity`]), and of two overlapping pieces that match one label (a
 //!   marker and its ghost) the nearer takes it only when the other is at least twice as
 //!   far; otherwise they stay unlabelled.
 //!
 //! Links are made nearest first; a linked piece can be linked to in turn, for up to
-//! [`LinkThresholds::rounds`] rounds.
+//! [`LinkSettings::rounds`] rounds.
 
 use super::{dist, pieces_by_label, LinkThresholds, Span, Tracks};
+#[cfg(doc)]
+use crate::settings::LinkSettings;
 
 /// The most labelled neighbours a prediction uses, whatever
-/// [`LinkThresholds::neighbours`] says (they are kept on the stack).
+/// [`LinkSettings::neighbours`] says (they are kept on the stack).
 pub const MAX_NEIGHBOURS: usize = 16;
 
 /// The point of label `l` at frame `f` (from any of its pieces).
@@ -136,7 +138,7 @@ pub fn link(
     let max_gap = t.max_gap.floor() as usize;
     let n = spans.len().min(label.len());
     let mut matches: Vec<(f64, usize, usize)> = Vec::new();
-    for _ in 0..t.rounds {
+    for _ in 0..t.settings.rounds {
         let groups = pieces_by_label(label, spans, n_labels);
         let mut found: Vec<(f64, usize, usize, usize)> = Vec::new();
         for b in 0..n {
@@ -158,19 +160,33 @@ pub fn link(
                     .filter(|&&p| spans[p].first > sb.last)
                     .min_by_key(|&&p| spans[p].first);
                 let mut best = (f64::INFINITY, usize::MAX);
-                if let Some(&a) = before.filter(|&&a| trust[a] >= t.min_confidence) {
+                if let Some(&a) = before.filter(|&&a| trust[a] >= t.settings.min_confidence) {
                     if sb.first - spans[a].last - 1 <= max_gap {
-                        let pred =
-                            predict(tracks, &groups, l, a, spans[a].last, sb.first, t.neighbours);
+                        let pred = predict(
+                            tracks,
+                            &groups,
+                            l,
+                            a,
+                            spans[a].last,
+                            sb.first,
+                            t.settings.neighbours,
+                        );
                         if let (Some(p), Some(q)) = (pred, tracks.get(sb.first, b)) {
                             best = (dist(p, q), a);
                         }
                     }
                 }
-                if let Some(&c) = after.filter(|&&c| trust[c] >= t.min_confidence) {
+                if let Some(&c) = after.filter(|&&c| trust[c] >= t.settings.min_confidence) {
                     if spans[c].first - sb.last - 1 <= max_gap {
-                        let pred =
-                            predict(tracks, &groups, l, c, spans[c].first, sb.last, t.neighbours);
+                        let pred = predict(
+                            tracks,
+                            &groups,
+                            l,
+                            c,
+                            spans[c].first,
+                            sb.last,
+                            t.settings.neighbours,
+                        );
                         if let (Some(p), Some(q)) = (pred, tracks.get(sb.last, b)) {
                             let d = dist(p, q);
                             if d < best.0 {
@@ -179,7 +195,7 @@ pub fn link(
                         }
                     }
                 }
-                if best.0 < t.distance * t.ambiguity {
+                if best.0 < t.distance * t.settings.ambiguity {
                     matches.push((best.0, l, best.1));
                 }
             }
@@ -187,7 +203,9 @@ pub fn link(
             let Some(&(d, l, src)) = matches.first() else {
                 continue;
             };
-            let clear = matches.get(1).is_none_or(|m| m.0 >= t.ambiguity * d);
+            let clear = matches
+                .get(1)
+                .is_none_or(|m| m.0 >= t.settings.ambiguity * d);
             if d < t.distance && clear {
                 found.push((d, b, l, src));
             }
@@ -203,7 +221,7 @@ pub fn link(
             for i in start..end {
                 let (d, b, _, _) = found[i];
                 contested[i] = found[start..end].iter().any(|&(d2, b2, _, _)| {
-                    b2 != b && spans[b].overlaps(&spans[b2]) && d2 < t.ambiguity * d
+                    b2 != b && spans[b].overlaps(&spans[b2]) && d2 < t.settings.ambiguity * d
                 });
             }
             start = end;
@@ -295,7 +313,6 @@ mod tests {
         LinkThresholds {
             max_gap: gap,
             distance: 25.0,
-            min_confidence: 0.5,
             ..AssignSettings::default().links
         }
     }

@@ -35,7 +35,7 @@ mod types;
 pub use coverage::Coverage;
 pub use join::{join, join_tracks, JoinFrames, Joined, JoinedSample};
 pub use segments::Segments;
-pub use settings::{AssignSettings, GhostPolicy, LinkThresholds, RigidThresholds, SideThresholds};
+pub use settings::{AssignSettings, GhostPolicy, LinkThresholds, RigidThresholds};
 pub use sides::Sides;
 pub use solve::Choice;
 pub use tracks::Tracks;
@@ -160,12 +160,12 @@ pub fn assign_tracks(
         &s.links,
     );
     let mut rigid = rigid::RigidChanges::default();
-    if s.rigid.enabled {
+    if s.rigid.settings.enabled {
         let segs = &fa.segments;
         let thresholds = s.rigid;
         let before = st.label.clone();
         // Each round learns the distances again from the labels the last one left.
-        for _ in 0..thresholds.rounds {
+        for _ in 0..thresholds.settings.rounds {
             let changes = rigid::check(
                 &tracks,
                 &mut st.label,

@@ -9,23 +9,23 @@
 //! uses them, as labelling skeletons in tracking software do, but with no template:
 //!
 //! 1. **Distances.** For every pair of labels seen together in at least
-//!    [`RigidThresholds::min_pair_samples`] of [`RigidThresholds::pair_frames`] sampled frames, the median distance and the
+//!    [`RigidSettings::min_pair_samples`] of [`RigidSettings::pair_frames`] sampled frames, the median distance and the
 //!    spread (median absolute deviation x 1.4826). Pairs at most `max_distance` apart whose
 //!    spread is at most `spread`, and whose third quartile of deviation is at most
-//!    [`RigidThresholds::quartile_spread`] x `spread`, are *rigid*; each label's rigid partners are its
+//!    [`RigidSettings::quartile_spread`] x `spread`, are *rigid*; each label's rigid partners are its
 //!    checks.
 //! 2. **Fit.** A piece fits a label at a sampled frame and partner when its distance to
 //!    the partner's piece there is within `max(rigid_tolerance, 3 x spread)` of the
-//!    median. Its fit is the share of such checks that pass (at most [`RigidThresholds::samples`] frames of
+//!    median. Its fit is the share of such checks that pass (at most [`RigidSettings::samples`] frames of
 //!    the piece are sampled, evenly).
-//! 3. **Verify.** A labelled piece with at least [`RigidThresholds::min_checks`] checks and a fit below
-//!    [`RigidThresholds::reject_fit`] loses its label (all such pieces at once, before anything is
+//! 3. **Verify.** A labelled piece with at least [`RigidSettings::min_checks`] checks and a fit below
+//!    [`RigidSettings::reject_fit`] loses its label (all such pieces at once, before anything is
 //!    relabelled).
-//! 4. **Relabel.** Unlabelled pieces of at least [`RigidThresholds::min_frames`] frames, longest first,
-//!    take a label that is free over all their frames, has at least [`RigidThresholds::min_checks`] checks
-//!    and a fit of at least [`RigidThresholds::accept_fit`], and that the network gave a mean probability
-//!    of at least [`RigidThresholds::min_prob`]. Of several, the one the network found most probable among
-//!    those whose fit is within [`RigidThresholds::fit_margin`] of the best. A piece that follows an
+//! 4. **Relabel.** Unlabelled pieces of at least [`RigidSettings::min_frames`] frames, longest first,
+//!    take a label that is free over all their frames, has at least [`RigidSettings::min_checks`] checks
+//!    and a fit of at least [`RigidSettings::accept_fit`], and that the network gave a mean probability
+//!    of at least [`RigidSettings::min_prob`]. Of several, the one the network found most probable among
+//!    those whose fit is within [`RigidSettings::fit_margin`] of the best. A piece that follows an
 //!    overlapping labelled (or longer) piece closely is its ghost and is skipped. A
 //!    relabelled piece's
 //!    confidence is the network's mean probability of its new label.
@@ -33,7 +33,7 @@
 //! The distances are learned from the labels as the earlier steps left them; one wrong
 //! piece of a label is outvoted by the median of the right ones. A label the network got
 //! wrong for most of the trial has no rigid partners and is left as it is. The caller
-//! ([`crate::assign::assign_with_sides`]) runs the step up to [`RigidThresholds::rounds`] times, linking
+//! ([`crate::assign::assign_with_sides`]) runs the step up to [`RigidSettings::rounds`] times, linking
 //! (step 7) after each, so the second round learns from the first's corrections.
 //!
 //! Measured on the five real Plug-in Gait trials with `mocap-label eval --occlude 5
@@ -42,6 +42,8 @@
 
 pub use super::RigidThresholds;
 use super::{dist, mean_distance, Span, Tracks};
+#[cfg(doc)]
+use crate::settings::RigidSettings;
 
 const NONE: u32 = u32::MAX;
 
@@ -119,7 +121,7 @@ fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Par
     // Every label's point at the sampled frames (NaN where none), then each pair's
     // distances in one flat buffer: no allocation per frame or pair.
     let frames: Vec<usize> = if occ.frames > 0 {
-        sampled(0, occ.frames - 1, t.pair_frames).collect()
+        sampled(0, occ.frames - 1, t.settings.pair_frames).collect()
     } else {
         Vec::new()
     };
@@ -145,7 +147,7 @@ fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Par
                     d.push(dd);
                 }
             }
-            if d.len() < t.min_pair_samples {
+            if d.len() < t.settings.min_pair_samples {
                 continue;
             }
             let m = median(&mut d);
@@ -158,7 +160,7 @@ fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Par
             let spread = median(&mut d) as f64 * 1.4826;
             let k = d.len() * 3 / 4;
             let (_, q3, _) = d.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
-            if spread <= t.spread && (*q3 as f64) <= t.quartile_spread * t.spread {
+            if spread <= t.spread && (*q3 as f64) <= t.settings.quartile_spread * t.spread {
                 pairs.push((a, b, m, spread));
             }
         }
@@ -285,8 +287,9 @@ pub fn check(
         let Some(l) = label[p].filter(|&l| l < n_labels) else {
             continue;
         };
-        let (good, checks) = fit(tracks, &occ, &rigid[l], p, spans[p], t.samples);
-        if checks >= t.min_checks && (good as f64) < t.reject_fit * checks as f64 {
+        let (good, checks) = fit(tracks, &occ, &rigid[l], p, spans[p], t.settings.samples);
+        if checks >= t.settings.min_checks && (good as f64) < t.settings.reject_fit * checks as f64
+        {
             changes.rejected.push(p);
         }
     }
@@ -302,7 +305,7 @@ pub fn check(
 
     // Step 4: relabel, longest first.
     let mut pool: Vec<usize> = (0..n)
-        .filter(|&p| label[p].is_none() && spans[p].len() >= t.min_frames)
+        .filter(|&p| label[p].is_none() && spans[p].len() >= t.settings.min_frames)
         .collect();
     pool.sort_by(|&a, &b| spans[b].len().cmp(&spans[a].len()).then(a.cmp(&b)));
     let mut cands: Vec<(f64, f64, usize)> = Vec::with_capacity(n_labels);
@@ -317,15 +320,15 @@ pub fn check(
             }
             // Cheapest test first: the network's probability, then the frames, then the fit.
             let prob = mean_prob(p, l);
-            if prob < t.min_prob || !occ.free(spans[p], l) {
+            if prob < t.settings.min_prob || !occ.free(spans[p], l) {
                 continue;
             }
-            let (good, checks) = fit(tracks, &occ, partners, p, spans[p], t.samples);
-            if checks < t.min_checks {
+            let (good, checks) = fit(tracks, &occ, partners, p, spans[p], t.settings.samples);
+            if checks < t.settings.min_checks {
                 continue;
             }
             let f = good as f64 / checks as f64;
-            if f >= t.accept_fit {
+            if f >= t.settings.accept_fit {
                 cands.push((f, prob, l));
             }
         }
@@ -334,7 +337,7 @@ pub fn check(
         };
         let Some(&(_, prob, l)) = cands
             .iter()
-            .filter(|c| c.0 >= best - t.fit_margin)
+            .filter(|c| c.0 >= best - t.settings.fit_margin)
             .max_by(|x, y| x.1.total_cmp(&y.1).then(y.2.cmp(&x.2)))
         else {
             continue;
@@ -350,30 +353,16 @@ pub fn check(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::assign::AssignSettings;
+
+    /// The defaults, for a millimetre trial.
+    fn t() -> RigidThresholds {
+        AssignSettings::default().rigid
+    }
     use ndarray::Array3;
 
     /// A piece: its frames and where it is at each.
     type Track<'a> = (Span, &'a dyn Fn(usize) -> [f64; 3]);
-
-    /// The defaults, for a millimetre trial.
-    const T: RigidThresholds = RigidThresholds {
-        enabled: true,
-        spread: 12.0,
-        tolerance: 15.0,
-        near: 30.0,
-        max_distance: 450.0,
-        quartile_spread: 1.5,
-        rounds: 2,
-        min_pair_samples: 20,
-        pair_frames: 300,
-        samples: 40,
-        min_checks: 8,
-        reject_fit: 0.5,
-        accept_fit: 0.8,
-        fit_margin: 0.1,
-        min_prob: 0.001,
-        min_frames: 3,
-    };
 
     /// Frames x pieces x 3, NaN outside each piece's span.
     fn points(frames: usize, pieces: &[Track]) -> Array3<f32> {
@@ -452,7 +441,7 @@ mod tests {
             &mut label,
             &mut conf,
             5,
-            T,
+            t(),
             |_, l| {
                 if l == 2 {
                     0.3
@@ -497,7 +486,7 @@ mod tests {
             &mut label,
             &mut conf,
             4,
-            T,
+            t(),
             |_, _| 0.2,
         );
         assert!(ch.rejected.is_empty());
@@ -533,7 +522,7 @@ mod tests {
             &mut label,
             &mut conf,
             2,
-            T,
+            t(),
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());
@@ -555,7 +544,7 @@ mod tests {
             &mut label,
             &mut conf,
             2,
-            T,
+            t(),
             |_, _| 0.5,
         );
         assert_eq!(ch.rejected, vec![2]);
@@ -577,7 +566,7 @@ mod tests {
             &mut label,
             &mut conf,
             2,
-            T,
+            t(),
             |_, _| 0.5,
         );
         assert!(ch
@@ -591,7 +580,7 @@ mod tests {
             &mut label,
             &mut conf,
             2,
-            T,
+            t(),
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());
@@ -600,7 +589,7 @@ mod tests {
             &mut label,
             &mut conf,
             0,
-            T,
+            t(),
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());
@@ -610,7 +599,7 @@ mod tests {
             &mut label,
             &mut conf,
             2,
-            T,
+            t(),
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());
@@ -620,7 +609,7 @@ mod tests {
             &mut label[..1],
             &mut conf[..1],
             2,
-            T,
+            t(),
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());

@@ -7,6 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::settings::{LinkSettings, RigidSettings, SideSettings};
+
 /// What to do with two overlapping pieces that got the same label and follow nearly the
 /// same path (a ghost: the tracker reconstructed one marker twice).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -36,57 +38,35 @@ pub struct AssignSettings {
     pub ghost_distance: f64,
     /// What to do with ghost pairs.
     pub ghost_policy: GhostPolicy,
-    /// Step 6, the bilateral check.
-    pub sides: SideThresholds,
+    /// Step 6, the bilateral check (its half window and margin are resolved into
+    /// [`crate::assign::Sides`]).
+    pub sides: SideSettings,
     /// Step 7, links across gaps.
     pub links: LinkThresholds,
     /// Step 8, the rigid check.
     pub rigid: RigidThresholds,
 }
 
-/// Step 6 ([`crate::assign::sides`]); the half window and margin are in
-/// [`crate::assign::Sides`], with the pairs.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SideThresholds {
-    /// Whether the check runs.
-    pub enabled: bool,
-    /// See [`crate::settings::SideSettings::min_mirror_prob`].
-    pub min_mirror_prob: f64,
-    /// See [`crate::settings::SideSettings::min_frames`].
-    pub min_frames: usize,
-    /// See [`crate::settings::SideSettings::min_share`].
-    pub min_share: f64,
-    /// See [`crate::settings::SideSettings::min_cos`].
-    pub min_cos: f64,
-    /// See [`crate::settings::SideSettings::min_support`].
-    pub min_support: f64,
-    /// See [`crate::settings::SideSettings::passes`].
-    pub passes: usize,
-}
-
-/// Step 7 ([`crate::assign::links`]).
+/// Step 7 ([`crate::assign::links`]): the settings, with their lengths and times in
+/// the trial's unit and frames.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinkThresholds {
+    /// The step's settings; its counts and ratios are used as they are, its
+    /// `max_gap_s` and `distance_mm` as the two fields below.
+    pub settings: LinkSettings,
     /// The longest gap bridged, frames (below 1: no linking; default 0.5).
     pub max_gap: f64,
     /// How far a piece's end may be from the prediction, trial units (default 25).
     pub distance: f64,
-    /// See [`crate::settings::LinkSettings::min_confidence`].
-    pub min_confidence: f64,
-    /// See [`crate::settings::LinkSettings::neighbours`] (at most
-    /// [`crate::assign::links::MAX_NEIGHBOURS`] are used).
-    pub neighbours: usize,
-    /// See [`crate::settings::LinkSettings::ambiguity`].
-    pub ambiguity: f64,
-    /// See [`crate::settings::LinkSettings::rounds`].
-    pub rounds: usize,
 }
 
-/// Step 8 ([`crate::assign::rigid`]); lengths in trial units.
+/// Step 8 ([`crate::assign::rigid`]): the settings, with their lengths in the trial's
+/// unit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RigidThresholds {
-    /// Whether the check runs.
-    pub enabled: bool,
+    /// The step's settings; its counts, shares and probabilities are used as they are,
+    /// its millimetre lengths as the four fields below.
+    pub settings: RigidSettings,
     /// A pair of labels is rigid when its distance's spread is at most this (default 12).
     pub spread: f64,
     /// A check passes when the distance is within `max(tolerance, 3 x spread)` of the
@@ -97,28 +77,6 @@ pub struct RigidThresholds {
     pub near: f64,
     /// Pairs farther apart than this (median) are not checked (default 450).
     pub max_distance: f64,
-    /// See [`crate::settings::RigidSettings::quartile_spread`].
-    pub quartile_spread: f64,
-    /// See [`crate::settings::RigidSettings::rounds`].
-    pub rounds: usize,
-    /// See [`crate::settings::RigidSettings::min_pair_samples`].
-    pub min_pair_samples: usize,
-    /// See [`crate::settings::RigidSettings::pair_frames`].
-    pub pair_frames: usize,
-    /// See [`crate::settings::RigidSettings::samples`].
-    pub samples: usize,
-    /// See [`crate::settings::RigidSettings::min_checks`].
-    pub min_checks: usize,
-    /// See [`crate::settings::RigidSettings::reject_fit`].
-    pub reject_fit: f64,
-    /// See [`crate::settings::RigidSettings::accept_fit`].
-    pub accept_fit: f64,
-    /// See [`crate::settings::RigidSettings::fit_margin`].
-    pub fit_margin: f64,
-    /// See [`crate::settings::RigidSettings::min_prob`].
-    pub min_prob: f64,
-    /// See [`crate::settings::RigidSettings::min_frames`].
-    pub min_frames: usize,
 }
 
 impl Default for AssignSettings {

@@ -14,12 +14,13 @@
 //! vector points against the left direction made by the *other* pairs. Such a piece gets
 //! its probabilities mirrored (each left label's probability exchanged with its right
 //! partner's) in all its segments, which are then solved again, provided the network gave
-//! the mirrored label some probability ([`SideThresholds::min_mirror_prob`]). A whole body labelled as its
+//! the mirrored label some probability ([`SideSettings::min_mirror_prob`]). A whole body labelled as its
 //! mirror image is consistent and is not changed. Where the partner label is absent, the
 //! piece's side of the midline (the mean of the pairs' midpoints) decides, beyond
 //! [`Sides::margin`].
 
-use super::{SideThresholds, Tracks};
+use super::Tracks;
+use crate::settings::SideSettings;
 
 /// The bilateral pairs of a marker set and the smoothing of the check.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -79,7 +80,7 @@ pub(crate) fn wrong_side(
     tracks: &Tracks,
     label: &[Option<usize>],
     sides: &Sides,
-    t: &SideThresholds,
+    t: &SideSettings,
     skip: &[bool],
 ) -> Vec<usize> {
     let spans = tracks.spans();
@@ -259,16 +260,6 @@ pub(crate) fn wrong_side(
 mod tests {
     use super::*;
 
-    /// The default thresholds.
-    const T: SideThresholds = SideThresholds {
-        enabled: true,
-        min_mirror_prob: 0.05,
-        min_frames: 10,
-        min_share: 0.75,
-        min_cos: 0.25,
-        min_support: 0.5,
-        passes: 2,
-    };
     use crate::assign::Span;
     use ndarray::Array3;
 
@@ -323,70 +314,26 @@ mod tests {
         };
         let right = [Some(0), Some(1), Some(2), Some(3), Some(4), Some(5)];
         let skip = [false; 6];
-        assert!(wrong_side(
-            &Tracks::dense(pts.view(), &spans),
-            &right,
-            &sides,
-            &T,
-            &skip
-        )
-        .is_empty());
+        let tracks = Tracks::dense(pts.view(), &spans);
+        let wrong = |label: &[Option<usize>], sides: &Sides, skip: &[bool]| {
+            wrong_side(&tracks, label, sides, &SideSettings::default(), skip)
+        };
+        assert!(wrong(&right, &sides, &skip).is_empty());
         let swapped = [Some(0), Some(1), Some(2), Some(3), Some(5), Some(4)];
-        assert_eq!(
-            wrong_side(
-                &Tracks::dense(pts.view(), &spans),
-                &swapped,
-                &sides,
-                &T,
-                &skip
-            ),
-            vec![4, 5]
-        );
+        assert_eq!(wrong(&swapped, &sides, &skip), vec![4, 5]);
         let mirrored = [Some(1), Some(0), Some(3), Some(2), Some(5), Some(4)];
-        assert!(wrong_side(
-            &Tracks::dense(pts.view(), &spans),
-            &mirrored,
-            &sides,
-            &T,
-            &skip
-        )
-        .is_empty());
+        assert!(wrong(&mirrored, &sides, &skip).is_empty());
         // Skipped pieces are not reported.
         let skip = [false, false, false, false, true, false];
-        assert_eq!(
-            wrong_side(
-                &Tracks::dense(pts.view(), &spans),
-                &swapped,
-                &sides,
-                &T,
-                &skip
-            ),
-            vec![5]
-        );
+        assert_eq!(wrong(&swapped, &sides, &skip), vec![5]);
         // A right piece labelled left while the left label is nowhere: the midline says so.
         let skip = [false; 6];
         let lonely = [Some(0), Some(1), Some(2), Some(3), None, Some(4)];
-        assert_eq!(
-            wrong_side(
-                &Tracks::dense(pts.view(), &spans),
-                &lonely,
-                &sides,
-                &T,
-                &skip
-            ),
-            vec![5]
-        );
+        assert_eq!(wrong(&lonely, &sides, &skip), vec![5]);
         let no_margin = Sides {
             margin: 0.0,
             ..sides.clone()
         };
-        assert!(wrong_side(
-            &Tracks::dense(pts.view(), &spans),
-            &lonely,
-            &no_margin,
-            &T,
-            &skip
-        )
-        .is_empty());
+        assert!(wrong(&lonely, &no_margin, &skip).is_empty());
     }
 }
