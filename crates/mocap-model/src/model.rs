@@ -12,8 +12,9 @@ use crate::fused::{FusedNet, Output};
 use crate::meta::ModelMeta;
 use crate::weights::{self, HostWeights};
 
-/// Which implementation of the network to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which implementation of the network to run (`fused` or `candle` in settings).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// The fused CPU path ([`FusedNet`]); the default.
     #[default]

@@ -543,28 +543,6 @@ impl LabelSettings {
     }
 }
 
-impl Serialize for Backend {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        s.serialize_str(match self {
-            Backend::Fused => "fused",
-            Backend::Candle => "candle",
-        })
-    }
-}
-
-impl<'de> Deserialize<'de> for Backend {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        let s = String::deserialize(d)?;
-        match s.as_str() {
-            "fused" => Ok(Backend::Fused),
-            "candle" => Ok(Backend::Candle),
-            other => Err(serde::de::Error::custom(format!(
-                "unknown backend {other:?}"
-            ))),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -364,8 +364,8 @@ pub fn run(args: Args) -> CmdResult {
     // Each job labels with one network thread unless told otherwise: the jobs are the
     // parallelism.
     let mut opts = args.common.clone();
-    if opts.threads == 0 {
-        opts.threads = 1;
+    if opts.threads.is_none_or(|t| t == 0) {
+        opts.threads = Some(1);
     }
     let t0 = Instant::now();
     let rows = label_all(&jobs, &opts, args.resume, n_jobs);

@@ -47,9 +47,10 @@ pub struct LabelOptions {
     /// Pieces whose label confidence is below this stay unlabelled (0-1).
     #[arg(long, value_parser = parse_unit)]
     pub min_confidence: Option<f32>,
-    /// Threads for the network (0 = all cores).
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// Threads for the network (0 = all cores; the settings' `network.threads` when not
+    /// given, all cores by default; `batch`: one per job unless given).
+    #[arg(long)]
+    pub threads: Option<usize>,
     #[command(flatten)]
     pub tuning: SettingsArgs,
 }
@@ -60,7 +61,9 @@ impl LabelOptions {
     /// `--min-confidence` and `--threads`.
     pub fn settings_for(&self, model: &mocap_model::Model) -> Result<LabelSettings, SettingsError> {
         let mut s = self.tuning.apply(model.meta().label_settings())?;
-        s.network.threads = self.threads;
+        if let Some(t) = self.threads {
+            s.network.threads = t;
+        }
         if let Some(p) = self.min_confidence {
             s.min_confidence = p;
         }

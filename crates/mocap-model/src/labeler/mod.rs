@@ -209,14 +209,14 @@ impl Labeler {
         if let Some(mask) = &still {
             // The direction the labels so far face; then the windows of still frames
             // again with it (when there is one) and those not run yet.
-            let pairs = mocap_features::facing::bilateral_pairs(&meta.classes[..meta.n_markers()]);
+            // The model's bilateral pairs, as the side check found them by name.
+            let pairs = &resolved.sides.pairs;
             let label_at = |f: usize, col: usize| {
                 index
                     .at(col, f)
                     .and_then(|i| assignment.label.get(i).copied().flatten())
             };
-            let dir =
-                mocap_features::facing::facing_from_labels_at(&run.prepared, label_at, &pairs);
+            let dir = mocap_features::facing::facing_from_labels_at(&run.prepared, label_at, pairs);
             if let (Some(dir), Some(b)) = (dir, run.prepared.body.as_mut()) {
                 b.fill_still(dir);
             }
@@ -327,14 +327,15 @@ impl Labeler {
         let all = run.wins.len();
         let first_pass = still.map(|mask| first_pass_windows(&run.refs, mask, stride));
         if !self.settings.adaptive.enabled {
-            run.run(
-                first_pass
-                    .as_deref()
-                    .unwrap_or(&(0..all).collect::<Vec<_>>()),
-            )?;
             return Ok(match &first_pass {
-                Some(fp) => (0..all).filter(|i| fp.binary_search(i).is_err()).collect(),
-                None => Vec::new(),
+                Some(fp) => {
+                    run.run(fp)?;
+                    (0..all).filter(|i| fp.binary_search(i).is_err()).collect()
+                }
+                None => {
+                    run.run(&(0..all).collect::<Vec<_>>())?;
+                    Vec::new()
+                }
             });
         }
         let sparse = adaptive::sparse_windows(
