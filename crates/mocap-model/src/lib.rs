@@ -38,6 +38,7 @@ pub mod activations;
 pub mod adaptive;
 pub mod assign;
 pub mod builtin;
+pub mod calibration;
 pub mod candle_net;
 mod error;
 pub mod fused;

@@ -56,6 +56,10 @@ pub struct ModelMeta {
     /// files and in the built-in models, which use the defaults).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settings: Option<crate::LabelSettings>,
+    /// The calibration of its piece confidences ([`crate::calibration`]; absent in older
+    /// files, whose confidences are vote shares).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<crate::calibration::Calibration>,
 }
 
 impl ModelMeta {
@@ -102,6 +106,9 @@ impl ModelMeta {
         }
         if let Some(s) = &self.settings {
             s.check()?;
+        }
+        if let Some(c) = &self.calibration {
+            c.check().map_err(|e| ModelError::Meta(e.to_string()))?;
         }
         Ok(())
     }

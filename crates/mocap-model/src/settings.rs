@@ -36,6 +36,9 @@ pub struct LabelSettings {
     /// Pieces whose label has a confidence below this are left unlabelled, in the pieces,
     /// the assignment and the labelled trial alike (0, the default, keeps every label).
     pub min_confidence: f32,
+    /// Report calibrated confidences ([`crate::calibration`]) when the model carries a
+    /// calibration (default on); off, a piece's confidence is its label's vote share.
+    pub calibrated: bool,
     /// How the network runs.
     pub network: NetworkSettings,
     /// Where the labelling windows start.
@@ -242,6 +245,7 @@ impl Default for LabelSettings {
     fn default() -> Self {
         LabelSettings {
             min_confidence: 0.0,
+            calibrated: true,
             network: NetworkSettings::default(),
             windows: WindowSettings::default(),
             adaptive: AdaptiveSettings::default(),

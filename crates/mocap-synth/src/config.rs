@@ -277,6 +277,13 @@ pub struct ExtraneousConfig {
     /// Plug-in Gait names, so other sets get none). They move with the body and are
     /// extraneous points, as real trials' MT5, KAD or cluster markers are.
     pub body_markers_prob: f64,
+    /// Most recipes of such markers a trial wears (drawn uniformly from 1 to this; up
+    /// to 7 they are different recipes, beyond each of the 7 may repeat up to three
+    /// times, a cluster on one segment; at most 21; default 3).
+    pub body_markers_max: usize,
+    /// Probability that a recipe is worn on both sides rather than one (default 0; the
+    /// fifth metatarsal is always on both).
+    pub body_markers_both_sides: f64,
 }
 
 impl Default for ExtraneousConfig {
@@ -288,6 +295,8 @@ impl Default for ExtraneousConfig {
             second_person_markers: [3, 10],
             reflections_max: 2,
             body_markers_prob: 0.3,
+            body_markers_max: 3,
+            body_markers_both_sides: 0.0,
         }
     }
 }
@@ -477,6 +486,20 @@ impl SynthConfig {
         }
         if self.extraneous.second_person_markers[0] > self.extraneous.second_person_markers[1] {
             return bad("extraneous.second_person_markers range reversed".into());
+        }
+        for (n, v) in [
+            (
+                "extraneous.body_markers_prob",
+                self.extraneous.body_markers_prob,
+            ),
+            (
+                "extraneous.body_markers_both_sides",
+                self.extraneous.body_markers_both_sides,
+            ),
+        ] {
+            if !(0.0..=1.0).contains(&v) {
+                return bad(format!("{n} = {v} (a probability, 0-1)"));
+            }
         }
         Ok(())
     }

@@ -46,6 +46,7 @@ pub fn random_model(arch: Architecture, features: serde_json::Value, seed: u64) 
         features,
         training: serde_json::Value::Null,
         settings: None,
+        calibration: None,
     };
     let k = 1.0 / (arch.hidden as f64).sqrt();
     let mut ts = HashMap::new();

@@ -51,6 +51,23 @@ pub struct Args {
     /// per-label accuracy, confused pairs, reliability diagram, per-trial table).
     #[arg(long, value_name = "FILE")]
     html: Option<PathBuf>,
+    /// Also write every scored piece as one JSON line (file, frames, label or null, truth, right,
+    /// confidence and the calibration's evidence): the input of `mocap-label calibrate`.
+    #[arg(long, value_name = "FILE")]
+    pieces: Option<PathBuf>,
+}
+
+/// One scored piece (a line of `--pieces`).
+#[derive(Serialize)]
+struct PieceLine<'a> {
+    file: &'a str,
+    first: usize,
+    last: usize,
+    label: Option<&'a str>,
+    truth: Option<&'a str>,
+    correct: bool,
+    confidence: f32,
+    evidence: mocap_model::calibration::Evidence,
 }
 
 /// One truth file's figures (`per_file` in the JSON).
@@ -112,11 +129,12 @@ pub fn run(args: Args) -> CmdResult {
     if files.is_empty() {
         return Err("no trial files found in --truth".into());
     }
-    if let Some(out) = &args.html {
+    for out in args.html.iter().chain(&args.pieces) {
         if files.iter().any(|f| same_file(f, out)) {
             return Err(format!("refusing to overwrite the input file {}", out.display()).into());
         }
     }
+    let mut piece_lines = String::new();
     let mut labeler: Option<Labeler> = None;
     let mut acc: Option<Accumulator> = None;
     let mut per_task: BTreeMap<String, Accumulator> = BTreeMap::new();
@@ -170,7 +188,7 @@ pub fn run(args: Args) -> CmdResult {
             network.label_ms += t.preprocess_ms + t.features_ms + t.network_ms + t.assignment_ms;
             let mut truth = Vec::with_capacity(labelled.pieces.len());
             let mut pred = Vec::with_capacity(labelled.pieces.len());
-            for p in &labelled.pieces {
+            for (i, p) in labelled.pieces.iter().enumerate() {
                 let Some(t) = case.truth.get(p.source) else {
                     continue;
                 };
@@ -184,6 +202,22 @@ pub fn run(args: Args) -> CmdResult {
                     class: p.label,
                     confidence: p.confidence,
                 });
+                if args.pieces.is_some() {
+                    let names = &labelled.labels;
+                    let truth_name = t.class.and_then(|c| names.get(c)).map(String::as_str);
+                    let line = PieceLine {
+                        file: &row.path,
+                        first: p.first,
+                        last: p.last,
+                        label: p.name.as_deref(),
+                        truth: truth_name,
+                        correct: t.class.is_some() && t.class == p.label,
+                        confidence: p.confidence,
+                        evidence: labelled.assignment.evidence[i],
+                    };
+                    piece_lines.push_str(&serde_json::to_string(&line)?);
+                    piece_lines.push('\n');
+                }
             }
             Ok((
                 lab.model().meta().classes[..set.len()].to_vec(),
@@ -261,6 +295,10 @@ pub fn run(args: Args) -> CmdResult {
     if let Some(out) = &args.html {
         let page = super::eval_html::page(&report);
         atomic_write(out, page.as_bytes()).map_err(|e| e.in_file(out))?;
+        eprintln!("wrote {}", out.display());
+    }
+    if let Some(out) = &args.pieces {
+        atomic_write(out, piece_lines.as_bytes()).map_err(|e| e.in_file(out))?;
         eprintln!("wrote {}", out.display());
     }
     if args.json {

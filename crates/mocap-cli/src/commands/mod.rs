@@ -2,6 +2,7 @@
 
 pub mod analyze;
 pub mod batch;
+pub mod calibrate;
 pub mod convert;
 pub mod eval;
 pub mod eval_html;

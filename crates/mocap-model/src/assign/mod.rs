@@ -194,6 +194,25 @@ pub fn assign_tracks(
     }
     st.demoted.sort_unstable();
     st.demoted.dedup();
+    let evidence = (0..n)
+        .map(|p| match st.label[p] {
+            Some(l) => {
+                let mut rival = 0f64;
+                for c in (0..width).filter(|&c| c != l) {
+                    rival = rival.max(fa.segments.mean_prob(p, c, width));
+                }
+                crate::calibration::Evidence {
+                    vote: st.conf[p],
+                    mean_prob: fa.segments.mean_prob(p, l, width) as f32,
+                    rival_prob: rival as f32,
+                    contest: fa.segments.contest(p, l, width) as f32,
+                    duration_s: 0.0,
+                    crowding: 0.0,
+                }
+            }
+            None => crate::calibration::Evidence::default(),
+        })
+        .collect();
     // The segments' probabilities served the steps above; the result keeps the choices.
     fa.segments.probs = Vec::new();
     Assignment {
@@ -205,6 +224,7 @@ pub fn assign_tracks(
         rounds: st.rounds,
         linked,
         rigid,
+        evidence,
     }
 }
 

@@ -116,6 +116,28 @@ impl Segments {
         }
     }
 
+    /// How much other pieces want class `class` where `piece` is: the mean over `piece`'s
+    /// segments, weighted by their frames, of the highest probability of `class` among the
+    /// other pieces visible in the segment (0 where it is alone, and for no segment).
+    pub fn contest(&self, piece: usize, class: usize, width: usize) -> f64 {
+        let (mut sum, mut frames) = (0f64, 0usize);
+        for &s in &self.of_piece[piece] {
+            let (a, b) = self.range[s];
+            let best = (a..b)
+                .filter(|&e| self.piece[e] != piece)
+                .map(|e| self.probs[e * width + class])
+                .fold(0f32, f32::max);
+            let n = self.frames(s);
+            sum += best as f64 * n as f64;
+            frames += n;
+        }
+        if frames > 0 {
+            sum / frames as f64
+        } else {
+            0.0
+        }
+    }
+
     /// Exchanges `piece`'s probabilities by `map` (class `c` takes the probability of class
     /// `map[c]`) in every segment it is visible in.
     pub fn mirror_piece(&mut self, piece: usize, map: &[usize], width: usize) {

@@ -124,6 +124,10 @@ pub struct Assignment {
     pub linked: Vec<usize>,
     /// What the rigid check (step 8, [`rigid`]) changed.
     pub rigid: rigid::RigidChanges,
+    /// Per piece, the network's evidence for its final label (the default for an
+    /// unlabelled piece), for [`crate::calibration`]. `duration_s` and `crowding` are 0
+    /// here (the assignment works in frames); the [`crate::Labeler`] fills them in.
+    pub evidence: Vec<crate::calibration::Evidence>,
 }
 
 /// Mean distance between two pieces over common frames where both have data, or `None`.

@@ -36,7 +36,8 @@ pub struct PieceLabel {
     pub label: Option<usize>,
     /// Marker label, or `None`.
     pub name: Option<String>,
-    /// Vote share of the label (see [`Assignment::confidence`]).
+    /// The probability that the label is right when the model carries a calibration
+    /// ([`crate::calibration`]), else the label's vote share ([`Assignment::confidence`]).
     pub confidence: f32,
 }
 

@@ -261,11 +261,41 @@ impl Labeler {
             }
         }
 
+        // The evidence's durations, then the confidence reported: calibrated when the model
+        // has a calibration (and the settings want it), else the vote share.
+        let rate = resolved.rate;
+        let frames_of = |p: &mocap_features::Piece| (p.last + 1).saturating_sub(p.first) as f64;
+        let all: f64 = pieces.iter().map(frames_of).sum();
+        let labelled: f64 = pieces
+            .iter()
+            .zip(&assignment.label)
+            .filter(|(_, l)| l.is_some())
+            .map(|(p, _)| frames_of(p))
+            .sum();
+        let crowding = if labelled > 0.0 { all / labelled } else { 1.0 };
+        for (e, p) in assignment.evidence.iter_mut().zip(&pieces) {
+            e.duration_s = (frames_of(p) / rate) as f32;
+            e.crowding = crowding as f32;
+        }
+        let calibration = meta
+            .calibration
+            .as_ref()
+            .filter(|_| self.settings.calibrated);
+        let confidence: Vec<f32> = match calibration {
+            Some(cal) => assignment
+                .label
+                .iter()
+                .zip(&assignment.evidence)
+                .zip(&assignment.confidence)
+                .map(|((l, e), &c)| if l.is_some() { cal.probability(e) } else { c })
+                .collect(),
+            None => assignment.confidence.clone(),
+        };
         // Labels below the least confidence asked for are dropped everywhere: the pieces,
         // the assignment and so the labelled trial.
         let least = self.settings.min_confidence;
         if least > 0.0 {
-            for (l, &c) in assignment.label.iter_mut().zip(&assignment.confidence) {
+            for (l, &c) in assignment.label.iter_mut().zip(&confidence) {
                 if c < least {
                     *l = None;
                 }
@@ -281,7 +311,7 @@ impl Labeler {
                 last: p.last,
                 label: assignment.label[i],
                 name: assignment.label[i].map(|l| labels[l].clone()),
-                confidence: assignment.confidence[i],
+                confidence: confidence[i],
             })
             .collect();
         Ok(Labelled {

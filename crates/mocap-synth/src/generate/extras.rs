@@ -129,8 +129,10 @@ const BODY_MARKERS: &[(&str, &str, [f32; 2], [f32; 2])] = &[
     ("FRM", "WRA", [0.3, 0.7], [0.0, 0.0]), // forearm cluster
 ];
 
-/// With probability `body_markers_prob`, 1-3 different recipes of [`BODY_MARKERS`], each
-/// on a random side (the fifth metatarsal on both).
+/// With probability `body_markers_prob`, 1 to `body_markers_max` (default 3, at most 21)
+/// recipes of [`BODY_MARKERS`] (different ones up to 7; beyond, each recipe may repeat up
+/// to three times), each on a random side or, with probability
+/// `body_markers_both_sides`, on both (the fifth metatarsal always on both).
 pub(super) fn plan_body_markers(
     cfg: &SynthConfig,
     placed: &[Placed],
@@ -141,19 +143,33 @@ pub(super) fn plan_body_markers(
         return;
     }
     let find = |l: String| placed.iter().position(|m| m.label == l);
-    let n = rng.random_range(1..=3usize);
-    let mut chosen = [usize::MAX; 3];
+    // Beyond the 7 recipes, each may be worn up to three times (a cluster of three on
+    // one segment, each at its own place on the line).
+    const MOST: usize = 3 * BODY_MARKERS.len();
+    let most = cfg.extraneous.body_markers_max.clamp(1, MOST);
+    let pool = if most > BODY_MARKERS.len() {
+        MOST
+    } else {
+        BODY_MARKERS.len()
+    };
+    let n = rng.random_range(1..=most);
+    let mut chosen = [usize::MAX; MOST];
     for i in 0..n {
-        let mut r = rng.random_range(0..BODY_MARKERS.len());
+        let mut r = rng.random_range(0..pool);
         while chosen[..i].contains(&r) {
-            r = rng.random_range(0..BODY_MARKERS.len());
+            r = rng.random_range(0..pool);
         }
         chosen[i] = r;
+        let r = r % BODY_MARKERS.len();
         let (from, to, t, o) = BODY_MARKERS[r];
-        let sides: &[&str] = match (r, rng.random_bool(0.5)) {
-            (0, _) => &["L", "R"],
-            (_, true) => &["L"],
-            (_, false) => &["R"],
+        // (The draw for both sides is made only when asked for, so that trials
+        // generated without it stay as they were.)
+        let both = cfg.extraneous.body_markers_both_sides > 0.0
+            && rng.random_bool(cfg.extraneous.body_markers_both_sides.clamp(0.0, 1.0));
+        let sides: &[&str] = match (r, both, rng.random_bool(0.5)) {
+            (0, _, _) | (_, true, _) => &["L", "R"],
+            (_, _, true) => &["L"],
+            (_, _, false) => &["R"],
         };
         let t = rng.random_range(t[0]..=t[1]);
         let o = if o[1] > o[0] {
