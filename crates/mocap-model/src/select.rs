@@ -75,6 +75,9 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     for (i, (_, _, model)) in candidates.iter().enumerate() {
         let mut settings = LabelSettings::default();
         settings.still.refine = false;
+        // The fit weighs labels by the network's own vote shares, which it was measured
+        // with: each model's calibration maps them to probabilities in its own way.
+        settings.calibrated = false;
         let labeler = Labeler::new(model.clone(), settings)?;
         let labelled = labeler.label(&sample)?;
         scored.push((fit_score(&labelled, &sample), i));
@@ -138,7 +141,8 @@ fn fit_sample(trial: &Trial) -> Trial {
     t
 }
 
-/// How well a labelling explains its trial, in [0, 1]: the confidence-weighted share of
+/// How well a labelling explains its trial, in [0, 1]: the confidence-weighted share (vote
+/// shares, as [`choose_builtin`] labels the sample uncalibrated) of
 /// the visible marker-frames that got a label, times the share of the model's labels
 /// that were used. A model of another marker set labels fewer trajectories, or leaves
 /// labels of its set unused, or is less sure.

@@ -89,6 +89,67 @@ fn ece(rows: impl Iterator<Item = (f32, bool, f64)>) -> f64 {
         .sum()
 }
 
+/// `model_json` with `cal` as its `calibration` (replacing one there). The text is kept
+/// as it was but for that key, written last, so that a model's file changes by that key
+/// alone; when the file is not laid out so that this is possible (its calibration is not its
+/// last key), the whole object is written again.
+fn with_calibration(model_json: &str, cal: &Calibration) -> Result<String, String> {
+    let mut value: serde_json::Value =
+        serde_json::from_str(model_json).map_err(|e| e.to_string())?;
+    let Some(obj) = value.as_object_mut() else {
+        return Err("not a JSON object".into());
+    };
+    obj.remove("calibration");
+    let kept = value.clone();
+    // The file's own indentation (that of its first key), for the block too.
+    let indent: String = model_json
+        .lines()
+        .nth(1)
+        .map(|l| l.chars().take_while(|c| *c == ' ').collect())
+        .filter(|i: &String| !i.is_empty())
+        .unwrap_or_else(|| "  ".into());
+    let mut buf = Vec::new();
+    let fmt = serde_json::ser::PrettyFormatter::with_indent(indent.as_bytes());
+    serde::Serialize::serialize(
+        cal,
+        &mut serde_json::Serializer::with_formatter(&mut buf, fmt),
+    )
+    .map_err(|e| e.to_string())?;
+    let block = String::from_utf8(buf)
+        .map_err(|e| e.to_string())?
+        .replace('\n', &format!("\n{indent}"));
+    // The text before the calibration (or before the closing brace), without the comma.
+    let head = match model_json.rfind("\"calibration\"") {
+        Some(i) if obj_has_key(model_json, "calibration") => &model_json[..i],
+        _ => &model_json[..model_json.rfind('}').unwrap_or(0)],
+    };
+    let head = head.trim_end().trim_end_matches(',').trim_end();
+    let text = format!("{head},\n{indent}\"calibration\": {block}\n}}\n");
+    // Keep the text only when it says exactly that.
+    if let Ok(serde_json::Value::Object(mut got)) = serde_json::from_str::<serde_json::Value>(&text)
+    {
+        // (The block is compared as parsed, as the calibration will be read.)
+        let want: Option<serde_json::Value> = serde_json::from_str(&block).ok();
+        let ok = want.is_some()
+            && got.remove("calibration") == want
+            && serde_json::Value::Object(got) == kept;
+        if ok {
+            return Ok(text);
+        }
+    }
+    let mut value = kept;
+    value["calibration"] = serde_json::to_value(cal).map_err(|e| e.to_string())?;
+    Ok(serde_json::to_string_pretty(&value).map_err(|e| e.to_string())? + "\n")
+}
+
+/// Whether the top-level object of `json` has `key`.
+fn obj_has_key(json: &str, key: &str) -> bool {
+    serde_json::from_str::<serde_json::Value>(json)
+        .ok()
+        .and_then(|v| v.as_object().map(|o| o.contains_key(key)))
+        .unwrap_or(false)
+}
+
 /// Runs `calibrate`.
 pub fn run(args: Args) -> CmdResult {
     if args.output.is_none() && args.into.is_none() && !args.json {
@@ -155,15 +216,7 @@ pub fn run(args: Args) -> CmdResult {
         let path = dir.join("model.json");
         let text =
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        // Edited as JSON, so that keys this version does not know are kept; the result
-        // must still be a model.json this version reads.
-        let mut value: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let Some(obj) = value.as_object_mut() else {
-            return Err(format!("{}: not a JSON object", path.display()).into());
-        };
-        obj.insert("calibration".into(), serde_json::to_value(&cal)?);
-        let text = serde_json::to_string_pretty(&value)? + "\n";
+        let text = with_calibration(&text, &cal).map_err(|e| format!("{}: {e}", path.display()))?;
         ModelMeta::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         atomic_write(&path, text.as_bytes()).map_err(|e| e.in_file(&path))?;
         eprintln!("wrote the calibration into {}", path.display());
