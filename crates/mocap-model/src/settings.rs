@@ -55,6 +55,33 @@ pub struct LabelSettings {
     pub links: LinkSettings,
     /// The rigid check ([`crate::assign::rigid`]).
     pub rigid: RigidSettings,
+    /// The pass without the markers outside the set (docs/ALGORITHM.md, 10.9).
+    pub extras: ExtrasSettings,
+}
+
+/// A second pass over a trial crowded with markers outside the set: the pieces the
+/// network is sure are not markers of the set are taken out of every other piece's
+/// neighbours, and those pieces' windows run again.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExtrasSettings {
+    /// Whether the pass runs (default false; it needs a model with the unlabelled class).
+    /// Measured in docs/HISTORY.md ("Markers outside the set"): it lifts synthetic trials
+    /// crowded with 1-21 extra body markers from 0.76 to 0.91 (Plug-in Gait) and 0.89 to
+    /// 0.98 (CMU set), and leaves the other sets as they were, but on the one real crowded
+    /// lab it gains 0.01-0.02 and leaves more of its extra markers labelled.
+    pub enabled: bool,
+    /// An unlabelled piece is set aside when the network's mean probability of the
+    /// unlabelled class over its windows is at least this (default 0.5).
+    pub min_prob: f64,
+    /// The pass runs when the pieces set aside hold at least this share of the frames
+    /// of the labelled pieces (default 0.15: a trial with a few ghosts is left as it is).
+    pub min_share: f64,
+    /// Set-aside pieces shorter than this are not counted nor set aside, s (default 0.5).
+    pub min_duration_s: f64,
+    /// Most passes: each sets aside the pieces the last one left unlabelled and sure, and
+    /// runs only when it sets aside more than the last (default 1).
+    pub passes: usize,
 }
 
 /// How the network runs.
@@ -254,6 +281,19 @@ impl Default for LabelSettings {
             sides: SideSettings::default(),
             links: LinkSettings::default(),
             rigid: RigidSettings::default(),
+            extras: ExtrasSettings::default(),
+        }
+    }
+}
+
+impl Default for ExtrasSettings {
+    fn default() -> Self {
+        ExtrasSettings {
+            enabled: false,
+            min_prob: 0.5,
+            min_share: 0.15,
+            min_duration_s: 0.5,
+            passes: 1,
         }
     }
 }
@@ -498,6 +538,10 @@ impl LabelSettings {
         probability("rigid.accept_fit", r.accept_fit)?;
         probability("rigid.fit_margin", r.fit_margin)?;
         probability("rigid.min_prob", r.min_prob)?;
+        let x = &self.extras;
+        probability("extras.min_prob", x.min_prob)?;
+        non_negative("extras.min_share", x.min_share)?;
+        non_negative("extras.min_duration_s", x.min_duration_s)?;
         Ok(())
     }
 

@@ -17,6 +17,7 @@ use crate::input::{self, PieceIndex};
 use crate::model::Model;
 use crate::settings::{LabelSettings, Resolved};
 
+mod extras;
 mod labelled;
 mod network;
 mod schedule;
@@ -261,6 +262,45 @@ impl Labeler {
             }
         }
 
+        // A trial crowded with markers outside the set: the labels again without them
+        // among the neighbours.
+        if self.settings.extras.enabled && meta.unlabelled_class {
+            let piece_spans: Vec<(usize, usize)> =
+                pieces.iter().map(|p| (p.first, p.last)).collect();
+            let min_frames = (self.settings.extras.min_duration_s * resolved.rate).ceil() as usize;
+            let mut hidden = vec![false; pieces.len()];
+            for _ in 0..self.settings.extras.passes {
+                let Some(aside) = extras::set_aside(
+                    &assignment,
+                    &piece_spans,
+                    &run.refs,
+                    &run.done,
+                    &run.probs,
+                    meta.architecture.classes,
+                    meta.n_markers(),
+                    min_frames.max(1),
+                    &self.settings.extras,
+                ) else {
+                    break;
+                };
+                // Once set aside, a piece stays aside; a pass runs only for new ones.
+                let aside: Vec<bool> = aside.iter().zip(&hidden).map(|(a, h)| *a || *h).collect();
+                if aside == hidden {
+                    break;
+                }
+                extras::hide(&mut run.prepared, &aside, &column, &piece_spans);
+                hidden = aside;
+                let again: Vec<usize> = run
+                    .done
+                    .iter()
+                    .copied()
+                    .filter(|&i| !hidden.get(run.refs[i].piece).copied().unwrap_or(true))
+                    .collect();
+                run.run(&again)?;
+                drop(assignment);
+                assignment = run.solve(&solver);
+            }
+        }
         // The evidence's durations, then the confidence reported: calibrated when the model
         // has a calibration (and the settings want it), else the vote share.
         let rate = resolved.rate;

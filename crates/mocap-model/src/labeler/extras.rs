@@ -1,0 +1,145 @@
+//! The pass without the markers outside the set.
+//!
+//! Labs add markers the set does not name: thigh and shank clusters, medial knee and
+//! ankle markers, multi-segment foot markers. Each piece's features come from its nearest
+//! markers, so a crowd of such markers around a knee gives the knee's piece neighbours the
+//! network never saw in training, and labels go wrong (a Plug-in Gait trial wearing 40 of
+//! them: 0.36 of its marker-frames right). After the assignment, the unlabelled pieces the
+//! network is sure are not markers of the set are *set aside*: removed from every other
+//! piece's neighbours (their samples hidden from the features), and the windows of the
+//! other pieces run again; the assignment is then made again, with every piece.
+
+use mocap_features::Prepared;
+
+use crate::assign::{Assignment, WindowRef};
+use crate::settings::ExtrasSettings;
+
+/// Which pieces to set aside, or `None` when the trial is not crowded enough for the
+/// pass ([`ExtrasSettings`]): unlabelled pieces of at least `min_frames` frames whose
+/// mean probability of the unlabelled class `unlabelled` over their windows run so far
+/// (`done`, rows of `probs` of `classes` values) is at least `s.min_prob`, when they hold at
+/// least `s.min_share` of the labelled pieces' frames.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn set_aside(
+    assignment: &Assignment,
+    spans: &[(usize, usize)],
+    refs: &[WindowRef],
+    done: &[usize],
+    probs: &[f32],
+    classes: usize,
+    unlabelled: usize,
+    min_frames: usize,
+    s: &ExtrasSettings,
+) -> Option<Vec<bool>> {
+    let n = spans.len();
+    let mut sum = vec![0f64; n];
+    let mut count = vec![0usize; n];
+    for &i in done {
+        let p = refs[i].piece;
+        if p < n {
+            sum[p] += probs[i * classes + unlabelled] as f64;
+            count[p] += 1;
+        }
+    }
+    let frames = |p: usize| (spans[p].1 + 1).saturating_sub(spans[p].0);
+    let mut aside = vec![false; n];
+    let (mut aside_frames, mut labelled_frames) = (0usize, 0usize);
+    for p in 0..n {
+        if assignment.label[p].is_some() {
+            labelled_frames += frames(p);
+        } else if frames(p) >= min_frames && count[p] > 0 && sum[p] / count[p] as f64 >= s.min_prob
+        {
+            aside[p] = true;
+            aside_frames += frames(p);
+        }
+    }
+    (labelled_frames > 0 && aside_frames as f64 >= s.min_share * labelled_frames as f64)
+        .then_some(aside)
+}
+
+/// Hides the set-aside pieces' samples (`column[p]`, frames `spans[p]`) from the features.
+pub(super) fn hide(
+    prepared: &mut Prepared,
+    aside: &[bool],
+    column: &[usize],
+    spans: &[(usize, usize)],
+) {
+    let frames = prepared.frames();
+    for (p, _) in aside.iter().enumerate().filter(|(_, a)| **a) {
+        let c = column[p];
+        for f in spans[p].0..=spans[p].1.min(frames.saturating_sub(1)) {
+            for k in 0..3 {
+                prepared.points[[f, c, k]] = f64::NAN;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::Array3;
+
+    fn refs(of: &[usize]) -> Vec<WindowRef> {
+        of.iter()
+            .map(|&piece| WindowRef {
+                piece,
+                first: 0,
+                last: 9,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn sure_long_unlabelled_pieces_are_set_aside_when_they_crowd_the_trial() {
+        // Pieces 0-1 labelled (100 frames each); 2 unlabelled and sure it is no marker;
+        // 3 unlabelled but unsure; 4 sure but short. Classes: 2 labels + unlabelled.
+        let a = Assignment {
+            label: vec![Some(0), Some(1), None, None, None],
+            ..Assignment::default()
+        };
+        let spans = [(0, 99), (0, 99), (0, 59), (0, 99), (0, 4)];
+        let r = refs(&[0, 1, 2, 2, 3, 4]);
+        #[rustfmt::skip]
+        let probs = [
+            0.9, 0.05, 0.05,
+            0.1, 0.8, 0.1,
+            0.1, 0.1, 0.8,
+            0.2, 0.2, 0.6, // piece 2: mean 0.7
+            0.5, 0.2, 0.3, // piece 3: 0.3
+            0.0, 0.0, 1.0, // piece 4: sure, 5 frames
+        ];
+        let done: Vec<usize> = (0..6).collect();
+        let s = ExtrasSettings::default();
+        let aside = set_aside(&a, &spans, &r, &done, &probs, 3, 2, 10, &s).unwrap();
+        assert_eq!(aside, vec![false, false, true, false, false]);
+        // 60 frames set aside against 200 labelled: under a share of 0.5, no pass.
+        let strict = ExtrasSettings {
+            min_share: 0.5,
+            ..s
+        };
+        assert!(set_aside(&a, &spans, &r, &done, &probs, 3, 2, 10, &strict).is_none());
+    }
+
+    #[test]
+    fn hidden_pieces_are_missing_to_the_features_and_the_rest_is_kept() {
+        let mut prepared = Prepared {
+            points: Array3::from_elem((20, 3, 3), 1.0),
+            rate: 100.0,
+            labels: vec!["a".into(), "b".into(), "c".into()],
+            unit_scale: 0.001,
+            body: None,
+        };
+        // Piece 1 lives in column 2, frames 5-9.
+        hide(&mut prepared, &[false, true], &[0, 2], &[(0, 19), (5, 9)]);
+        for f in 0..20 {
+            assert!(prepared.pos(f, 0).is_some());
+            assert!(prepared.pos(f, 1).is_some());
+            assert_eq!(
+                prepared.pos(f, 2).is_none(),
+                (5..=9).contains(&f),
+                "frame {f}"
+            );
+        }
+    }
+}
