@@ -35,7 +35,10 @@ The own height and the direction of motion are in the features by default with t
 upright and local variants (--no-own-height, --no-facing leave them out); the relative and \
 absolute variants never have them.\n\n\
 Settings (--set KEY=VALUE, --settings FILE): tasks (the synthetic task mix), frames, rates, \
-step (of the training windows), preset (fast, thesis), seed, threads (torch)."
+step (of the training windows), preset (fast, thesis), seed, threads (torch), calibration_trials.\n\nLast, the confidence calibration (OUT/data/calibration): calibration_trials held-out synthetic \
+trials (seeds far from the training ones) are scored clean and with --occlude 5 --ghosts 3 \
+(`eval --pieces`) and `calibrate --into OUT` fits it, so that the model's confidences are \
+probabilities (README, \"Confidence\")."
 )]
 pub struct Args {
     /// Marker set: a built-in name or a file (.xml, .osim, .json).
@@ -110,6 +113,9 @@ struct TrainSettings {
     seed: u64,
     /// Torch threads (0 = all cores).
     threads: usize,
+    /// Held-out synthetic trials the confidence calibration is fitted on (0: none, the
+    /// model reports vote shares).
+    calibration_trials: usize,
 }
 
 impl Default for TrainSettings {
@@ -122,6 +128,7 @@ impl Default for TrainSettings {
             preset: Preset::Fast,
             seed: 1,
             threads: 0,
+            calibration_trials: 16,
         }
     }
 }
@@ -202,6 +209,61 @@ fn run_step(what: &str, cmd: &mut Command) -> Result<(), Box<dyn std::error::Err
         return Err(format!("{what} failed ({status})").into());
     }
     eprintln!("    {what}: {:.1} s", t.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// The calibration step: held-out synthetic trials of the set, scored by the new model
+/// (vote shares) clean and occluded, and the calibration fitted into its model.json. A
+/// fit that cannot be made (every piece right) leaves the model as it is, with a warning.
+fn calibrate(
+    exe: &Path,
+    args: &Args,
+    settings: &TrainSettings,
+    dir: &Path,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let trials = dir.join("trials");
+    // Seeds of the training trials are seed .. seed + synthetic; these are far from them.
+    let seed = settings.seed.wrapping_add(1 << 40).to_string();
+    run_step(
+        &format!("calibration trials ({})", settings.calibration_trials),
+        Command::new(exe)
+            .args(["synth", "--markerset", &args.markerset])
+            .args(["--tasks", &settings.tasks])
+            .args(["--frames", &(2 * settings.frames).to_string()])
+            .args(["--count", &settings.calibration_trials.to_string()])
+            .args(["--seed", &seed])
+            .arg("--out-dir")
+            .arg(&trials),
+    )?;
+    let mut pieces = Vec::new();
+    for (name, corrupt) in [
+        ("clean", &[][..]),
+        ("occluded", &["--occlude", "5", "--ghosts", "3"][..]),
+    ] {
+        let out = dir.join(format!("{name}.jsonl"));
+        run_step(
+            &format!("calibration scoring ({name})"),
+            Command::new(exe)
+                .arg("eval")
+                .arg("--truth")
+                .arg(&trials)
+                .arg("--model")
+                .arg(&args.out)
+                .args(["--seed", "1", "--set", "calibrated=false"])
+                .args(corrupt)
+                .arg("--pieces")
+                .arg(&out),
+        )?;
+        pieces.push(out);
+    }
+    let mut cmd = Command::new(exe);
+    cmd.arg("calibrate")
+        .args(&pieces)
+        .arg("--into")
+        .arg(&args.out);
+    if let Err(e) = run_step("calibration", &mut cmd) {
+        eprintln!("warning: {e}: the model reports vote shares, not calibrated confidences");
+    }
     Ok(())
 }
 
@@ -300,6 +362,10 @@ pub fn run(args: Args) -> CmdResult {
         cmd.arg("--resume");
     }
     run_step("training (PyTorch)", &mut cmd)?;
+    mocap_model::Model::load(&args.out)?;
+    if settings.calibration_trials > 0 {
+        calibrate(&exe, &args, &settings, &work.join("calibration"))?;
+    }
     let model = mocap_model::Model::load(&args.out)?;
     eprintln!(
         "model {} for {} ({} markers) written to {} in {:.1} min",
