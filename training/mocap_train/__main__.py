@@ -36,6 +36,8 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--stop-after", type=int, default=None, help="train at most N epochs in this run")
     t.add_argument("--no-progress", action="store_true")
     t.add_argument("--keep-checkpoints", action="store_true", help="keep every epoch's checkpoint, not only last.pt")
+    t.add_argument("--device", choices=("auto", "cpu", "cuda"), default="cpu",
+                   help="where to train: cpu (default), cuda, or auto (CUDA when torch finds one)")
     for name, typ in (("epochs", int), ("batch", int), ("optimizer", str), ("lr", float), ("momentum", float),
                       ("weight-decay", float), ("schedule", str), ("grad-clip", float), ("hidden", int),
                       ("layers", int), ("fc", int), ("dropout", float), ("val-fraction", float),
@@ -71,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
             cfg = make_config(a.preset or DEFAULT_PRESET, seed=a.seed, threads=a.threads, **_overrides(a))
             r = train(a.windows, a.out, cfg, resume=a.resume, stop_after=a.stop_after,
                       progress=False if a.no_progress else None,
-                      keep_checkpoints=a.keep_checkpoints)
+                      keep_checkpoints=a.keep_checkpoints, device=a.device)
             print(json.dumps({"finished": r.finished, "epochs": r.epochs_done, "out": str(a.out),
                               "val_acc": r.history[-1]["val_acc"] if r.history else None,
                               "test_acc": r.test["acc"] if r.test else None, "time_s": round(r.time_s, 1)}))

@@ -117,6 +117,21 @@ def _threads(n: int) -> int:
     return n
 
 
+def resolve_device(name: str) -> torch.device:
+    """The torch device of ``--device``: ``cpu`` (the tested default), ``cuda`` (an error when
+    torch finds none), or ``auto`` (CUDA when there is one, else the CPU)."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name == "cpu":
+        return torch.device("cpu")
+    if name == "cuda":
+        if not torch.cuda.is_available():
+            raise TrainError("device cuda: torch finds no CUDA device (torch.cuda.is_available() is False); "
+                             "use --device cpu or --device auto")
+        return torch.device("cuda")
+    raise TrainError(f"unknown device {name!r} (auto, cpu, cuda)")
+
+
 def _epoch_order(n: int, seed: int, epoch: int) -> torch.Tensor:
     g = torch.Generator().manual_seed(int(seed) * 1_000_003 + int(epoch))
     return torch.randperm(n, generator=g)
@@ -154,10 +169,11 @@ def evaluate(model: LabelNet, ws: WindowSet, batch: int = 2048) -> dict:
         return {"loss": None, "acc": None, "per_class": [None] * C, "windows": 0}
     was = model.training
     model.eval()
+    dev = next(model.parameters()).device
     loss_sum, correct = 0.0, torch.zeros(C, dtype=torch.int64)
     count = torch.zeros(C, dtype=torch.int64)
     for x, lengths, y in batches(ws, batch):
-        logits = model(x, lengths)
+        logits = model(x.to(dev), lengths).cpu()
         loss_sum += float(nn.functional.cross_entropy(logits, y, reduction="sum"))
         hit = logits.argmax(1) == y
         count += torch.bincount(y, minlength=C)
@@ -215,6 +231,7 @@ def train(
     export: bool = True,
     keep_checkpoints: bool = False,
     log: Callable[[str], None] | None = None,
+    device: str = "cpu",
 ) -> TrainResult:
     """Train on a windows folder (or a loaded WindowSet) and write ``out``:
     ``checkpoints/last.pt`` after every epoch, ``train-log.{csv,json}``, and when all epochs are
@@ -223,8 +240,11 @@ def train(
     ``resume``: continue from ``out/checkpoints/last.pt`` (a missing checkpoint starts afresh).
     ``stop_after``: train at most this many epochs in this call (training in tranches).
     ``keep_checkpoints``: also keep ``checkpoints/epoch-NNNN.pt`` of every epoch.
+    ``device``: ``cpu`` (default), ``cuda`` or ``auto`` (:func:`resolve_device`); checkpoints and
+    the exported model are device-independent (a run may resume on another device).
     """
     cfg.validate()
+    dev = resolve_device(device)
     log = log or (lambda s: print(s, file=sys.stderr, flush=True))
     out = Path(out)
     (out / "checkpoints").mkdir(parents=True, exist_ok=True)
@@ -246,7 +266,7 @@ def train(
     torch.manual_seed(cfg.seed)
     random.seed(cfg.seed)
     np.random.seed(cfg.seed % 2**32)
-    model = LabelNet(arch)
+    model = LabelNet(arch).to(dev)
     opt = _make_optimizer(cfg, model)
     spe = _steps_per_epoch(len(train_ws), cfg.batch)
     sched = _make_scheduler(cfg, opt, spe)
@@ -300,7 +320,7 @@ def train(
     log(f"training {arch} on {len(train_ws)} windows ({len(split.train_trials)} trials), "
         f"validating on {len(val_ws)} ({len(split.val_trials)} trials), test {len(test_ws)} "
         f"({len(split.test_trials)} trials); preset {cfg.preset}, {cfg.optimizer} lr {cfg.lr}, "
-        f"batch {cfg.batch}, {threads} threads")
+        f"batch {cfg.batch}, {threads} threads, device {dev.type}")
 
     end_epoch = cfg.epochs if stop_after is None else min(cfg.epochs, start_epoch + stop_after)
     model.train()
@@ -312,6 +332,7 @@ def train(
         bar = tqdm(it, total=spe, desc=f"epoch {epoch + 1}/{cfg.epochs}", unit="batch", leave=False) if tqdm else None
         loss_sum, correct, seen = 0.0, 0, 0
         for x, lengths, y in (bar if bar is not None else it):
+            x, y = x.to(dev), y.to(dev)
             opt.zero_grad(set_to_none=True)
             logits = model(x, lengths)
             loss = nn.functional.cross_entropy(logits, y)
@@ -375,6 +396,7 @@ def train(
     if finished:
         t = evaluate(model, test_ws, cfg.eval_batch)
         test = {"loss": t["loss"], "acc": t["acc"], "per_class": t["per_class"], "windows": t["windows"]}
+        model = model.cpu()
         if export:
             from .export import write_model
             summary = {
@@ -390,6 +412,7 @@ def train(
                 "time_s": round(total_time, 2),
                 "seed": cfg.seed,
                 "threads": threads,
+                "device": dev.type,
                 "torch": torch.__version__,
             }
             write_model(out, model, ws.manifest, summary)

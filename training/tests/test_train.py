@@ -159,3 +159,24 @@ def test_tune_search_with_ray(tiny_windows, tmp_path):
     assert cfg["layers"] in SPACE["layers"][1] and cfg["batch"] in SPACE["batch"][1]
     assert 0.15 <= cfg["dropout"] <= 0.19 and 1e-5 <= cfg["lr"] <= 1e-2
     assert 0.0 <= best["val_acc"] <= 1.0
+
+
+def test_device_auto_is_the_cpu_here_cuda_refused_without_one_and_results_match(tiny_windows, tmp_path):
+    from mocap_train.train import resolve_device
+    assert resolve_device("cpu").type == "cpu"
+    assert resolve_device("auto").type == ("cuda" if torch.cuda.is_available() else "cpu")
+    with pytest.raises(TrainError, match="unknown device"):
+        resolve_device("tpu")
+    if not torch.cuda.is_available():
+        with pytest.raises(TrainError, match="no CUDA device"):
+            resolve_device("cuda")
+        assert cli(["train", "--windows", str(tiny_windows), "--out", str(tmp_path / "c"), "--device", "cuda"]) == 1
+    cfg = make_config("fast", epochs=1, batch=16, lr=1e-2, **SMALL)
+    a = train(tiny_windows, tmp_path / "a", cfg, progress=False, log=quiet, device="cpu")
+    b = train(tiny_windows, tmp_path / "b", cfg, progress=False, log=quiet, device="auto")
+    meta = json.loads((tmp_path / "b" / "model.json").read_text())
+    assert meta["training"]["device"] == resolve_device("auto").type
+    if resolve_device("auto").type == "cpu":
+        # The same device gives the same weights.
+        for k, v in a.model.state_dict().items():
+            assert torch.equal(v, b.model.state_dict()[k]), k

@@ -67,11 +67,37 @@ pub struct Args {
     /// Continue: keep generated data and resume training from the last checkpoint.
     #[arg(long)]
     resume: bool,
+    /// Where the network trains: cpu (the tested default), cuda, or auto (CUDA when
+    /// torch finds a device, else the CPU).
+    #[arg(long, value_enum, default_value = "cpu")]
+    device: Device,
     /// Print a JSON summary at the end.
     #[arg(long)]
     json: bool,
     #[command(flatten)]
     settings: SettingsArgs,
+}
+
+/// Where the trainer runs (`python -m mocap_train train --device`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Device {
+    /// CUDA when torch finds a device, else the CPU.
+    Auto,
+    /// The CPU.
+    Cpu,
+    /// A CUDA device (an error when there is none).
+    Cuda,
+}
+
+impl Device {
+    /// The name the trainer takes.
+    fn name(self) -> &'static str {
+        match self {
+            Device::Auto => "auto",
+            Device::Cpu => "cpu",
+            Device::Cuda => "cuda",
+        }
+    }
 }
 
 /// The trainer's presets (`python -m mocap_train presets`).
@@ -349,6 +375,8 @@ pub fn run(args: Args) -> CmdResult {
             &seed,
             "--threads",
             &settings.threads.to_string(),
+            "--device",
+            args.device.name(),
         ]);
     let epochs = match (args.epochs, settings.preset) {
         (Some(e), _) => Some(e),
