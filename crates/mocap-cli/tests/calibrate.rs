@@ -1,5 +1,5 @@
-//! `eval --pieces` and `calibrate`: the scored pieces, the fit, and a calibrated model's
-//! confidences, on generated trials.
+//! `eval --pieces` and `calibrate` (the scored pieces, the fit, a calibrated model's
+//! confidences) and the ghost policy as `eval` counts it, on generated trials.
 
 mod common;
 
@@ -191,4 +191,65 @@ fn calibrate_names_the_bad_line_and_wants_an_output() {
     let o = run(&["calibrate", p.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("nothing to write"));
+}
+
+/// `eval --json` counts on generated trials with many ghosts, with `--set` options.
+fn ghost_counts(trials: &Path, set: &[&str]) -> (u64, u64, u64) {
+    let mut args = vec![
+        "eval",
+        "--truth",
+        trials.to_str().unwrap(),
+        "--model",
+        "plug-in-gait",
+        "--ghosts",
+        "8",
+        "--seed",
+        "3",
+        "--threads",
+        "1",
+        "--json",
+    ];
+    args.extend_from_slice(set);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c = &r["counts"];
+    (
+        c["correct"].as_u64().unwrap(),
+        c["extraneous_rejected"].as_u64().unwrap(),
+        c["extraneous_frames"].as_u64().unwrap(),
+    )
+}
+
+#[test]
+fn the_drop_ghost_policy_only_takes_labels_off_ghosts_weaker_twins() {
+    let dir = tempfile::tempdir().unwrap();
+    let trials = dir.path().join("trials");
+    let o = run(&[
+        "synth",
+        "--markerset",
+        "plug-in-gait",
+        "--tasks",
+        "gait,run",
+        "--frames",
+        "400",
+        "--count",
+        "2",
+        "--seed",
+        "41",
+        "--out-dir",
+        trials.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (right_keep, rejected_keep, extraneous) = ghost_counts(&trials, &[]);
+    let (right_drop, rejected_drop, extraneous_drop) =
+        ghost_counts(&trials, &["--set", "assign.ghost_policy=drop"]);
+    assert_eq!(extraneous, extraneous_drop);
+    // Dropping labels after every other step never labels anything new ...
+    assert!(right_drop <= right_keep);
+    // ... and here it leaves ghosts that kept a label before unlabelled.
+    assert!(
+        rejected_drop > rejected_keep,
+        "{rejected_keep} -> {rejected_drop} of {extraneous}"
+    );
 }

@@ -168,7 +168,8 @@ pub struct AssignStepSettings {
     /// (default 10: half a marker's diameter; distinct markers of a segment are >= 40 mm
     /// apart).
     pub ghost_distance_mm: f64,
-    /// What to do with ghost pairs: `keep_both` (the default) or `merge`.
+    /// What to do with ghost pairs: `keep_both` (the default), `merge` or `drop` (only the
+    /// piece with more evidence keeps the label).
     pub ghost_policy: GhostPolicy,
 }
 

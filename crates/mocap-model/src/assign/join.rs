@@ -156,7 +156,7 @@ impl<'a, 't> JoinFrames<'a, 't> {
                     o.source = Some(p);
                 }
                 match self.policy {
-                    GhostPolicy::KeepBoth => {
+                    GhostPolicy::KeepBoth | GhostPolicy::Drop => {
                         if wins {
                             o.point = v;
                         }

@@ -20,6 +20,9 @@ pub enum GhostPolicy {
     KeepBoth,
     /// Keep both labelled and average their positions where both exist.
     Merge,
+    /// Label only the piece with more evidence (confidence x frames); the other is left
+    /// unlabelled, as a tracker's duplicate is deleted.
+    Drop,
 }
 
 /// Settings of the assignment (thesis 5.3.11-5.3.12 made robust); each field means what

@@ -301,6 +301,21 @@ impl Labeler {
                 assignment = run.solve(&solver);
             }
         }
+        // Ghost pairs: with the drop policy only the piece with more evidence keeps the label.
+        if self.settings.assign.ghost_policy == crate::assign::GhostPolicy::Drop {
+            let weight = |p: usize| {
+                assignment.confidence[p] as f64
+                    * (pieces[p].last + 1).saturating_sub(pieces[p].first) as f64
+            };
+            let weaker: Vec<usize> = assignment
+                .ghosts
+                .iter()
+                .map(|&(a, b)| if weight(b) > weight(a) { a } else { b })
+                .collect();
+            for p in weaker {
+                assignment.label[p] = None;
+            }
+        }
         // The evidence's durations, then the confidence reported: calibrated when the model
         // has a calibration (and the settings want it), else the vote share.
         let rate = resolved.rate;
