@@ -32,6 +32,8 @@ struct Entry {
     features: mocap_features::FeatureConfig,
     training: serde_json::Value,
     accuracy: serde_json::Value,
+    /// The confidence calibration (null: the model reports vote shares).
+    calibration: Option<mocap_model::calibration::Calibration>,
 }
 
 fn entry(name: &str, m: &Model) -> Entry {
@@ -64,6 +66,7 @@ fn entry(name: &str, m: &Model) -> Entry {
             .get("evaluation")
             .cloned()
             .unwrap_or(serde_json::Value::Null),
+        calibration: meta.calibration.clone(),
     }
 }
 
@@ -111,6 +114,13 @@ pub fn run(args: Args) -> CmdResult {
             f.max_gap,
             f.filter.cutoff_hz,
         );
+        match &e.calibration {
+            Some(c) => outln!(
+                "  confidence  calibrated (logistic, fitted on {} pieces)",
+                c.fitted_on.get("pieces").cloned().unwrap_or_default()
+            ),
+            None => outln!("  confidence  vote shares (no calibration)"),
+        }
         if let Some(obj) = e.accuracy.as_object() {
             for (k, v) in obj {
                 outln!("  accuracy    {k}: {v}");
