@@ -57,7 +57,9 @@ fn pieces_fit_and_a_calibrated_model_reports_the_fitted_probability() {
     ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     // Many ghosts, so that some labels are wrong and the fit has both outcomes.
-    let eval = |model: &str, out: &Path| {
+    // `calibrated` as given: the first run scores vote shares.
+    let eval = |model: &str, out: &Path, calibrated: bool| {
+        let calibrated = format!("calibrated={calibrated}");
         let o = run(&[
             "eval",
             "--truth",
@@ -73,14 +75,14 @@ fn pieces_fit_and_a_calibrated_model_reports_the_fitted_probability() {
             "--threads",
             "1",
             "--set",
-            "calibrated=false",
+            &calibrated,
             "--pieces",
             out.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", text(&o.stderr));
     };
     let before = d.join("before.jsonl");
-    eval("plug-in-gait", &before);
+    eval("plug-in-gait", &before, false);
     let scored = lines(&before);
     assert!(scored.len() > 100, "{} pieces", scored.len());
     for l in &scored {
@@ -148,24 +150,7 @@ fn pieces_fit_and_a_calibrated_model_reports_the_fitted_probability() {
 
     // The calibrated model gives the same labels, each with the fitted probability.
     let after = d.join("after.jsonl");
-    let o = run(&[
-        "eval",
-        "--truth",
-        trials.to_str().unwrap(),
-        "--model",
-        model.to_str().unwrap(),
-        "--occlude",
-        "5",
-        "--ghosts",
-        "12",
-        "--seed",
-        "2",
-        "--threads",
-        "1",
-        "--pieces",
-        after.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    eval(model.to_str().unwrap(), &after, true);
     let rescored = lines(&after);
     assert_eq!(rescored.len(), scored.len());
     for (a, b) in scored.iter().zip(&rescored) {
