@@ -99,7 +99,7 @@ fn with_calibration(model_json: &str, cal: &Calibration) -> Result<String, Strin
     let Some(obj) = value.as_object_mut() else {
         return Err("not a JSON object".into());
     };
-    obj.remove("calibration");
+    let had = obj.remove("calibration").is_some();
     let kept = value.clone();
     // The file's own indentation (that of its first key), for the block too.
     let indent: String = model_json
@@ -120,7 +120,7 @@ fn with_calibration(model_json: &str, cal: &Calibration) -> Result<String, Strin
         .replace('\n', &format!("\n{indent}"));
     // The text before the calibration (or before the closing brace), without the comma.
     let head = match model_json.rfind("\"calibration\"") {
-        Some(i) if obj_has_key(model_json, "calibration") => &model_json[..i],
+        Some(i) if had => &model_json[..i],
         _ => &model_json[..model_json.rfind('}').unwrap_or(0)],
     };
     let head = head.trim_end().trim_end_matches(',').trim_end();
@@ -140,14 +140,6 @@ fn with_calibration(model_json: &str, cal: &Calibration) -> Result<String, Strin
     let mut value = kept;
     value["calibration"] = serde_json::to_value(cal).map_err(|e| e.to_string())?;
     Ok(serde_json::to_string_pretty(&value).map_err(|e| e.to_string())? + "\n")
-}
-
-/// Whether the top-level object of `json` has `key`.
-fn obj_has_key(json: &str, key: &str) -> bool {
-    serde_json::from_str::<serde_json::Value>(json)
-        .ok()
-        .and_then(|v| v.as_object().map(|o| o.contains_key(key)))
-        .unwrap_or(false)
 }
 
 /// Runs `calibrate`.
@@ -246,4 +238,37 @@ pub fn run(args: Args) -> CmdResult {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cal(w: f64) -> Calibration {
+        Calibration {
+            method: "logistic".into(),
+            features: mocap_model::calibration::FEATURE_NAMES
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            weights: vec![w; 7],
+            fitted_on: serde_json::json!({"pieces": 3}),
+        }
+    }
+
+    #[test]
+    fn the_calibration_is_added_then_replaced_and_the_rest_kept_as_written() {
+        let original = "{\n \"format\": \"x\",\n \"b\": [1,   2],\n \"a\": 0.1940099144152072\n}";
+        let once = with_calibration(original, &cal(1.0)).unwrap();
+        // The file's text up to its last key is kept verbatim, in its own indentation.
+        assert!(once.starts_with("{\n \"format\": \"x\",\n \"b\": [1,   2],\n \"a\": 0.1940099144152072,\n \"calibration\": {\n  \"method\""), "{once}");
+        let twice = with_calibration(&once, &cal(2.0)).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&twice).unwrap();
+        assert_eq!(v["calibration"]["weights"][0], 2.0);
+        assert_eq!(v["b"], serde_json::json!([1, 2]));
+        assert_eq!(twice.matches("\"calibration\"").count(), 1);
+        assert!(twice.starts_with("{\n \"format\": \"x\",\n \"b\": [1,   2],"));
+        // Not an object: refused.
+        assert!(with_calibration("[1]", &cal(1.0)).is_err());
+    }
 }
