@@ -9,10 +9,64 @@
 //! piece's neighbours (their samples hidden from the features), and the windows of the
 //! other pieces run again; the assignment is then made again, with every piece.
 
-use mocap_features::Prepared;
+use mocap_features::{Piece, Prepared};
 
 use crate::assign::{Assignment, WindowRef};
+use crate::error::Result;
 use crate::settings::ExtrasSettings;
+
+use super::{Labeler, Passes, Solver};
+
+/// Runs the pass (at most [`ExtrasSettings::passes`] times, each only when it sets aside
+/// pieces the last did not) and returns the assignment it ends with: `assignment` itself
+/// when the trial is not crowded. `column[p]` is piece `p`'s column in the prepared trial.
+pub(super) fn passes(
+    labeler: &Labeler,
+    run: &mut Passes,
+    solver: &Solver,
+    mut assignment: Assignment,
+    pieces: &[Piece],
+    column: &[usize],
+) -> Result<Assignment> {
+    let s = &labeler.settings.extras;
+    let meta = labeler.model.meta();
+    let spans: Vec<(usize, usize)> = pieces.iter().map(|p| (p.first, p.last)).collect();
+    let min_frames = ((s.min_duration_s * solver.resolved.rate).ceil() as usize).max(1);
+    let mut hidden = vec![false; pieces.len()];
+    for _ in 0..s.passes {
+        let Some(aside) = set_aside(
+            &assignment,
+            &spans,
+            &run.refs,
+            &run.done,
+            &run.probs,
+            meta.architecture.classes,
+            meta.n_markers(),
+            min_frames,
+            s,
+        ) else {
+            break;
+        };
+        // Once set aside, a piece stays aside; a pass runs only for new ones.
+        let aside: Vec<bool> = aside.iter().zip(&hidden).map(|(a, h)| *a || *h).collect();
+        if aside == hidden {
+            break;
+        }
+        hide(&mut run.prepared, &aside, column, &spans);
+        hidden = aside;
+        let again: Vec<usize> = run
+            .done
+            .iter()
+            .copied()
+            .filter(|&i| !hidden.get(run.refs[i].piece).copied().unwrap_or(true))
+            .collect();
+        run.run(&again)?;
+        // The last assignment goes before the next is made (bounded memory).
+        drop(assignment);
+        assignment = run.solve(solver);
+    }
+    Ok(assignment)
+}
 
 /// Which pieces to set aside, or `None` when the trial is not crowded enough for the
 /// pass ([`ExtrasSettings`]): unlabelled pieces of at least `min_frames` frames whose

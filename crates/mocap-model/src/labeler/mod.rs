@@ -17,6 +17,7 @@ use crate::input::{self, PieceIndex};
 use crate::model::Model;
 use crate::settings::{LabelSettings, Resolved};
 
+mod confidence;
 mod extras;
 mod labelled;
 mod network;
@@ -265,87 +266,22 @@ impl Labeler {
         // A trial crowded with markers outside the set: the labels again without them
         // among the neighbours.
         if self.settings.extras.enabled && meta.unlabelled_class {
-            let piece_spans: Vec<(usize, usize)> =
-                pieces.iter().map(|p| (p.first, p.last)).collect();
-            let min_frames = (self.settings.extras.min_duration_s * resolved.rate).ceil() as usize;
-            let mut hidden = vec![false; pieces.len()];
-            for _ in 0..self.settings.extras.passes {
-                let Some(aside) = extras::set_aside(
-                    &assignment,
-                    &piece_spans,
-                    &run.refs,
-                    &run.done,
-                    &run.probs,
-                    meta.architecture.classes,
-                    meta.n_markers(),
-                    min_frames.max(1),
-                    &self.settings.extras,
-                ) else {
-                    break;
-                };
-                // Once set aside, a piece stays aside; a pass runs only for new ones.
-                let aside: Vec<bool> = aside.iter().zip(&hidden).map(|(a, h)| *a || *h).collect();
-                if aside == hidden {
-                    break;
-                }
-                extras::hide(&mut run.prepared, &aside, &column, &piece_spans);
-                hidden = aside;
-                let again: Vec<usize> = run
-                    .done
-                    .iter()
-                    .copied()
-                    .filter(|&i| !hidden.get(run.refs[i].piece).copied().unwrap_or(true))
-                    .collect();
-                run.run(&again)?;
-                drop(assignment);
-                assignment = run.solve(&solver);
-            }
+            assignment = extras::passes(self, &mut run, &solver, assignment, &pieces, &column)?;
         }
         // Ghost pairs: with the drop policy only the piece with more evidence keeps the label.
         if self.settings.assign.ghost_policy == crate::assign::GhostPolicy::Drop {
-            let weight = |p: usize| {
-                assignment.confidence[p] as f64
-                    * (pieces[p].last + 1).saturating_sub(pieces[p].first) as f64
-            };
-            let weaker: Vec<usize> = assignment
-                .ghosts
-                .iter()
-                .map(|&(a, b)| if weight(b) > weight(a) { a } else { b })
-                .collect();
-            for p in weaker {
-                assignment.label[p] = None;
-            }
+            confidence::drop_weaker_ghosts(&mut assignment, &pieces);
         }
-        // The evidence's durations, then the confidence reported: calibrated when the model
-        // has a calibration (and the settings want it), else the vote share.
-        let rate = resolved.rate;
-        let frames_of = |p: &mocap_features::Piece| (p.last + 1).saturating_sub(p.first) as f64;
-        let all: f64 = pieces.iter().map(frames_of).sum();
-        let labelled: f64 = pieces
-            .iter()
-            .zip(&assignment.label)
-            .filter(|(_, l)| l.is_some())
-            .map(|(p, _)| frames_of(p))
-            .sum();
-        let crowding = if labelled > 0.0 { all / labelled } else { 1.0 };
-        for (e, p) in assignment.evidence.iter_mut().zip(&pieces) {
-            e.duration_s = (frames_of(p) / rate) as f32;
-            e.crowding = crowding as f32;
-        }
-        let calibration = meta
-            .calibration
-            .as_ref()
-            .filter(|_| self.settings.calibrated);
-        let confidence: Vec<f32> = match calibration {
-            Some(cal) => assignment
-                .label
-                .iter()
-                .zip(&assignment.evidence)
-                .zip(&assignment.confidence)
-                .map(|((l, e), &c)| if l.is_some() { cal.probability(e) } else { c })
-                .collect(),
-            None => assignment.confidence.clone(),
-        };
+        // The confidence reported: calibrated when the model has a calibration (and the
+        // settings want it), else the vote share.
+        let confidence = confidence::reported(
+            meta.calibration
+                .as_ref()
+                .filter(|_| self.settings.calibrated),
+            &mut assignment,
+            &pieces,
+            resolved.rate,
+        );
         // Labels below the least confidence asked for are dropped everywhere: the pieces,
         // the assignment and so the labelled trial.
         let least = self.settings.min_confidence;
