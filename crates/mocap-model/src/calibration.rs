@@ -4,7 +4,7 @@
 //! piece's frames, of the network's probability of the label it was given. On real
 //! trials that share is far from a probability: pieces labelled right with a vote share
 //! of 0.3 are common (the network spreads its probability over neighbouring markers of
-//! one segment), and on occluded trials the expected calibration error was 0.26-0.31.
+//! one segment), and on occluded real trials the expected calibration error was 0.14-0.37 per lab.
 //!
 //! A [`Calibration`] maps what the labeller knows of a labelled piece when it is done
 //! ([`Evidence`]: vote share, the network's mean probability of the label and of its best
