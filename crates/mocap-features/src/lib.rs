@@ -90,6 +90,7 @@ pub mod gaps;
 pub mod pieces;
 pub mod preprocess;
 pub mod reorder;
+pub mod subjects;
 pub mod windows;
 
 pub use config::{FeatureConfig, FilterConfig, Scales, Variant, Vertical};
@@ -98,6 +99,7 @@ pub use features::{compute_array, FeatureExtractor, ScaleAccumulator};
 pub use pieces::{find_pieces, split_pieces, split_pieces_with_gap, Piece};
 pub use preprocess::{prepare, Prepared};
 pub use reorder::{model_output_points, reorder, without_points, Reordered};
+pub use subjects::{split_subjects, SplitSettings, SubjectPoints, SubjectSplit};
 pub use windows::{labelling_windows, windows, Window};
 
 /// Everything that can go wrong in this crate.

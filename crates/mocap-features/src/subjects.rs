@@ -1,0 +1,605 @@
+//! Which points of one capture belong to which person, when a capture holds several.
+//!
+//! People in one capture volume stand apart: in the horizontal plane, the markers of one
+//! subject lie within about half a metre of that subject's centre, and two subjects'
+//! markers keep a gap between them. [`split_subjects`] clusters the visible markers of
+//! every frame in the horizontal plane (k-means, started from the previous frame's
+//! centres so that a subject keeps its cluster as it moves), and gives each point to the
+//! subject it was clustered with in most of its frames. The vertical axis is the one
+//! whose removal leaves the tightest clusters (a standing body is tall, not wide).
+//!
+//! The number of subjects is given ([`SplitSettings::count`]) or found: `k` subjects are
+//! found when, on frames spread over the trial, `k` clusters each hold at least
+//! [`SplitSettings::min_markers`] visible markers and every two keep a horizontal gap of
+//! at least [`SplitSettings::min_gap_m`] between their nearest markers (median over the
+//! frames). People who touch (a dance hold, a hand-off) are found as one subject: give the
+//! count then.
+
+use mocap_io::Trial;
+
+use crate::preprocess::unit_scale;
+
+/// How [`split_subjects`] tells subjects apart. Distances in metres.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SplitSettings {
+    /// Number of subjects in the capture; 0 = find it (1 to `max_subjects`).
+    pub count: usize,
+    /// The most subjects a search finds.
+    pub max_subjects: usize,
+    /// Least horizontal gap between the nearest markers of two subjects (median over the
+    /// sampled frames) for the search to count them as two, metres.
+    pub min_gap_m: f64,
+    /// Least number of visible markers of each subject (median over the sampled frames)
+    /// for the search to count it: a few markers on a prop or the floor are not a person.
+    pub min_markers: usize,
+    /// Frames the search samples, spread evenly over the trial.
+    pub sample_frames: usize,
+}
+
+impl Default for SplitSettings {
+    fn default() -> Self {
+        SplitSettings {
+            count: 0,
+            max_subjects: 4,
+            min_gap_m: 0.3,
+            min_markers: 8,
+            sample_frames: 48,
+        }
+    }
+}
+
+/// One subject of a capture.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SubjectPoints {
+    /// Its points (indices into the trial), ascending.
+    pub points: Vec<usize>,
+    /// Its name when the trial gives one: the label prefix most of its points carry
+    /// (`Anna:LASI`), else the trial's `SUBJECTS:NAMES` in order; `None` otherwise.
+    pub name: Option<String>,
+}
+
+/// The subjects of a capture, in the order of their first points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SubjectSplit {
+    /// One entry per subject (one for a single-subject capture, holding every point given).
+    pub subjects: Vec<SubjectPoints>,
+}
+
+/// Splits the points `points` of `trial` (its markers: leave out model outputs) into the
+/// capture's subjects (see the module documentation). With one subject, every point is
+/// that subject's. Never fails: a trial with too few visible markers is one subject.
+pub fn split_subjects(trial: &Trial, points: &[usize], settings: &SplitSettings) -> SubjectSplit {
+    let one = || SubjectSplit {
+        subjects: vec![SubjectPoints {
+            points: points.to_vec(),
+            name: None,
+        }],
+    };
+    let cloud = Cloud::new(trial, points);
+    let samples = cloud.sample_frames(settings.sample_frames.max(1));
+    if samples.is_empty() {
+        return one();
+    }
+    let k_max = settings.max_subjects.max(1);
+    let k = match settings.count {
+        0 => {
+            let metres = unit_scale(&trial.units);
+            let mut found = 1;
+            for k in 2..=k_max {
+                // The vertical is chosen per count: with too few clusters, the tightest
+                // projection can be a side view that stacks heads over feet.
+                let up = cloud.up_axis(&samples, k);
+                if !cloud.separated(&samples, up, k, settings, metres) {
+                    break;
+                }
+                found = k;
+            }
+            found
+        }
+        n => n,
+    };
+    if k <= 1 || points.len() < k {
+        return one();
+    }
+    let up = cloud.up_axis(&samples, k);
+    let group = cloud.track(&samples, up, k);
+    let mut subjects: Vec<SubjectPoints> = (0..k)
+        .map(|_| SubjectPoints {
+            points: Vec::new(),
+            name: None,
+        })
+        .collect();
+    for (i, &p) in points.iter().enumerate() {
+        subjects[group[i]].points.push(p);
+    }
+    subjects.retain(|s| !s.points.is_empty());
+    subjects.sort_by_key(|s| s.points[0]);
+    name_subjects(trial, &mut subjects);
+    SubjectSplit { subjects }
+}
+
+/// Names each subject by the label prefix most of its points carry, when every subject
+/// gets a different one; else by `SUBJECTS:NAMES` in order when it names as many.
+fn name_subjects(trial: &Trial, subjects: &mut [SubjectPoints]) {
+    let prefix_of = |p: usize| -> Option<&str> {
+        let l = trial.labels.get(p)?.trim();
+        if mocap_io::is_generic_label(l) {
+            return None;
+        }
+        let i = l.rfind(':')?;
+        let s = l[..i].trim();
+        (!s.is_empty()).then_some(s)
+    };
+    let mut names: Vec<Option<String>> = Vec::with_capacity(subjects.len());
+    for s in subjects.iter() {
+        let mut counts: Vec<(&str, usize)> = Vec::new();
+        for &p in &s.points {
+            if let Some(n) = prefix_of(p) {
+                match counts.iter_mut().find(|(m, _)| *m == n) {
+                    Some(c) => c.1 += 1,
+                    None => counts.push((n, 1)),
+                }
+            }
+        }
+        let best = counts
+            .iter()
+            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(a.0)))
+            .map(|(n, _)| n.to_string());
+        names.push(best);
+    }
+    let distinct = names.iter().all(Option::is_some)
+        && (0..names.len()).all(|i| (0..i).all(|j| names[i] != names[j]));
+    if distinct {
+        for (s, n) in subjects.iter_mut().zip(names) {
+            s.name = n;
+        }
+        return;
+    }
+    let listed: Vec<String> = trial
+        .parameters
+        .strings("SUBJECTS", "NAMES")
+        .into_iter()
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect();
+    if listed.len() == subjects.len() {
+        for (s, n) in subjects.iter_mut().zip(listed) {
+            s.name = Some(n);
+        }
+    }
+}
+
+/// The given points of a trial, read frame by frame.
+struct Cloud<'a> {
+    trial: &'a Trial,
+    points: &'a [usize],
+}
+
+/// One frame's visible points: their index in `Cloud::points` and position.
+type FramePoints = Vec<(usize, [f64; 3])>;
+
+impl<'a> Cloud<'a> {
+    fn new(trial: &'a Trial, points: &'a [usize]) -> Cloud<'a> {
+        Cloud { trial, points }
+    }
+
+    /// The visible points of frame `f` into `out` (cleared first).
+    fn frame(&self, f: usize, out: &mut FramePoints) {
+        out.clear();
+        for (i, &p) in self.points.iter().enumerate() {
+            if let Some(v) = self.trial.point(f, p) {
+                if v != [0.0; 3] {
+                    out.push((i, [v[0] as f64, v[1] as f64, v[2] as f64]));
+                }
+            }
+        }
+    }
+
+    /// Up to `n` frames spread evenly over the trial that show at least two points, with
+    /// their points.
+    fn sample_frames(&self, n: usize) -> Vec<(usize, FramePoints)> {
+        let nf = self.trial.frames();
+        let mut out = Vec::new();
+        if nf == 0 {
+            return out;
+        }
+        let n = n.min(nf);
+        let mut seen = usize::MAX;
+        for s in 0..n {
+            let f = (s * nf + nf / 2) / n;
+            if f == seen {
+                continue;
+            }
+            seen = f;
+            let mut pts = FramePoints::new();
+            self.frame(f, &mut pts);
+            if pts.len() >= 2 {
+                out.push((f, pts));
+            }
+        }
+        out
+    }
+
+    /// The vertical axis: the one whose removal leaves the tightest `k` clusters over the
+    /// sampled frames.
+    fn up_axis(&self, samples: &[(usize, FramePoints)], k: usize) -> usize {
+        let mut best = (2, f64::INFINITY);
+        for up in [2, 1, 0] {
+            let sse: f64 = samples
+                .iter()
+                .map(|(_, pts)| {
+                    let (centres, _) = kmeans(pts, up, k, None, 12);
+                    sse(pts, up, &centres)
+                })
+                .sum();
+            if sse < best.1 {
+                best = (up, sse);
+            }
+        }
+        best.0
+    }
+
+    /// Whether `k` clusters of the sampled frames look like `k` people: each with at least
+    /// `min_markers` visible markers and every two at least `min_gap_m` apart (medians
+    /// over the frames). `metres` is metres per trial unit.
+    fn separated(
+        &self,
+        samples: &[(usize, FramePoints)],
+        up: usize,
+        k: usize,
+        settings: &SplitSettings,
+        metres: f64,
+    ) -> bool {
+        let mut sizes: Vec<Vec<usize>> = vec![Vec::new(); k];
+        let mut gaps: Vec<f64> = Vec::new();
+        let mut min_gaps = Vec::with_capacity(samples.len());
+        for (_, pts) in samples {
+            if pts.len() < k * settings.min_markers.max(1) {
+                // Too few markers for k people: this frame counts against them.
+                sizes.iter_mut().for_each(|s| s.push(0));
+                min_gaps.push(0.0);
+                continue;
+            }
+            let (centres, member) = kmeans(pts, up, k, None, 12);
+            let mut n = vec![0usize; centres.len()];
+            for &g in &member {
+                n[g] += 1;
+            }
+            let mut sorted = n.clone();
+            sorted.sort_unstable();
+            for (s, c) in sizes.iter_mut().zip(sorted) {
+                s.push(c);
+            }
+            gaps.clear();
+            for a in 0..centres.len() {
+                for b in a + 1..centres.len() {
+                    gaps.push(nearest_gap(pts, &member, up, a, b));
+                }
+            }
+            min_gaps.push(gaps.iter().copied().fold(f64::INFINITY, f64::min));
+        }
+        let smallest = sizes.iter_mut().map(|s| median_usize(s)).min().unwrap_or(0);
+        let gap = median_f64(&mut min_gaps) * metres;
+        smallest >= settings.min_markers && gap.is_finite() && gap >= settings.min_gap_m
+    }
+
+    /// Each point's subject: the cluster it falls in over most of its frames, clusters
+    /// followed from the best-populated sampled frame forwards and backwards.
+    fn track(&self, samples: &[(usize, FramePoints)], up: usize, k: usize) -> Vec<usize> {
+        let np = self.points.len();
+        let mut votes = vec![0u32; np * k];
+        let Some((start, pts)) = samples
+            .iter()
+            .max_by_key(|(f, p)| (p.len(), usize::MAX - f))
+        else {
+            return vec![0; np];
+        };
+        let (centres, _) = kmeans(pts, up, k, None, 20);
+        let nf = self.trial.frames();
+        let mut buf = FramePoints::new();
+        let mut member = Vec::new();
+        for forward in [true, false] {
+            let mut c = centres.clone();
+            let frames: Box<dyn Iterator<Item = usize>> = if forward {
+                Box::new(*start..nf)
+            } else {
+                Box::new((0..*start).rev())
+            };
+            for f in frames {
+                self.frame(f, &mut buf);
+                if buf.is_empty() {
+                    continue;
+                }
+                lloyd(&buf, up, &mut c, &mut member, 3);
+                for (&(i, _), &g) in buf.iter().zip(&member) {
+                    votes[i * k + g] += 1;
+                }
+            }
+        }
+        (0..np)
+            .map(|i| {
+                let v = &votes[i * k..i * k + k];
+                (0..k).max_by_key(|&g| (v[g], k - g)).unwrap_or(0)
+            })
+            .collect()
+    }
+}
+
+/// The two horizontal coordinates of `v` with `up` vertical.
+fn horizontal(v: &[f64; 3], up: usize) -> [f64; 2] {
+    [v[(up + 1) % 3], v[(up + 2) % 3]]
+}
+
+fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)
+}
+
+/// k-means of the points' horizontal positions: centres started at `init` or, without
+/// it, by farthest-point seeding; at most `iterations` Lloyd steps. Returns the centres
+/// and each point's cluster.
+fn kmeans(
+    pts: &FramePoints,
+    up: usize,
+    k: usize,
+    init: Option<&[[f64; 2]]>,
+    iterations: usize,
+) -> (Vec<[f64; 2]>, Vec<usize>) {
+    let k = k.min(pts.len()).max(1);
+    let mut centres: Vec<[f64; 2]> = match init {
+        Some(c) => c.to_vec(),
+        None => {
+            let h: Vec<[f64; 2]> = pts.iter().map(|(_, v)| horizontal(v, up)).collect();
+            let n = h.len() as f64;
+            let mean = [
+                h.iter().map(|p| p[0]).sum::<f64>() / n,
+                h.iter().map(|p| p[1]).sum::<f64>() / n,
+            ];
+            let far = |from: &[[f64; 2]]| {
+                let mut best = (0, -1.0);
+                for (i, &p) in h.iter().enumerate() {
+                    let d = from
+                        .iter()
+                        .map(|&c| dist2(p, c))
+                        .fold(f64::INFINITY, f64::min);
+                    if d > best.1 {
+                        best = (i, d);
+                    }
+                }
+                h[best.0]
+            };
+            let mut c = vec![far(&[mean])];
+            while c.len() < k {
+                let next = far(&c);
+                c.push(next);
+            }
+            c
+        }
+    };
+    let mut member = Vec::new();
+    lloyd(pts, up, &mut centres, &mut member, iterations);
+    (centres, member)
+}
+
+/// Lloyd steps: each point to its nearest centre, each centre to its points' mean (a
+/// centre without points stays). `member` receives each point's cluster.
+fn lloyd(
+    pts: &FramePoints,
+    up: usize,
+    centres: &mut [[f64; 2]],
+    member: &mut Vec<usize>,
+    iterations: usize,
+) {
+    let k = centres.len();
+    member.clear();
+    member.resize(pts.len(), 0);
+    let mut sum = vec![[0.0f64; 3]; k];
+    for it in 0..iterations.max(1) {
+        let mut changed = false;
+        for (m, (_, v)) in member.iter_mut().zip(pts) {
+            let h = horizontal(v, up);
+            let mut best = (0, f64::INFINITY);
+            for (g, &c) in centres.iter().enumerate() {
+                let d = dist2(h, c);
+                if d < best.1 {
+                    best = (g, d);
+                }
+            }
+            if *m != best.0 {
+                changed = true;
+            }
+            *m = best.0;
+        }
+        if it > 0 && !changed {
+            break;
+        }
+        sum.iter_mut().for_each(|s| *s = [0.0; 3]);
+        for (&g, (_, v)) in member.iter().zip(pts) {
+            let h = horizontal(v, up);
+            sum[g][0] += h[0];
+            sum[g][1] += h[1];
+            sum[g][2] += 1.0;
+        }
+        for (c, s) in centres.iter_mut().zip(&sum) {
+            if s[2] > 0.0 {
+                *c = [s[0] / s[2], s[1] / s[2]];
+            }
+        }
+    }
+}
+
+/// Sum of squared horizontal distances (`up` vertical) of the points to their nearest
+/// centre.
+fn sse(pts: &FramePoints, up: usize, centres: &[[f64; 2]]) -> f64 {
+    pts.iter()
+        .map(|(_, v)| {
+            let h = horizontal(v, up);
+            centres
+                .iter()
+                .map(|&c| dist2(h, c))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .sum()
+}
+
+/// The smallest horizontal distance between a point of cluster `a` and one of `b`.
+fn nearest_gap(pts: &FramePoints, member: &[usize], up: usize, a: usize, b: usize) -> f64 {
+    let mut best = f64::INFINITY;
+    for (i, (_, u)) in pts.iter().enumerate() {
+        if member[i] != a {
+            continue;
+        }
+        for (j, (_, v)) in pts.iter().enumerate() {
+            if member[j] == b {
+                best = best.min(dist2(horizontal(u, up), horizontal(v, up)));
+            }
+        }
+    }
+    best.sqrt()
+}
+
+fn median_usize(v: &mut [usize]) -> usize {
+    if v.is_empty() {
+        return 0;
+    }
+    v.sort_unstable();
+    v[v.len() / 2]
+}
+
+fn median_f64(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A trial of `subjects` "people" of 12 markers each (spread over a 0.4 m x 0.3 m box
+    /// from 0.1 m to 1.64 m high, a column like a body's markers), walking along x side by side `spacing` mm apart along y, in mm, z up;
+    /// the points interleaved (subject of point p = p % subjects).
+    fn crowd(subjects: usize, spacing: f32, frames: usize) -> Trial {
+        let n = 12 * subjects;
+        let mut t = Trial::new(frames, n, 100.0);
+        t.units = "mm".into();
+        for p in 0..n {
+            let (s, m) = (p % subjects, p / subjects);
+            let off = [
+                ((m % 3) as f32 - 1.0) * 200.0,
+                ((m / 3 % 2) as f32 - 0.5) * 300.0,
+                100.0 + m as f32 * 140.0,
+            ];
+            for f in 0..frames {
+                let x = f as f32 * 12.0 * if s % 2 == 0 { 1.0 } else { -0.6 };
+                t.set_point(
+                    f,
+                    p,
+                    Some([x + off[0], s as f32 * spacing + off[1], off[2]]),
+                );
+            }
+            t.labels[p] = format!("*{p}");
+        }
+        t
+    }
+
+    fn all(t: &Trial) -> Vec<usize> {
+        (0..t.n_points()).collect()
+    }
+
+    #[test]
+    fn two_people_two_metres_apart_are_found_and_split() {
+        let t = crowd(2, 2000.0, 300);
+        let s = split_subjects(&t, &all(&t), &SplitSettings::default());
+        assert_eq!(s.subjects.len(), 2);
+        for (k, sub) in s.subjects.iter().enumerate() {
+            assert!(sub.points.iter().all(|p| p % 2 == k), "{:?}", sub.points);
+            assert_eq!(sub.points.len(), 12);
+            assert_eq!(sub.name, None);
+        }
+    }
+
+    #[test]
+    fn one_person_is_one_subject() {
+        let t = crowd(1, 0.0, 300);
+        let s = split_subjects(&t, &all(&t), &SplitSettings::default());
+        assert_eq!(s.subjects.len(), 1);
+        assert_eq!(s.subjects[0].points, all(&t));
+    }
+
+    #[test]
+    fn three_people_are_found_and_a_given_count_is_kept() {
+        let t = crowd(3, 1500.0, 200);
+        let s = split_subjects(&t, &all(&t), &SplitSettings::default());
+        assert_eq!(s.subjects.len(), 3);
+        for (k, sub) in s.subjects.iter().enumerate() {
+            assert!(sub.points.iter().all(|p| p % 3 == k));
+        }
+        // Two people who walk together 0.15 m apart (a hand hold) are one for the search,
+        // two when the count says so.
+        let mut t = crowd(2, 450.0, 200);
+        for f in 0..t.frames() {
+            for p in (1..t.n_points()).step_by(2) {
+                let v = t.point(f, p).unwrap();
+                t.set_point(f, p, Some([v[0] + f as f32 * 12.0 * 1.6, v[1], v[2]]));
+            }
+        }
+        assert_eq!(
+            split_subjects(&t, &all(&t), &SplitSettings::default())
+                .subjects
+                .len(),
+            1
+        );
+        let given = SplitSettings {
+            count: 2,
+            ..SplitSettings::default()
+        };
+        let s = split_subjects(&t, &all(&t), &given);
+        assert_eq!(s.subjects.len(), 2);
+        assert!(s.subjects[0].points.iter().all(|p| p % 2 == 0));
+    }
+
+    #[test]
+    fn metres_and_y_up_are_handled() {
+        let mut t = crowd(2, 2000.0, 100);
+        // Metres, y up: (x, y, z) -> (x, z, y) / 1000.
+        for f in 0..t.frames() {
+            for p in 0..t.n_points() {
+                let v = t.point(f, p).unwrap();
+                t.set_point(f, p, Some([v[0] / 1e3, v[2] / 1e3, v[1] / 1e3]));
+            }
+        }
+        t.units = "m".into();
+        let s = split_subjects(&t, &all(&t), &SplitSettings::default());
+        assert_eq!(s.subjects.len(), 2);
+        assert!(s.subjects[1].points.iter().all(|p| p % 2 == 1));
+    }
+
+    #[test]
+    fn names_come_from_label_prefixes_then_the_subjects_parameter() {
+        let mut t = crowd(2, 2000.0, 100);
+        for p in 0..t.n_points() {
+            t.labels[p] = format!("{}:RFIN{p}", if p % 2 == 0 { "Anna" } else { "Ben" });
+        }
+        let s = split_subjects(&t, &all(&t), &SplitSettings::default());
+        let names: Vec<_> = s.subjects.iter().map(|s| s.name.clone()).collect();
+        assert_eq!(names, [Some("Anna".into()), Some("Ben".into())]);
+
+        let mut t = crowd(2, 2000.0, 100);
+        t.parameters.set(
+            "SUBJECTS",
+            mocap_io::params::Parameter::strings("NAMES", &["Cleo".into(), "Dan".into()]),
+        );
+        let s = split_subjects(&t, &all(&t), &SplitSettings::default());
+        assert_eq!(s.subjects[1].name.as_deref(), Some("Dan"));
+    }
+
+    #[test]
+    fn an_empty_trial_is_one_subject() {
+        let t = Trial::new(0, 3, 100.0);
+        let s = split_subjects(&t, &[0, 1, 2], &SplitSettings::default());
+        assert_eq!(s.subjects.len(), 1);
+    }
+}
