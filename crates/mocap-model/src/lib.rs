@@ -56,7 +56,7 @@ pub mod weights;
 pub use adaptive::AdaptiveSettings;
 pub use error::{ModelError, Result};
 pub use fused::Output;
-pub use labeler::{Labeler, Labelled, PieceLabel, Timings};
+pub use labeler::{Labeler, Labelled, MultiLabelled, PieceLabel, SubjectLabelled, Timings};
 pub use labelled_trial::LabelledTrial;
 pub use meta::{Architecture, ModelMeta};
 pub use model::{Backend, Model};

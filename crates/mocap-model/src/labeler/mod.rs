@@ -22,9 +22,11 @@ mod extras;
 mod labelled;
 mod network;
 mod schedule;
+mod subjects;
 
 pub use labelled::{Labelled, PieceLabel, Timings};
 use schedule::{first_pass_windows, still_frames, subset, touches, union};
+pub use subjects::{MultiLabelled, SubjectLabelled};
 
 /// Labels trials with one model.
 #[derive(Debug)]

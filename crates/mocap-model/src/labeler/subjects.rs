@@ -1,0 +1,181 @@
+//! Labelling a capture of several people: each subject's points
+//! ([`mocap_features::split_subjects`]) are labelled as a trial of their own, and the
+//! results are merged into one labelled trial whose labels carry each subject's prefix
+//! (`Anna:LASI`, `Ben:LASI`), as Vicon Nexus writes a capture of two subjects.
+
+use mocap_features::{model_output_points, SubjectSplit};
+use mocap_io::params::Parameter;
+use mocap_io::Trial;
+
+use super::{Labeler, Labelled, Timings};
+use crate::sidecar::{PointRecord, Sidecar};
+use crate::Result;
+
+/// One subject of a [`MultiLabelled`].
+#[derive(Debug, Clone)]
+pub struct SubjectLabelled {
+    /// The subject's name (its label prefix without the colon): the one the trial gives
+    /// ([`mocap_features::SubjectPoints::name`]), else `Subject1`, `Subject2`, ... in the
+    /// split's order.
+    pub name: String,
+    /// The subject's points: indices into the input trial.
+    pub points: Vec<usize>,
+    /// The subject's labels. Its pieces' `source` is the input trial's point index.
+    pub labelled: Labelled,
+}
+
+/// The result of [`Labeler::label_subjects`]: one [`Labelled`] per subject, and what the
+/// input holds besides its markers.
+#[derive(Debug, Clone)]
+pub struct MultiLabelled {
+    /// The subjects, in the split's order.
+    pub subjects: Vec<SubjectLabelled>,
+    /// The input's model outputs (in input order) and every field that is not a point.
+    rest: Trial,
+}
+
+impl Labeler {
+    /// The points of `trial` this labeler treats as model outputs (angles, forces, joint
+    /// centres stored as points; [`mocap_features::model_output_points`]), none when the
+    /// model's features keep them: the points to leave out of a subject split.
+    pub fn model_outputs(&self, trial: &Trial) -> Vec<usize> {
+        if self.cfg.exclude_model_outputs {
+            model_output_points(trial)
+        } else {
+            Vec::new()
+        }
+    }
+
+    /// Labels each subject of `split` (a split of `trial`'s markers, without its
+    /// [`Labeler::model_outputs`]) as a trial of its own and merges the results. Every
+    /// subject gets a name and so a label prefix; a split of one subject gives one
+    /// subject too (named as the trial names it, else `Subject1`).
+    pub fn label_subjects(&self, trial: &Trial, split: &SubjectSplit) -> Result<MultiLabelled> {
+        let mut subjects = Vec::with_capacity(split.subjects.len());
+        for (k, s) in split.subjects.iter().enumerate() {
+            let mut sub = trial.select_points(&s.points);
+            sub.first_frame = trial.first_frame;
+            let mut labelled = self.label_owned(sub)?;
+            for p in &mut labelled.pieces {
+                p.source = s.points.get(p.source).copied().unwrap_or(p.source);
+            }
+            let name = s
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("Subject{}", k + 1));
+            labelled.parts.prefix = Some(format!("{name}:"));
+            subjects.push(SubjectLabelled {
+                name,
+                points: s.points.clone(),
+                labelled,
+            });
+        }
+        let taken: Vec<usize> = split
+            .subjects
+            .iter()
+            .flat_map(|s| s.points.iter().copied())
+            .collect();
+        let outputs: Vec<usize> = (0..trial.n_points())
+            .filter(|p| !taken.contains(p))
+            .collect();
+        let mut rest = trial.select_points(&outputs);
+        rest.first_frame = trial.first_frame;
+        rest.analog = trial.analog.clone();
+        rest.events = trial.events.clone();
+        rest.parameters = trial.parameters.clone();
+        rest.extra = trial.extra.clone();
+        Ok(MultiLabelled { subjects, rest })
+    }
+}
+
+impl MultiLabelled {
+    /// The stage timings summed over the subjects.
+    pub fn timings(&self) -> Timings {
+        let mut t = Timings::default();
+        for s in &self.subjects {
+            let u = &s.labelled.timings;
+            t.read_ms += u.read_ms;
+            t.preprocess_ms += u.preprocess_ms;
+            t.features_ms += u.features_ms;
+            t.network_ms += u.network_ms;
+            t.assignment_ms += u.assignment_ms;
+        }
+        t
+    }
+
+    /// The labelled trial: each subject's labelled trial in turn ([`Labelled::to_trial`],
+    /// labels with the subject's prefix), its unlabelled pieces numbered `*1`, `*2`, ...
+    /// across subjects, then the input's points that were no subject's (model outputs)
+    /// unchanged. Rate, units, first frame, analog data, events, parameters and format
+    /// extras are the input's; the `SUBJECTS` group (`USED`, `NAMES`, `LABEL_PREFIXES`,
+    /// `USES_PREFIXES`) names the subjects.
+    ///
+    /// The trial is collected in memory (each subject's in turn), unlike the single
+    /// subject's streamed [`Labelled::frames`].
+    pub fn to_trial(&self) -> Trial {
+        let parts: Vec<Trial> = self
+            .subjects
+            .iter()
+            .map(|s| s.labelled.to_trial())
+            .collect();
+        let rest = &self.rest;
+        let n = parts.iter().map(Trial::n_points).sum::<usize>() + rest.n_points();
+        let mut out = Trial::new(rest.frames(), n, rest.rate);
+        out.units = rest.units.clone();
+        out.first_frame = rest.first_frame;
+        out.analog = rest.analog.clone();
+        out.events = rest.events.clone();
+        out.parameters = rest.parameters.clone();
+        out.extra = rest.extra.clone();
+        let (mut k, mut unlabelled) = (0, 0);
+        for t in &parts {
+            for p in 0..t.n_points() {
+                out.copy_point(k, t, p);
+                if t.labels[p].starts_with('*') {
+                    unlabelled += 1;
+                    out.labels[k] = format!("*{unlabelled}");
+                }
+                k += 1;
+            }
+        }
+        for p in 0..rest.n_points() {
+            out.copy_point(k, rest, p);
+            k += 1;
+        }
+        let names: Vec<String> = self.subjects.iter().map(|s| s.name.clone()).collect();
+        let prefixes: Vec<String> = names.iter().map(|n| format!("{n}:")).collect();
+        let used = i16::try_from(names.len()).unwrap_or(i16::MAX);
+        out.parameters
+            .set("SUBJECTS", Parameter::ints("USED", &[used], true));
+        out.parameters
+            .set("SUBJECTS", Parameter::strings("NAMES", &names));
+        out.parameters
+            .set("SUBJECTS", Parameter::strings("LABEL_PREFIXES", &prefixes));
+        out.parameters
+            .set("SUBJECTS", Parameter::ints("USES_PREFIXES", &[1], true));
+        out
+    }
+
+    /// The sidecar of the run ([`Sidecar::of_labelled`] of each subject in turn, labels
+    /// with the subject's prefix), in the point order of [`MultiLabelled::to_trial`].
+    pub fn sidecar(
+        &self,
+        input: &std::path::Path,
+        model: &str,
+        rate: f64,
+        frames: usize,
+    ) -> Sidecar {
+        let mut points: Vec<PointRecord> = Vec::new();
+        for s in &self.subjects {
+            let one = Sidecar::of_labelled(&s.labelled, input, model, rate, frames);
+            for mut p in one.points {
+                p.index = points.len();
+                p.label = p.label.map(|l| format!("{}:{l}", s.name));
+                points.push(p);
+            }
+        }
+        let mut side = Sidecar::of_labelled(&self.subjects[0].labelled, input, model, rate, frames);
+        side.points = points;
+        side
+    }
+}
