@@ -6,13 +6,18 @@
 //! every frame in the horizontal plane (k-means, started from the previous frame's
 //! centres so that a subject keeps its cluster as it moves), and gives each point to the
 //! subject it was clustered with in most of its frames. The vertical axis is the one
-//! whose removal leaves the tightest clusters (a standing body is tall, not wide).
+//! along which, when the capture moves, the lowest and highest markers stay at a constant
+//! level over the trial (feet on a floor, heads at a height); else the one the trial's
+//! `POINT:Y_SCREEN` names (most C3D writers give it; a display hint, wrong in some
+//! files); else the
+//! one whose removal leaves the tightest clusters (a standing body is tall, not wide).
 //!
 //! The number of subjects is given ([`SplitSettings::count`]) or found: `k` subjects are
 //! found when, on frames spread over the trial, `k` clusters each hold at least
 //! [`SplitSettings::min_markers`] visible markers and every two keep a horizontal gap of
 //! at least [`SplitSettings::min_gap_m`] between their nearest markers (median over the
-//! frames). People who touch (a dance hold, a hand-off) are found as one subject: give the
+//! frames), and each spans at least [`SplitSettings::min_height_m`] vertically (an arm
+//! held out is not a person). People who touch (a dance hold, a hand-off) are found as one subject: give the
 //! count then.
 
 use mocap_io::Trial;
@@ -33,6 +38,11 @@ pub struct SplitSettings {
     /// Least number of visible markers of each subject (median over the sampled frames)
     /// for the search to count it: a few markers on a prop or the floor are not a person.
     pub min_markers: usize,
+    /// Least vertical extent of each subject's visible markers (median over the sampled
+    /// frames) for the search to count it, metres: a standing person's markers span a
+    /// metre or more (ankle to head, ankle to pelvis for a lower-body set), an arm held
+    /// out from one person's body a few decimetres.
+    pub min_height_m: f64,
     /// Frames the search samples, spread evenly over the trial.
     pub sample_frames: usize,
 }
@@ -44,6 +54,7 @@ impl Default for SplitSettings {
             max_subjects: 4,
             min_gap_m: 0.3,
             min_markers: 8,
+            min_height_m: 0.6,
             sample_frames: 48,
         }
     }
@@ -89,7 +100,7 @@ pub fn split_subjects(trial: &Trial, points: &[usize], settings: &SplitSettings)
             for k in 2..=k_max {
                 // The vertical is chosen per count: with too few clusters, the tightest
                 // projection can be a side view that stacks heads over feet.
-                let up = cloud.up_axis(&samples, k);
+                let up = cloud.vertical(&samples, k, metres);
                 if !cloud.separated(&samples, up, k, settings, metres) {
                     break;
                 }
@@ -102,7 +113,7 @@ pub fn split_subjects(trial: &Trial, points: &[usize], settings: &SplitSettings)
     if k <= 1 || points.len() < k {
         return one();
     }
-    let up = cloud.up_axis(&samples, k);
+    let up = cloud.vertical(&samples, k, unit_scale(&trial.units));
     let group = cloud.track(&samples, up, k);
     let mut subjects: Vec<SubjectPoints> = (0..k)
         .map(|_| SubjectPoints {
@@ -221,7 +232,54 @@ impl<'a> Cloud<'a> {
         out
     }
 
-    /// The vertical axis: the one whose removal leaves the tightest `k` clusters over the
+    /// The vertical axis (see the module documentation): the floor and head levels when
+    /// they decide, else `POINT:Y_SCREEN` (a display hint, wrong in some files), else
+    /// [`Cloud::up_axis`] for `k` clusters.
+    fn vertical(&self, samples: &[(usize, FramePoints)], k: usize, metres: f64) -> usize {
+        if let Some(a) = self.level_axis(samples, metres) {
+            return a;
+        }
+        let screen = self.trial.parameters.strings("POINT", "Y_SCREEN");
+        match screen.first().map(|s| s.trim().to_ascii_uppercase()) {
+            Some(s) if s.ends_with('X') => 0,
+            Some(s) if s.ends_with('Y') => 1,
+            Some(s) if s.ends_with('Z') => 2,
+            _ => self.up_axis(samples, k),
+        }
+    }
+
+    /// The axis along which the lowest and the highest visible marker keep their level
+    /// over the sampled frames (standard deviations summed), when it is clear: the other
+    /// two move by at least 0.2 m and four times as much. `None` for a still capture.
+    fn level_axis(&self, samples: &[(usize, FramePoints)], metres: f64) -> Option<usize> {
+        if samples.len() < 8 {
+            return None;
+        }
+        let sd = |v: &[f64]| {
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
+        };
+        let mut spread = [0.0f64; 3];
+        for (a, out) in spread.iter_mut().enumerate() {
+            let (mut lo, mut hi) = (Vec::new(), Vec::new());
+            for (_, pts) in samples {
+                let (l, h) = pts
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                        (l.min(p.1[a]), h.max(p.1[a]))
+                    });
+                lo.push(l);
+                hi.push(h);
+            }
+            *out = (sd(&lo) + sd(&hi)) * metres;
+        }
+        let mut order = [0usize, 1, 2];
+        order.sort_by(|&a, &b| spread[a].total_cmp(&spread[b]));
+        let (best, next) = (spread[order[0]], spread[order[1]]);
+        (next >= 0.2 && best * 4.0 <= next).then_some(order[0])
+    }
+
+    /// The vertical axis when nothing else tells: the one whose removal leaves the tightest `k` clusters over the
     /// sampled frames.
     fn up_axis(&self, samples: &[(usize, FramePoints)], k: usize) -> usize {
         let mut best = (2, f64::INFINITY);
@@ -254,14 +312,25 @@ impl<'a> Cloud<'a> {
         let mut sizes: Vec<Vec<usize>> = vec![Vec::new(); k];
         let mut gaps: Vec<f64> = Vec::new();
         let mut min_gaps = Vec::with_capacity(samples.len());
+        let mut min_heights = Vec::with_capacity(samples.len());
         for (_, pts) in samples {
             if pts.len() < k * settings.min_markers.max(1) {
                 // Too few markers for k people: this frame counts against them.
                 sizes.iter_mut().for_each(|s| s.push(0));
                 min_gaps.push(0.0);
+                min_heights.push(0.0);
                 continue;
             }
             let (centres, member) = kmeans(pts, up, k, None, 12);
+            let mut span = vec![(f64::INFINITY, f64::NEG_INFINITY); centres.len()];
+            for (&g, (_, v)) in member.iter().zip(pts) {
+                span[g] = (span[g].0.min(v[up]), span[g].1.max(v[up]));
+            }
+            let lowest = span
+                .iter()
+                .map(|&(lo, hi)| if hi >= lo { hi - lo } else { 0.0 })
+                .fold(f64::INFINITY, f64::min);
+            min_heights.push(lowest);
             let mut n = vec![0usize; centres.len()];
             for &g in &member {
                 n[g] += 1;
@@ -281,7 +350,11 @@ impl<'a> Cloud<'a> {
         }
         let smallest = sizes.iter_mut().map(|s| median_usize(s)).min().unwrap_or(0);
         let gap = median_f64(&mut min_gaps) * metres;
-        smallest >= settings.min_markers && gap.is_finite() && gap >= settings.min_gap_m
+        let height = median_f64(&mut min_heights) * metres;
+        smallest >= settings.min_markers
+            && gap.is_finite()
+            && gap >= settings.min_gap_m
+            && height >= settings.min_height_m
     }
 
     /// Each point's subject: the cluster it falls in over most of its frames, clusters
@@ -502,6 +575,10 @@ mod tests {
             }
             t.labels[p] = format!("*{p}");
         }
+        t.parameters.set(
+            "POINT",
+            mocap_io::params::Parameter::strings("Y_SCREEN", &["+Z".into()]),
+        );
         t
     }
 
@@ -572,6 +649,15 @@ mod tests {
             }
         }
         t.units = "m".into();
+        // The people walk side by side along x: the floor and head levels do not tell y
+        // from z. Without Y_SCREEN the tightest clusters tell; with it, as it says.
+        t.parameters.remove("POINT", "Y_SCREEN");
+        let s = split_subjects(&t, &all(&t), &SplitSettings::default());
+        assert_eq!(s.subjects.len(), 2);
+        t.parameters.set(
+            "POINT",
+            mocap_io::params::Parameter::strings("Y_SCREEN", &["+Y".into()]),
+        );
         let s = split_subjects(&t, &all(&t), &SplitSettings::default());
         assert_eq!(s.subjects.len(), 2);
         assert!(s.subjects[1].points.iter().all(|p| p % 2 == 1));
@@ -594,6 +680,31 @@ mod tests {
         );
         let s = split_subjects(&t, &all(&t), &SplitSettings::default());
         assert_eq!(s.subjects[1].name.as_deref(), Some("Dan"));
+    }
+
+    /// One person with an arm of 8 markers held out 0.5 m from the body at shoulder
+    /// height (a static T-pose): the arm is not a second subject.
+    #[test]
+    fn an_arm_held_out_is_not_a_person() {
+        let body = crowd(1, 0.0, 20);
+        let mut t = Trial::new(20, 20, 100.0);
+        t.units = "mm".into();
+        for p in 0..12 {
+            t.copy_point(p, &body, p);
+        }
+        for a in 0..8 {
+            for f in 0..20 {
+                let x = f as f32 * 12.0;
+                t.set_point(
+                    f,
+                    12 + a,
+                    Some([x, 700.0 + a as f32 * 60.0, 1400.0 + (a % 2) as f32 * 40.0]),
+                );
+            }
+            t.labels[12 + a] = format!("*{}", 12 + a);
+        }
+        let s = split_subjects(&t, &all(&t), &SplitSettings::default());
+        assert_eq!(s.subjects.len(), 1);
     }
 
     #[test]

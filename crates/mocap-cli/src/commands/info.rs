@@ -43,10 +43,20 @@ struct Info {
     /// Samples the file stores as data that code a gap by value (at (0,0,0), or Vicon's
     /// invalid residual word stored unsigned): kept by `convert`, gaps when labelling.
     coded_gaps: usize,
+    /// The subjects the capture holds ([`mocap_features::split_subjects`] of its markers,
+    /// the split `label` makes): each one's name (when the trial gives one) and points.
+    subjects: Vec<SubjectInfo>,
     /// What the reader repaired, derived or ignored.
     warnings: Vec<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     error: Option<String>,
+}
+
+/// One subject of a capture, in `info`.
+#[derive(Serialize, Default)]
+struct SubjectInfo {
+    name: Option<String>,
+    points: usize,
 }
 
 fn describe(path: &std::path::Path, trial: &Trial, format: Format) -> Info {
@@ -71,6 +81,20 @@ fn describe(path: &std::path::Path, trial: &Trial, format: Format) -> Info {
         _ => (None, None),
     };
     let range = trial.data_range();
+    let outputs = mocap_features::model_output_points(trial);
+    let markers: Vec<usize> = (0..trial.n_points())
+        .filter(|p| !outputs.contains(p))
+        .collect();
+    let split =
+        mocap_features::split_subjects(trial, &markers, &mocap_features::SplitSettings::default());
+    let subjects = split
+        .subjects
+        .into_iter()
+        .map(|s| SubjectInfo {
+            name: s.name,
+            points: s.points.len(),
+        })
+        .collect();
     let ff = trial.first_frame as u64;
     Info {
         path: path.display().to_string(),
@@ -89,6 +113,7 @@ fn describe(path: &std::path::Path, trial: &Trial, format: Format) -> Info {
         first_frame: range.map(|(a, _)| ff + a as u64),
         last_frame: range.map(|(_, b)| ff + b as u64),
         coded_gaps: trial.coded_gaps(),
+        subjects,
         warnings: trial.reader_warnings().to_vec(),
         error: None,
     }
@@ -151,6 +176,21 @@ pub fn run(args: Args) -> CmdResult {
                 i.analog_rate
             );
             outln!("  events      {}", i.events);
+            if i.subjects.len() > 1 {
+                let list: Vec<String> = i
+                    .subjects
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| {
+                        let name = s
+                            .name
+                            .clone()
+                            .unwrap_or_else(|| format!("Subject{}", k + 1));
+                        format!("{name} ({} points)", s.points)
+                    })
+                    .collect();
+                outln!("  subjects    {}: {}", list.len(), list.join(", "));
+            }
             match (i.first_frame, i.last_frame) {
                 (Some(a), Some(b)) => outln!("  data        frames {a}..={b}"),
                 _ => outln!("  data        none"),

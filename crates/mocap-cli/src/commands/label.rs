@@ -4,9 +4,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+use mocap_features::{SplitSettings, SubjectSplit};
 use mocap_io::{read_trial, write_frames_checked, Format, Frames, Trial};
 use mocap_model::sidecar::{self, Sidecar};
-use mocap_model::{LabelSettings, Labeler, Labelled, ModelChoice};
+use mocap_model::{LabelSettings, Labeler, Labelled, ModelChoice, MultiLabelled};
 use serde::Serialize;
 
 use super::CmdResult;
@@ -51,11 +52,41 @@ pub struct LabelOptions {
     /// given, all cores by default; `batch`: one per job unless given).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Subjects in the capture: 0 finds them (people standing apart), 1 labels every
+    /// marker as one subject's, N splits into N (give it for people who touch).
+    #[arg(long, default_value_t = 0)]
+    pub subjects: usize,
     #[command(flatten)]
     pub tuning: SettingsArgs,
 }
 
 impl LabelOptions {
+    /// How the capture is split into subjects (`--subjects`).
+    pub fn split_settings(&self) -> SplitSettings {
+        SplitSettings {
+            count: self.subjects,
+            ..SplitSettings::default()
+        }
+    }
+
+    /// The subjects of `trial` (`--subjects`): its markers (without model outputs) split
+    /// by [`mocap_features::split_subjects`]; one subject with `--subjects 1`.
+    pub fn split(&self, trial: &Trial) -> SubjectSplit {
+        let outputs = mocap_features::model_output_points(trial);
+        let markers: Vec<usize> = (0..trial.n_points())
+            .filter(|p| !outputs.contains(p))
+            .collect();
+        if self.subjects == 1 {
+            return SubjectSplit {
+                subjects: vec![mocap_features::SubjectPoints {
+                    points: markers,
+                    name: None,
+                }],
+            };
+        }
+        mocap_features::split_subjects(trial, &markers, &self.split_settings())
+    }
+
     /// The label settings these options give for `model`: the settings its model.json
     /// carries (the defaults when none), then `--settings` and `--set`, then
     /// `--min-confidence` and `--threads`.
@@ -141,10 +172,28 @@ pub struct Summary {
     pub model: ModelSummary,
     /// Stage timings.
     pub timings_ms: TimingsMs,
+    /// Per subject, for a capture of several (absent for one): its name, labels found
+    /// and missing (unprefixed) and mean confidence. The fields above are over all
+    /// subjects, their labels prefixed (`Anna:LASI`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub subjects: Vec<SubjectSummary>,
     /// The process's peak resident memory after labelling and writing, MB (`label` on
     /// Linux; absent in batch reports, where trials share the process).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub peak_rss_mb: Option<f64>,
+}
+
+/// One subject of a capture of several, in the summary.
+#[derive(Serialize, Clone)]
+pub struct SubjectSummary {
+    /// The subject's name (its label prefix without the colon).
+    pub name: String,
+    /// Labels found, in marker-set order.
+    pub labels: Vec<String>,
+    /// Marker-set labels not found.
+    pub missing: Vec<String>,
+    /// Mean confidence over the subject's labelled pieces, weighted by frames.
+    pub mean_confidence: f64,
 }
 
 /// The default output path of an input: `<stem>.labelled.c3d` (or `.tdf`) beside it.
@@ -160,19 +209,16 @@ pub fn default_output(input: &Path) -> PathBuf {
     input.with_file_name(format!("{stem}.labelled.{ext}"))
 }
 
-/// Labels `trial` (already read from `input`) and writes `output` and its sidecar.
-pub fn label_trial(
-    input: &Path,
-    trial: Trial,
-    read_ms: f64,
-    output: &Path,
+/// The labeler for `trial` (by `--model`, `--markerset` or fit), loaded once per model
+/// into `cache`, and why it was chosen.
+fn labeler_for<'c>(
+    trial: &Trial,
     opts: &LabelOptions,
-    cache: &mut Vec<(String, Labeler)>,
-) -> Result<Summary, Box<dyn std::error::Error>> {
-    let t_total = Instant::now();
+    cache: &'c mut Vec<(String, Labeler)>,
+) -> Result<(&'c Labeler, String), Box<dyn std::error::Error>> {
     // The built-in model is chosen once per trial (by fit, it labels a sample with every
     // candidate).
-    let choice = ModelChoice::for_trial(opts.model.as_deref(), opts.markerset.as_deref(), &trial)?;
+    let choice = ModelChoice::for_trial(opts.model.as_deref(), opts.markerset.as_deref(), trial)?;
     if !cache.iter().any(|(k, _)| *k == choice.key) {
         let model = choice.load()?;
         let settings = opts.settings_for(&model)?;
@@ -183,7 +229,26 @@ pub fn label_trial(
         .find(|(k, _)| *k == choice.key)
         .expect("inserted above")
         .1;
-    let chosen = choice.reason;
+    Ok((labeler, choice.reason))
+}
+
+/// Labels `trial` (already read from `input`) and writes `output` and its sidecar. A
+/// capture of several subjects (`--subjects`, [`LabelOptions::split`]) is labelled subject
+/// by subject with the model chosen for its largest subject.
+pub fn label_trial(
+    input: &Path,
+    trial: Trial,
+    read_ms: f64,
+    output: &Path,
+    opts: &LabelOptions,
+    cache: &mut Vec<(String, Labeler)>,
+) -> Result<Summary, Box<dyn std::error::Error>> {
+    let t_total = Instant::now();
+    let split = opts.split(&trial);
+    if split.subjects.len() > 1 {
+        return label_subjects(input, &trial, &split, read_ms, output, opts, cache, t_total);
+    }
+    let (labeler, chosen) = labeler_for(&trial, opts, cache)?;
     let labelled = labeler.label_owned(trial)?;
     // The labelled trial streams to the file frame by frame (it can hold far more points
     // than the input: one per unlabelled piece).
@@ -196,64 +261,131 @@ pub fn label_trial(
     mocap_io::atomic_write(&side_path, serde_json::to_string_pretty(&side)?.as_bytes())
         .map_err(|e| e.in_file(&side_path))?;
     let write_ms = tw.elapsed().as_secs_f64() * 1e3;
-    Ok(summarise(
-        &labelled, input, output, labeler, chosen, read_ms, write_ms, t_total,
-    ))
+    let mut s = summarise(&[(None, &labelled)], labeler, chosen);
+    s.finish(input, output, &labelled.timings, read_ms, write_ms, t_total);
+    Ok(s)
+}
+
+/// [`label_trial`] of a capture of several subjects.
+#[allow(clippy::too_many_arguments)]
+fn label_subjects(
+    input: &Path,
+    trial: &Trial,
+    split: &SubjectSplit,
+    read_ms: f64,
+    output: &Path,
+    opts: &LabelOptions,
+    cache: &mut Vec<(String, Labeler)>,
+    t_total: Instant,
+) -> Result<Summary, Box<dyn std::error::Error>> {
+    let largest = split
+        .subjects
+        .iter()
+        .max_by_key(|s| s.points.len())
+        .map(|s| s.points.as_slice())
+        .unwrap_or_default();
+    let (labeler, chosen) = labeler_for(&trial.select_points(largest), opts, cache)?;
+    let multi: MultiLabelled = labeler.label_subjects(trial, split)?;
+    let tw = Instant::now();
+    let out = multi.to_trial();
+    mocap_io::write_trial_checked(&out, output, input)?;
+    let meta = labeler.model().meta();
+    let side = multi.sidecar(input, &meta.name, out.rate, out.frames());
+    let side_path = sidecar::path_for(output);
+    mocap_io::atomic_write(&side_path, serde_json::to_string_pretty(&side)?.as_bytes())
+        .map_err(|e| e.in_file(&side_path))?;
+    let write_ms = tw.elapsed().as_secs_f64() * 1e3;
+    let parts: Vec<(Option<&str>, &Labelled)> = multi
+        .subjects
+        .iter()
+        .map(|s| (Some(s.name.as_str()), &s.labelled))
+        .collect();
+    let mut s = summarise(
+        &parts,
+        labeler,
+        format!("{chosen}; {} subjects", parts.len()),
+    );
+    s.finish(input, output, &multi.timings(), read_ms, write_ms, t_total);
+    Ok(s)
 }
 
 fn frames(p: &mocap_model::PieceLabel) -> f64 {
     (p.last + 1).saturating_sub(p.first) as f64
 }
 
-#[allow(clippy::too_many_arguments)]
-fn summarise(
-    l: &Labelled,
-    input: &Path,
-    output: &Path,
-    labeler: &Labeler,
-    chosen: String,
-    read_ms: f64,
-    write_ms: f64,
-    t_total: Instant,
-) -> Summary {
-    let meta = labeler.model().meta();
-    let found: Vec<String> = l
-        .labels
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| l.pieces.iter().any(|p| p.label == Some(*i)))
-        .map(|(_, s)| s.clone())
-        .collect();
-    let missing = l
-        .labels
-        .iter()
-        .filter(|s| !found.contains(s))
-        .cloned()
-        .collect();
+/// The labels `l` found and those it did not, in marker-set order, and its mean
+/// confidence over labelled frames.
+fn found_missing(l: &Labelled) -> (Vec<String>, Vec<String>, f64, f64) {
+    let (mut found, mut missing) = (Vec::new(), Vec::new());
+    for (i, s) in l.labels.iter().enumerate() {
+        if l.pieces.iter().any(|p| p.label == Some(i)) {
+            found.push(s.clone());
+        } else {
+            missing.push(s.clone());
+        }
+    }
     let (mut wsum, mut csum) = (0.0, 0.0);
     for p in l.pieces.iter().filter(|p| p.label.is_some()) {
         wsum += frames(p);
         csum += frames(p) * p.confidence as f64;
     }
-    let t = &l.timings;
-    Summary {
-        input: input.display().to_string(),
-        output: output.display().to_string(),
-        labels: found,
-        missing,
-        unlabelled: l.pieces.iter().filter(|p| p.label.is_none()).count(),
-        linked: l
+    (found, missing, wsum, csum)
+}
+
+/// The summary of the subjects `parts` (name, labels; one unnamed part for a
+/// single-subject trial), without paths and timings ([`Summary::finish`]).
+fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: String) -> Summary {
+    let meta = labeler.model().meta();
+    let prefixed = |name: Option<&str>, v: Vec<String>| -> Vec<String> {
+        match name {
+            Some(n) => v.into_iter().map(|l| format!("{n}:{l}")).collect(),
+            None => v,
+        }
+    };
+    let (mut labels, mut missing, mut subjects) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut wsum, mut csum) = (0.0, 0.0);
+    let (mut unlabelled, mut linked, mut rigid, mut pieces) = (0, 0, 0, 0);
+    let (mut windows, mut all_windows, mut refined_windows) = (0, 0, 0);
+    for &(name, l) in parts {
+        let (found, miss, w, c) = found_missing(l);
+        if let Some(n) = name {
+            subjects.push(SubjectSummary {
+                name: n.to_string(),
+                labels: found.clone(),
+                missing: miss.clone(),
+                mean_confidence: if w > 0.0 { c / w } else { 0.0 },
+            });
+        }
+        labels.extend(prefixed(name, found));
+        missing.extend(prefixed(name, miss));
+        wsum += w;
+        csum += c;
+        unlabelled += l.pieces.iter().filter(|p| p.label.is_none()).count();
+        linked += l
             .assignment
             .linked
             .iter()
             .filter(|&&p| l.pieces.get(p).is_some_and(|p| p.label.is_some()))
-            .count(),
-        rigid: l.assignment.rigid.changed.len(),
-        pieces: l.pieces.len(),
+            .count();
+        rigid += l.assignment.rigid.changed.len();
+        pieces += l.pieces.len();
+        windows += l.windows;
+        all_windows += l.all_windows;
+        refined_windows += l.refined_windows;
+    }
+    Summary {
+        input: String::new(),
+        output: String::new(),
+        labels,
+        missing,
+        unlabelled,
+        linked,
+        rigid,
+        pieces,
         mean_confidence: if wsum > 0.0 { csum / wsum } else { 0.0 },
-        windows: l.windows,
-        all_windows: l.all_windows,
-        refined_windows: l.refined_windows,
+        windows,
+        all_windows,
+        refined_windows,
         model: ModelSummary {
             name: meta.name.clone(),
             layers: meta.architecture.layers,
@@ -262,7 +394,26 @@ fn summarise(
             window: meta.features.window,
             chosen,
         },
-        timings_ms: TimingsMs {
+        timings_ms: TimingsMs::default(),
+        subjects,
+        peak_rss_mb: None,
+    }
+}
+
+impl Summary {
+    /// Fills in the paths and the stage timings.
+    fn finish(
+        &mut self,
+        input: &Path,
+        output: &Path,
+        t: &mocap_model::Timings,
+        read_ms: f64,
+        write_ms: f64,
+        t_total: Instant,
+    ) {
+        self.input = input.display().to_string();
+        self.output = output.display().to_string();
+        self.timings_ms = TimingsMs {
             read: read_ms,
             preprocess: t.preprocess_ms,
             features: t.features_ms,
@@ -270,8 +421,7 @@ fn summarise(
             assignment: t.assignment_ms,
             write: write_ms,
             total: read_ms + t_total.elapsed().as_secs_f64() * 1e3,
-        },
-        peak_rss_mb: None,
+        };
     }
 }
 
@@ -315,6 +465,20 @@ pub fn print_summary(s: &Summary) {
         "  confidence  {:.3} (mean over labelled frames)",
         s.mean_confidence
     );
+    for sub in &s.subjects {
+        outln!(
+            "  subject     {}: {} labels, {} missing{}, confidence {:.3}",
+            sub.name,
+            sub.labels.len(),
+            sub.missing.len(),
+            if sub.missing.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", sub.missing.join(" "))
+            },
+            sub.mean_confidence
+        );
+    }
     let t = &s.timings_ms;
     outln!(
         "  time        {:.0} ms: read {:.1}, preprocess {:.1}, features {:.1}, network {:.1}, assignment {:.1}, write {:.1}",
