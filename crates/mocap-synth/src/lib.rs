@@ -24,7 +24,7 @@ pub mod subject;
 pub mod truth;
 
 pub use config::{Layout, Side, SynthConfig, Task, TaskWeight, Vertical, TASKS};
-pub use generate::{generate, generate_with_motion, Synthetic};
+pub use generate::{generate, generate_crowd, generate_with_motion, Crowd, Synthetic};
 pub use truth::Truth;
 
 /// Result alias.

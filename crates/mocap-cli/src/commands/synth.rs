@@ -65,6 +65,14 @@ pub struct Args {
     /// OpenSim .mot motion for the `replay` task (joint angles, gait2392 names).
     #[arg(long)]
     mot: Option<PathBuf>,
+    /// Subjects in each capture: more than 1 merges that many subjects (seeds SEED + 1000 k),
+    /// apart along the horizontal axis, labels prefixed `Subject1:`...; the truth JSON then
+    /// holds each subject's truth (format `mocap-label-synth-crowd/1`).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=8))]
+    subjects: u64,
+    /// Least horizontal gap between two subjects' markers, metres (with --subjects).
+    #[arg(long, default_value_t = 1.0)]
+    subject_spacing: f64,
     /// Switch every corruption off (noise, occlusion, ghosts, extraneous, fragmentation).
     #[arg(long)]
     clean: bool,
@@ -179,6 +187,35 @@ pub fn run(args: Args) -> CmdResult {
     let started = std::time::Instant::now();
     let mut total_frames = 0usize;
     for (path, seed) in &outputs {
+        if args.subjects > 1 {
+            let c = mocap_synth::generate_crowd(
+                &cfg,
+                *seed,
+                motion.as_ref(),
+                args.subjects as usize,
+                args.subject_spacing,
+            )?;
+            mocap_io::write_trial(&c.trial, path)?;
+            let truth = serde_json::json!({
+                "format": "mocap-label-synth-crowd/1",
+                "axis": c.axis,
+                "offsets_mm": c.offsets_mm,
+                "subjects": c.subjects.iter().map(|s| &s.truth).collect::<Vec<_>>(),
+            });
+            let text = serde_json::to_string_pretty(&truth)?;
+            mocap_io::atomic_write(&with_suffix(path, ".truth.json"), text.as_bytes())?;
+            total_frames += c.trial.frames();
+            eprintln!(
+                "wrote {} ({} subjects, {} frames at {} Hz, {} points, seed {})",
+                path.display(),
+                c.subjects.len(),
+                c.trial.frames(),
+                c.trial.rate,
+                c.trial.n_points(),
+                seed
+            );
+            continue;
+        }
         let s = mocap_synth::generate_with_motion(&cfg, *seed, motion.as_ref())?;
         let ext = path
             .extension()

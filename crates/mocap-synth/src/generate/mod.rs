@@ -16,6 +16,7 @@
 //! a configuration and seed.
 
 mod assemble;
+mod crowd;
 mod extras;
 mod ghosts;
 mod interp;
@@ -40,6 +41,8 @@ use crate::Result;
 use kinematics::KeyPostures;
 use plan::Corruption;
 use scene::Scene;
+
+pub use crowd::{generate_crowd, Crowd};
 
 /// A generated trial with its ground truth.
 #[derive(Debug, Clone)]
