@@ -14,7 +14,7 @@ samples, coordinates of valid samples within 1e-3 of the file's unit, analog val
 1e-4 (relative, at least 1e-4 absolute).
 
 With --generated, the files our commands write from the repository's own data (a
-`synth` trial, `label` outputs of the C3D sample, of a TRC and of a TDF trial, `convert`
+`synth` trial and a two-subject one, `label` outputs of those, of the C3D sample, of a TRC and of a TDF trial, `convert`
 outputs of a TRC and a TDF trial) must open in both peers with the frames, points,
 labels and point rate our `info --json` reports; this part needs no corpus.
 
@@ -162,6 +162,10 @@ def generated_outputs(args, tmp):
                                      "--frames", "120", "--seed", "5", "-o", "synth.c3d"], "synth.c3d"),
         ("synth ior-full static 50 Hz", ["synth", "--markerset", "ior-full", "--task", "static",
                                          "--frames", "60", "--rate", "50", "--seed", "6", "-o", "synth50.c3d"], "synth50.c3d"),
+        ("synth two subjects", ["synth", "--subjects", "2", "--task", "gait", "--frames", "150",
+                                "--seed", "7", "-o", "synth2.c3d"], "synth2.c3d"),
+        ("label two subjects", ["label", "synth2.c3d", "--model", "plug-in-gait",
+                                "-o", "label2.c3d"], "label2.c3d"),
         ("label C3D sample", ["label", str(sample), "-o", "label.c3d"], "label.c3d"),
         ("label TRC", ["label", str(trc), "-o", "label-trc.c3d"], "label-trc.c3d"),
         ("label TDF (metres)", ["label", str(tdf), "--model", "ior-full", "-o", "label-tdf.c3d"], "label-tdf.c3d"),

@@ -116,6 +116,86 @@ pub(crate) struct NetworkRow {
     pub(crate) label_ms: f64,
 }
 
+/// The subject names of a labelled capture: the distinct prefixes of its labels
+/// (`Anna:LASI`), in order of first appearance.
+fn subject_names(trial: &mocap_io::Trial) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for l in &trial.labels {
+        if let Some(n) = prefix_of(l) {
+            if !names.iter().any(|m| m == n) {
+                names.push(n.to_string());
+            }
+        }
+    }
+    names
+}
+
+/// The subject prefix of a label (`Anna` of `Anna:LASI`), if it has one.
+fn prefix_of(label: &str) -> Option<&str> {
+    let l = label.trim();
+    let i = l.rfind(':')?;
+    let p = l[..i].trim();
+    (!p.is_empty()).then_some(p)
+}
+
+/// The scored pieces of one trial: truth and prediction in one class space, each
+/// piece's record for `--pieces`, and what the network ran.
+#[derive(Default)]
+struct Scored {
+    truth: Vec<PieceTruth>,
+    pred: Vec<Prediction>,
+    /// Per scored piece: its prediction (label in the scored class space) and evidence.
+    lines: Vec<(mocap_model::PieceLabel, mocap_model::calibration::Evidence)>,
+    windows: usize,
+    all_windows: usize,
+    network_ms: f64,
+    label_ms: f64,
+}
+
+impl Scored {
+    /// Adds the pieces of `labelled`. With `subject = Some((g, n))`, classes are those of
+    /// subjects x markers: a predicted label `c` becomes `g n + c`, a true class `c` of a
+    /// piece whose `subject_of` is `k` becomes `k n + c` (no class when it has none).
+    fn add(
+        &mut self,
+        labelled: &mocap_model::Labelled,
+        subject: Option<(usize, usize)>,
+        truth: &[PieceTruth],
+        subject_of: impl Fn(&PieceTruth) -> Option<usize>,
+    ) {
+        let t = &labelled.timings;
+        self.windows += labelled.windows;
+        self.all_windows += labelled.all_windows;
+        self.network_ms += t.network_ms;
+        self.label_ms += t.preprocess_ms + t.features_ms + t.network_ms + t.assignment_ms;
+        for (i, p) in labelled.pieces.iter().enumerate() {
+            let Some(tr) = truth.get(p.source) else {
+                continue;
+            };
+            let (class, label) = match subject {
+                Some((g, n)) => (
+                    tr.class.and_then(|c| subject_of(tr).map(|k| k * n + c)),
+                    p.label.map(|c| g * n + c),
+                ),
+                None => (tr.class, p.label),
+            };
+            self.truth.push(PieceTruth {
+                class,
+                source: tr.source,
+                first: p.first,
+                last: p.last,
+            });
+            self.pred.push(Prediction {
+                class: label,
+                confidence: p.confidence,
+            });
+            let mut q = p.clone();
+            q.label = label;
+            self.lines.push((q, labelled.assignment.evidence[i]));
+        }
+    }
+}
+
 fn task_of(path: &std::path::Path) -> Option<String> {
     let stem = path.file_stem()?.to_str()?;
     let side = path.with_file_name(format!("{stem}.truth.json"));
@@ -180,50 +260,74 @@ pub fn run(args: Args) -> CmdResult {
                 seed: args.seed.wrapping_add(i as u64),
             };
             let case = prepare(&trial, set, &corruption);
-            let labelled = lab.label(&case.trial)?;
-            let t = &labelled.timings;
-            network.windows += labelled.windows;
-            network.all_windows += labelled.all_windows;
-            network.network_ms += t.network_ms;
-            network.label_ms += t.preprocess_ms + t.features_ms + t.network_ms + t.assignment_ms;
-            let mut truth = Vec::with_capacity(labelled.pieces.len());
-            let mut pred = Vec::with_capacity(labelled.pieces.len());
-            for (i, p) in labelled.pieces.iter().enumerate() {
-                let Some(t) = case.truth.get(p.source) else {
-                    continue;
+            // A capture of several subjects (their labels carry different prefixes) is
+            // scored in the space subjects x markers: each predicted subject stands for
+            // the true subject most of its labelled frames come from.
+            let names = subject_names(&trial);
+            let several = names.len() > 1 && args.common.subjects != 1;
+            let scored = if several {
+                let split = args.common.split(&case.trial);
+                let multi = lab.label_subjects(&case.trial, &split)?;
+                let subject_of = |t: &PieceTruth| {
+                    t.source
+                        .and_then(|p| trial.labels.get(p))
+                        .and_then(|l| names.iter().position(|n| Some(n.as_str()) == prefix_of(l)))
                 };
-                truth.push(PieceTruth {
-                    class: t.class,
-                    source: t.source,
-                    first: p.first,
-                    last: p.last,
-                });
-                pred.push(Prediction {
-                    class: p.label,
-                    confidence: p.confidence,
-                });
-                if args.pieces.is_some() {
-                    let names = &labelled.labels;
-                    let truth_name = t.class.and_then(|c| names.get(c)).map(String::as_str);
+                let mut groups = Vec::new();
+                for s in &multi.subjects {
+                    let mut votes = vec![0usize; names.len()];
+                    for p in s.labelled.pieces.iter().filter(|p| p.label.is_some()) {
+                        if let Some(k) = case.truth.get(p.source).and_then(subject_of) {
+                            votes[k] += p.last + 1 - p.first;
+                        }
+                    }
+                    let best = (0..names.len()).max_by_key(|&k| votes[k]).unwrap_or(0);
+                    groups.push(best);
+                }
+                let mut scored = Scored::default();
+                for (s, &g) in multi.subjects.iter().zip(&groups) {
+                    scored.add(&s.labelled, Some((g, set.len())), &case.truth, |t| {
+                        subject_of(t)
+                    });
+                }
+                scored
+            } else {
+                let labelled = lab.label(&case.trial)?;
+                let mut scored = Scored::default();
+                scored.add(&labelled, None, &case.truth, |_| None);
+                scored
+            };
+            network.windows += scored.windows;
+            network.all_windows += scored.all_windows;
+            network.network_ms += scored.network_ms;
+            network.label_ms += scored.label_ms;
+            let (truth, pred) = (scored.truth, scored.pred);
+            let base = &lab.model().meta().classes[..set.len()];
+            let classes: Vec<String> = if several {
+                names
+                    .iter()
+                    .flat_map(|n| base.iter().map(move |c| format!("{n}:{c}")))
+                    .collect()
+            } else {
+                base.to_vec()
+            };
+            if args.pieces.is_some() {
+                for (t, (p, evidence)) in truth.iter().zip(&scored.lines) {
                     let line = PieceLine {
                         file: &row.path,
                         first: p.first,
                         last: p.last,
-                        label: p.name.as_deref(),
-                        truth: truth_name,
+                        label: p.label.and_then(|c| classes.get(c)).map(String::as_str),
+                        truth: t.class.and_then(|c| classes.get(c)).map(String::as_str),
                         correct: t.class.is_some() && t.class == p.label,
                         confidence: p.confidence,
-                        evidence: labelled.assignment.evidence[i],
+                        evidence: *evidence,
                     };
                     piece_lines.push_str(&serde_json::to_string(&line)?);
                     piece_lines.push('\n');
                 }
             }
-            Ok((
-                lab.model().meta().classes[..set.len()].to_vec(),
-                truth,
-                pred,
-            ))
+            Ok((classes, truth, pred))
         })();
         match result {
             Ok((classes, truth, pred)) => {

@@ -58,7 +58,11 @@ pub fn generate_crowd(
     for k in 1..n.max(1) {
         subjects.push(generate_with_motion(&same, seed + 1000 * k as u64, mot)?);
     }
-    let up = if subjects[0].truth.vertical == "y" { 1 } else { 2 };
+    let up = if subjects[0].truth.vertical == "y" {
+        1
+    } else {
+        2
+    };
     // The extent of a subject's body markers (not its ghosts and extraneous points,
     // which may stand anywhere in the room) along axis `a`.
     let range = |t: &Trial, a: usize| {
@@ -151,8 +155,12 @@ mod tests {
         let c = generate_crowd(&cfg, 5, None, 2, 1.0).unwrap();
         let n = c.subjects[0].trial.n_points();
         assert_eq!(c.trial.n_points(), n + c.subjects[1].trial.n_points());
-        assert!(c.trial.labels[..n].iter().all(|l| l.starts_with("Subject1:")));
-        assert!(c.trial.labels[n..].iter().all(|l| l.starts_with("Subject2:")));
+        assert!(c.trial.labels[..n]
+            .iter()
+            .all(|l| l.starts_with("Subject1:")));
+        assert!(c.trial.labels[n..]
+            .iter()
+            .all(|l| l.starts_with("Subject2:")));
         // Along the axis of the move, every body marker of subject 2 lies beyond every
         // body marker of subject 1 by the spacing at least.
         let along = |p: std::ops::Range<usize>| {
