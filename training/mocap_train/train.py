@@ -219,6 +219,24 @@ def write_logs(out: Path, history: list[dict], classes: list[str]) -> None:
     _atomic_write_bytes(out / "train-log.csv", buf.getvalue().encode())
 
 
+def _load_init(model: LabelNet, init: str | os.PathLike, log: Callable[[str], None]) -> None:
+    """Copy the weights of the model folder ``init`` into ``model`` (same architecture)."""
+    from .export import ModelError, load_model
+
+    try:
+        src, meta = load_model(init)
+    except (ModelError, OSError, KeyError) as e:
+        raise TrainError(f"--init {init}: {e}") from e
+    a, b = src.arch, model.arch
+    mine = (a.input_size, a.classes, a.hidden, a.layers, a.fc)
+    theirs = (b.input_size, b.classes, b.hidden, b.layers, b.fc)
+    if mine != theirs:
+        raise TrainError(f"--init {init}: its network (inputs, classes, hidden, layers, fc) = {mine}, "
+                         f"these windows and settings give {theirs}")
+    model.load_state_dict(src.state_dict())
+    log(f"starting from the weights of {init} ({meta.get('name', '?')})")
+
+
 # ---------------------------------------------------------------------------------------------
 def train(
     windows: str | os.PathLike | WindowSet,
@@ -232,6 +250,7 @@ def train(
     keep_checkpoints: bool = False,
     log: Callable[[str], None] | None = None,
     device: str = "cpu",
+    init: str | os.PathLike | None = None,
 ) -> TrainResult:
     """Train on a windows folder (or a loaded WindowSet) and write ``out``:
     ``checkpoints/last.pt`` after every epoch, ``train-log.{csv,json}``, and when all epochs are
@@ -242,6 +261,9 @@ def train(
     ``keep_checkpoints``: also keep ``checkpoints/epoch-NNNN.pt`` of every epoch.
     ``device``: ``cpu`` (default), ``cuda`` or ``auto`` (:func:`resolve_device`); checkpoints and
     the exported model are device-independent (a run may resume on another device).
+    ``init``: a model folder whose weights start the run (fine-tuning): its architecture must
+    be the one ``cfg`` and the windows give (features, classes, hidden, layers, fc), else
+    :class:`TrainError`. A resumed run continues from its checkpoint instead.
     """
     cfg.validate()
     dev = resolve_device(device)
@@ -266,7 +288,10 @@ def train(
     torch.manual_seed(cfg.seed)
     random.seed(cfg.seed)
     np.random.seed(cfg.seed % 2**32)
-    model = LabelNet(arch).to(dev)
+    model = LabelNet(arch)
+    if init is not None:
+        _load_init(model, init, log)
+    model = model.to(dev)
     opt = _make_optimizer(cfg, model)
     spe = _steps_per_epoch(len(train_ws), cfg.batch)
     sched = _make_scheduler(cfg, opt, spe)

@@ -180,3 +180,28 @@ def test_device_auto_is_the_cpu_here_cuda_refused_without_one_and_results_match(
         # The same device gives the same weights.
         for k, v in a.model.state_dict().items():
             assert torch.equal(v, b.model.state_dict()[k]), k
+
+
+def test_init_starts_from_a_model_and_refuses_another_network(tiny_windows, tmp_path):
+    cfg = make_config("fast", epochs=2, batch=16, lr=1e-2, **SMALL)
+    ws = load_windows(tiny_windows)
+    train(tiny_windows, tmp_path / "first", cfg, progress=False, log=quiet)
+    # One epoch at a tiny learning rate from the first model's weights keeps them (the
+    # batch-norm running statistics move with any learning rate, so the weights are
+    # compared); from fresh weights it does not reach them.
+    tiny = make_config("fast", epochs=1, batch=16, lr=1e-7, schedule="none", **SMALL)
+    train(tiny_windows, tmp_path / "tuned", tiny, progress=False, log=quiet, init=tmp_path / "first")
+    train(tiny_windows, tmp_path / "fresh", tiny, progress=False, log=quiet)
+    weights = {n: dict(load_model(tmp_path / n)[0].named_parameters()) for n in ("first", "tuned", "fresh")}
+
+    def gap(a, b):
+        return max(float((weights[a][k] - weights[b][k]).abs().max()) for k in weights[a])
+
+    assert gap("first", "tuned") < 1e-4
+    assert gap("first", "fresh") > 0.1
+    assert evaluate(load_model(tmp_path / "tuned")[0], ws)["acc"] > 0.5
+    other = make_config("fast", epochs=1, batch=16, **dict(SMALL, hidden=8, fc=8))
+    with pytest.raises(TrainError, match="--init"):
+        train(tiny_windows, tmp_path / "other", other, progress=False, log=quiet, init=tmp_path / "first")
+    with pytest.raises(TrainError, match="--init"):
+        train(tiny_windows, tmp_path / "none", tiny, progress=False, log=quiet, init=tmp_path / "missing")

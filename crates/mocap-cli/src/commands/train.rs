@@ -17,6 +17,106 @@ use crate::settings_args::SettingsArgs;
 /// reached 0.984 held-out window accuracy in 24 minutes on 2 cores (training/README.md).
 const FAST_EPOCHS: usize = 8;
 
+/// Epochs of a fine-tuning run (`--init`) unless `--epochs` says otherwise.
+const FINE_TUNE_EPOCHS: usize = 3;
+
+/// Learning rate of a fine-tuning run (`--init`): a third of the fast preset's.
+const FINE_TUNE_LR: f64 = 1e-3;
+
+/// The model a fine-tuning run starts from (`--init`), written out as a model folder.
+struct InitModel {
+    /// Its name.
+    name: String,
+    /// The folder holding its model.json and model.safetensors.
+    dir: PathBuf,
+    /// The marker set to train: its built-in name when the model's set is that built-in,
+    /// else the set written as JSON beside the model.
+    markerset: String,
+    /// Its marker set.
+    set: MarkerSet,
+    /// Its feature configuration, written as JSON (the windows export's `--config`).
+    features: PathBuf,
+    /// Its network.
+    architecture: mocap_model::Architecture,
+    /// Its label settings, kept in the fine-tuned model.
+    settings: Option<serde_json::Value>,
+}
+
+impl InitModel {
+    /// Loads `model` (a built-in name or a model folder) and writes into `dir` what the
+    /// run needs: the model folder (for a built-in), its marker set (when not a built-in
+    /// one) and its features.
+    fn prepare(model: &str, dir: &Path) -> Result<InitModel, Box<dyn std::error::Error>> {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let path = Path::new(model);
+        let (folder, json) = if path.exists() {
+            let folder = if path.is_dir() {
+                path.to_path_buf()
+            } else {
+                path.parent().map(Path::to_path_buf).unwrap_or_default()
+            };
+            let json = std::fs::read_to_string(folder.join("model.json"))
+                .map_err(|e| format!("{}: {e}", folder.join("model.json").display()))?;
+            (folder, json)
+        } else {
+            let (_, json, weights) = mocap_model::builtin::REGISTRY
+                .iter()
+                .find(|e| e.0 == model)
+                .ok_or_else(|| {
+                    format!(
+                        "--init {model}: neither a model folder nor a built-in model ({})",
+                        mocap_model::builtin::names().join(", ")
+                    )
+                })?;
+            mocap_io::atomic_write(&dir.join("model.json"), json.as_bytes())?;
+            mocap_io::atomic_write(&dir.join("model.safetensors"), weights)?;
+            (dir.to_path_buf(), json.to_string())
+        };
+        let loaded = mocap_model::Model::load(&folder)?;
+        let meta = loaded.meta();
+        let set = meta.markerset.clone();
+        let markerset = match MarkerSet::load(&set.name) {
+            Ok(b) if b == set => set.name.clone(),
+            _ => {
+                let p = dir.join("markerset.json");
+                mocap_io::atomic_write(&p, serde_json::to_string_pretty(&set)?.as_bytes())?;
+                p.display().to_string()
+            }
+        };
+        let features = dir.join("features.json");
+        mocap_io::atomic_write(
+            &features,
+            serde_json::to_string_pretty(&meta.features)?.as_bytes(),
+        )?;
+        let value: serde_json::Value = serde_json::from_str(&json)?;
+        Ok(InitModel {
+            name: meta.name.clone(),
+            dir: folder,
+            markerset,
+            set,
+            features,
+            architecture: meta.architecture.clone(),
+            settings: value.get("settings").cloned(),
+        })
+    }
+
+    /// Writes the initial model's label settings into the fine-tuned model's model.json
+    /// when it has none of its own.
+    fn keep_settings(&self, out: &Path) -> Result<(), Box<dyn std::error::Error>> {
+        let Some(settings) = &self.settings else {
+            return Ok(());
+        };
+        let path = out.join("model.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut v: serde_json::Value = serde_json::from_str(&text)?;
+        if let Some(o) = v.as_object_mut() {
+            o.entry("settings").or_insert_with(|| settings.clone());
+        }
+        mocap_io::atomic_write(&path, serde_json::to_string_pretty(&v)?.as_bytes())?;
+        Ok(())
+    }
+}
+
 /// Train a model for a marker set: generate synthetic trials, add your own labelled trials,
 /// export feature windows, run the PyTorch trainer, and check the model loads.
 #[derive(clap::Args)]
@@ -30,7 +130,8 @@ exists, training/.venv is created and training/requirements.txt installed into i
 about 3 GB).\n\nExamples:\n  mocap-label train --markerset plug-in-gait --out models/pig --synthetic 200\n  \
 mocap-label train --markerset my-set.xml --out models/mine --trials labelled/ --synthetic 100 --epochs 6\n  \
 mocap-label train --markerset ior-full --out models/ior --set step=80 --set preset=thesis\n  \
-mocap-label train --markerset ior-full --out models/ior --resume\n\n\
+mocap-label train --markerset ior-full --out models/ior --resume\n  \
+mocap-label train --init plug-in-gait --trials my-lab/ --synthetic 200 --out models/my-lab\n\n\
 The own height and the direction of motion are in the features by default with the body, \
 upright and local variants (--no-own-height, --no-facing leave them out); the relative and \
 absolute variants never have them.\n\n\
@@ -41,9 +142,16 @@ trials (seeds far from the training ones) are scored clean and with --occlude 5 
 probabilities (README, \"Confidence\")."
 )]
 pub struct Args {
-    /// Marker set: a built-in name or a file (.xml, .osim, .json).
-    #[arg(long)]
-    markerset: String,
+    /// Marker set: a built-in name or a file (.xml, .osim, .json) [default with --init: the
+    /// initial model's].
+    #[arg(long, required_unless_present = "init")]
+    markerset: Option<String>,
+    /// Fine-tune: start from this model (a built-in name or a model folder) instead of
+    /// fresh weights. Its marker set, features and network are kept; the default epochs
+    /// become 3 and the learning rate 1e-3. Give your lab's labelled trials with --trials
+    /// and a few synthetic ones (--synthetic 200) so that it keeps what it knew.
+    #[arg(long, value_name = "MODEL")]
+    init: Option<String>,
     /// Model folder to write.
     #[arg(long)]
     out: PathBuf,
@@ -243,6 +351,7 @@ fn run_step(what: &str, cmd: &mut Command) -> Result<(), Box<dyn std::error::Err
 /// fit that cannot be made (every piece right) leaves the model as it is, with a warning.
 fn calibrate(
     exe: &Path,
+    markerset: &str,
     args: &Args,
     settings: &TrainSettings,
     dir: &Path,
@@ -253,7 +362,7 @@ fn calibrate(
     run_step(
         &format!("calibration trials ({})", settings.calibration_trials),
         Command::new(exe)
-            .args(["synth", "--markerset", &args.markerset])
+            .args(["synth", "--markerset", markerset])
             .args(["--tasks", &settings.tasks])
             .args(["--frames", &(2 * settings.frames).to_string()])
             .args(["--count", &settings.calibration_trials.to_string()])
@@ -297,7 +406,25 @@ fn calibrate(
 pub fn run(args: Args) -> CmdResult {
     let t0 = Instant::now();
     let settings = args.settings.apply(TrainSettings::default())?;
-    let set = MarkerSet::load(&args.markerset)?;
+    let init = match &args.init {
+        Some(m) => Some(InitModel::prepare(m, &args.out.join("data").join("init"))?),
+        None => None,
+    };
+    let markerset = match (&args.markerset, &init) {
+        (Some(m), _) => m.clone(),
+        (None, Some(i)) => i.markerset.clone(),
+        (None, None) => return Err("give --markerset (or --init MODEL)".into()),
+    };
+    let set = MarkerSet::load(&markerset)?;
+    if let Some(i) = &init {
+        if set.labels() != i.set.labels() {
+            return Err(format!(
+                "--markerset {markerset} is not the marker set of --init {} ({}): fine-tuning keeps the model's classes",
+                i.name, i.set.name
+            )
+            .into());
+        }
+    }
     let training = training_dir().ok_or(
         "the training package (training/mocap_train) was not found; run from the repository or set MOCAP_TRAINING_DIR",
     )?;
@@ -316,7 +443,7 @@ pub fn run(args: Args) -> CmdResult {
                 .args([
                     "synth",
                     "--markerset",
-                    &args.markerset,
+                    &markerset,
                     "--tasks",
                     &settings.tasks,
                 ])
@@ -338,20 +465,28 @@ pub fn run(args: Args) -> CmdResult {
         cmd.args([
             "windows",
             "--markerset",
-            &args.markerset,
+            &markerset,
             "--set",
             "unlabelled_class=true",
             "--skip-unreadable",
         ])
         .args(["--set", &format!("step={}", settings.step)])
-        .args(["--variant", variant.name()])
         .arg("--out")
         .arg(&windows);
-        if variant.uses_body_frame() && args.own_block.own_height() != Some(false) {
-            cmd.arg("--own-height");
-        }
-        if variant.uses_body_frame() && args.own_block.facing() != Some(false) {
-            cmd.arg("--facing");
+        match &init {
+            // The initial model's features, scales included.
+            Some(i) => {
+                cmd.arg("--config").arg(&i.features);
+            }
+            None => {
+                cmd.args(["--variant", variant.name()]);
+                if variant.uses_body_frame() && args.own_block.own_height() != Some(false) {
+                    cmd.arg("--own-height");
+                }
+                if variant.uses_body_frame() && args.own_block.facing() != Some(false) {
+                    cmd.arg("--facing");
+                }
+            }
         }
         if args.synthetic > 0 {
             cmd.arg(&synth);
@@ -378,10 +513,21 @@ pub fn run(args: Args) -> CmdResult {
             "--device",
             args.device.name(),
         ]);
-    let epochs = match (args.epochs, settings.preset) {
-        (Some(e), _) => Some(e),
-        (None, Preset::Fast) => Some(FAST_EPOCHS),
-        (None, Preset::Thesis) => None,
+    if let Some(i) = &init {
+        let a = &i.architecture;
+        cmd.arg("--init")
+            .arg(std::path::absolute(&i.dir)?)
+            .args(["--hidden", &a.hidden.to_string()])
+            .args(["--layers", &a.layers.to_string()])
+            .args(["--fc", &a.fc.to_string()])
+            .args(["--dropout", &a.dropout.to_string()])
+            .args(["--lr", &FINE_TUNE_LR.to_string()]);
+    }
+    let epochs = match (args.epochs, settings.preset, &init) {
+        (Some(e), _, _) => Some(e),
+        (None, _, Some(_)) => Some(FINE_TUNE_EPOCHS),
+        (None, Preset::Fast, None) => Some(FAST_EPOCHS),
+        (None, Preset::Thesis, None) => None,
     };
     if let Some(e) = epochs {
         cmd.args(["--epochs", &e.to_string()]);
@@ -390,9 +536,12 @@ pub fn run(args: Args) -> CmdResult {
         cmd.arg("--resume");
     }
     run_step("training (PyTorch)", &mut cmd)?;
+    if let Some(i) = &init {
+        i.keep_settings(&args.out)?;
+    }
     mocap_model::Model::load(&args.out)?;
     if settings.calibration_trials > 0 {
-        calibrate(&exe, &args, &settings, &work.join("calibration"))?;
+        calibrate(&exe, &markerset, &args, &settings, &work.join("calibration"))?;
     }
     let model = mocap_model::Model::load(&args.out)?;
     eprintln!(
