@@ -35,6 +35,10 @@ def main(argv: list[str] | None = None) -> int:
     t.add_argument("--resume", action="store_true", help="continue from OUT/checkpoints/last.pt")
     t.add_argument("--init", type=Path, default=None,
                    help="a model folder whose weights start training (fine-tuning; same network)")
+    t.add_argument("--more-windows", action="append", default=[], type=Path, metavar="DIR",
+                   help="another windows folder of the same features to train on too (repeatable)")
+    t.add_argument("--keep-in-train", action="append", default=[], metavar="PREFIX",
+                   help="trials whose path starts with PREFIX always train (repeatable)")
     t.add_argument("--stop-after", type=int, default=None, help="train at most N epochs in this run")
     t.add_argument("--no-progress", action="store_true")
     t.add_argument("--keep-checkpoints", action="store_true", help="keep every epoch's checkpoint, not only last.pt")
@@ -75,7 +79,8 @@ def main(argv: list[str] | None = None) -> int:
             cfg = make_config(a.preset or DEFAULT_PRESET, seed=a.seed, threads=a.threads, **_overrides(a))
             r = train(a.windows, a.out, cfg, resume=a.resume, stop_after=a.stop_after,
                       progress=False if a.no_progress else None,
-                      keep_checkpoints=a.keep_checkpoints, device=a.device, init=a.init)
+                      keep_checkpoints=a.keep_checkpoints, device=a.device, init=a.init,
+                      keep_in_train=a.keep_in_train, more_windows=a.more_windows)
             print(json.dumps({"finished": r.finished, "epochs": r.epochs_done, "out": str(a.out),
                               "val_acc": r.history[-1]["val_acc"] if r.history else None,
                               "test_acc": r.test["acc"] if r.test else None, "time_s": round(r.time_s, 1)}))

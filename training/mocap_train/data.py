@@ -139,6 +139,39 @@ def load_windows(directory: str | os.PathLike) -> WindowSet:
     return WindowSet(cat["x"], cat["lengths"], cat["y"], cat["trial"], cat["marker"], cat["start"], manifest)
 
 
+def merge_windows(sets: Sequence[WindowSet]) -> WindowSet:
+    """One window set of several exports made with the same features (a fine-tuning run's
+    synthetic windows and the lab's own, cut at another step): classes, window, features and
+    feature configuration must agree. Trial ids of each later set are offset past the earlier
+    ones', and the manifest lists every set's trials with their new index (and the first set's
+    configuration: the sets may differ in their step only)."""
+    _check(len(sets) > 0, "no window sets to merge")
+    first = sets[0].manifest
+    out_trials: list[dict] = []
+    parts: dict[str, list[torch.Tensor]] = {k: [] for k in SHARD_KEYS}
+    offset = 0
+    for ws in sets:
+        m = ws.manifest
+        for key in ("classes", "window", "features"):
+            _check(m.get(key) == first.get(key), f"the window sets differ in {key!r}: they cannot be merged")
+        mine = {k: v for k, v in (m.get("config") or {}).items() if k != "step"}
+        theirs = {k: v for k, v in (first.get("config") or {}).items() if k != "step"}
+        _check(mine == theirs, "the window sets differ in their feature configuration: they cannot be merged")
+        n_trials = max([int(t["index"]) for t in m.get("trials", [])] + [int(ws.trial.max()) if len(ws) else -1]) + 1
+        for t in m.get("trials", []):
+            out_trials.append(dict(t, index=int(t["index"]) + offset))
+        parts["x"].append(ws.x)
+        parts["lengths"].append(ws.lengths)
+        parts["y"].append(ws.y)
+        parts["trial"].append(ws.trial + offset)
+        parts["marker"].append(ws.marker)
+        parts["start"].append(ws.start)
+        offset += n_trials
+    cat = {k: torch.cat(v) for k, v in parts.items()}
+    manifest = dict(first, trials=out_trials, windows=int(cat["y"].shape[0]), shards=[])
+    return WindowSet(cat["x"], cat["lengths"], cat["y"], cat["trial"], cat["marker"], cat["start"], manifest)
+
+
 def write_windows(
     directory: str | os.PathLike,
     *,
@@ -207,8 +240,12 @@ class Split:
     test_trials: list[int]
 
 
-def split_by_trial(trial: torch.Tensor, val: float = 0.15, test: float = 0.15, seed: int = 0) -> Split:
+def split_by_trial(trial: torch.Tensor, val: float = 0.15, test: float = 0.15, seed: int = 0,
+                   keep: tuple[int, ...] | list[int] = ()) -> Split:
     """Assign whole trials to train / validation / test (never splitting a trial).
+
+    Trials ``keep`` always go to training (a lab's few labelled trials when fine-tuning); the
+    fractions apply to the others.
 
     Trials are shuffled with ``seed``; the validation and test splits get ``round(frac * n_trials)``
     trials, at least one each when there are at least 3 trials (2 trials: train + validation,
@@ -216,6 +253,9 @@ def split_by_trial(trial: torch.Tensor, val: float = 0.15, test: float = 0.15, s
     """
     _check(0.0 <= val < 1.0 and 0.0 <= test < 1.0 and val + test < 1.0, "val and test fractions must be in [0,1) and sum < 1")
     ids = torch.unique(trial)
+    kept = torch.tensor(sorted(set(int(k) for k in keep)), dtype=ids.dtype)
+    kept = kept[torch.isin(kept, ids)]
+    ids = ids[~torch.isin(ids, kept)]
     n = int(ids.numel())
     g = torch.Generator().manual_seed(int(seed))
     ids = ids[torch.randperm(n, generator=g)]
@@ -225,12 +265,13 @@ def split_by_trial(trial: torch.Tensor, val: float = 0.15, test: float = 0.15, s
         n_val = max(1, n_val)
     if n >= 3 and test > 0:
         n_test = max(1, n_test)
-    while n - n_val - n_test < 1:
+    while n - n_val - n_test < (1 if kept.numel() == 0 else 0):
         if n_test > n_val:
             n_test -= 1
         else:
             n_val -= 1
     val_ids, test_ids, train_ids = ids[:n_val], ids[n_val:n_val + n_test], ids[n_val + n_test:]
+    train_ids = torch.cat([train_ids, kept])
 
     def where(sel: torch.Tensor) -> torch.Tensor:
         return torch.nonzero(torch.isin(trial, sel), as_tuple=False).flatten()

@@ -24,7 +24,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from .data import Split, WindowSet, batches, load_windows, split_by_trial
+from .data import Split, WindowSet, batches, load_windows, merge_windows, split_by_trial
 from .model import Architecture, LabelNet
 
 #: The presets. ``thesis`` is chapter 5.3.9/6 of the thesis verbatim (3 x 256 LSTM, FC 256);
@@ -251,6 +251,8 @@ def train(
     log: Callable[[str], None] | None = None,
     device: str = "cpu",
     init: str | os.PathLike | None = None,
+    keep_in_train: tuple[str, ...] | list[str] = (),
+    more_windows: tuple[str | os.PathLike, ...] | list[str | os.PathLike] = (),
 ) -> TrainResult:
     """Train on a windows folder (or a loaded WindowSet) and write ``out``:
     ``checkpoints/last.pt`` after every epoch, ``train-log.{csv,json}``, and when all epochs are
@@ -264,6 +266,9 @@ def train(
     ``init``: a model folder whose weights start the run (fine-tuning): its architecture must
     be the one ``cfg`` and the windows give (features, classes, hidden, layers, fc), else
     :class:`TrainError`. A resumed run continues from its checkpoint instead.
+    ``keep_in_train``: path prefixes; the trials of the windows manifest whose path starts with
+    one always train (never validate or test).
+    ``more_windows``: further windows folders of the same features, merged in (:func:`merge_windows`).
     """
     cfg.validate()
     dev = resolve_device(device)
@@ -274,8 +279,14 @@ def train(
     t_start = time.perf_counter()
 
     ws = windows if isinstance(windows, WindowSet) else load_windows(windows)
+    if more_windows:
+        ws = merge_windows([ws] + [load_windows(w) for w in more_windows])
     data_name = ws.manifest.get("name") or (Path(windows).name if not isinstance(windows, WindowSet) else "windows")
-    split = split_by_trial(ws.trial, cfg.val_fraction, cfg.test_fraction, cfg.seed)
+    keep = [int(t["index"]) for t in ws.manifest.get("trials", [])
+            if any(str(t.get("path", "")).startswith(str(p)) for p in keep_in_train)]
+    split = split_by_trial(ws.trial, cfg.val_fraction, cfg.test_fraction, cfg.seed, keep=keep)
+    if keep:
+        log(f"{len(keep)} trial(s) under {', '.join(map(str, keep_in_train))} always train")
     train_ws, val_ws, test_ws = ws.subset(split.train), ws.subset(split.val), ws.subset(split.test)
     if len(split.val_trials) == 0:
         log(f"warning: {len(split.train_trials)} trial(s) only: no validation/test split is possible "

@@ -106,3 +106,38 @@ def test_writer_zeroes_padding(tmp_path):
                   classes=["a", "b"])
     ws = load_windows(tmp_path)
     assert ws.x[0, 1:].abs().sum() == 0 and ws.x[1].sum() == 6
+
+
+def test_kept_trials_always_train():
+    trial = torch.arange(10).repeat_interleave(3)
+    for seed in range(5):
+        s = split_by_trial(trial, 0.3, 0.3, seed, keep=[7, 9])
+        assert {7, 9} <= set(s.train_trials)
+        assert not {7, 9} & set(s.val_trials + s.test_trials)
+        assert sorted(s.train_trials + s.val_trials + s.test_trials) == list(range(10))
+    # Without keep, the same split as before.
+    a, b = split_by_trial(trial, 0.3, 0.3, 1), split_by_trial(trial, 0.3, 0.3, 1, keep=[])
+    assert (a.train_trials, a.val_trials, a.test_trials) == (b.train_trials, b.val_trials, b.test_trials)
+    assert torch.equal(a.train, b.train)
+
+
+def test_two_exports_merge_with_their_trials_renumbered(tmp_path):
+    from mocap_train.data import merge_windows, write_windows
+    from mocap_train.toy import make_toy
+
+    sets = []
+    for k, n in enumerate((60, 30)):
+        d = make_toy(n=n, T=6, F=8, C=4, trials=3, seed=k, noise=0.5, static=1.0)
+        classes = d.pop("classes")
+        trials = [{"index": i, "path": f"set{k}/t{i}.c3d"} for i in range(3)]
+        write_windows(tmp_path / f"w{k}", classes=classes, trials=trials, **d)
+        sets.append(load_windows(tmp_path / f"w{k}"))
+    m = merge_windows(sets)
+    assert len(m) == 90 and m.n_classes == 4
+    assert torch.equal(m.x[60:], sets[1].x) and torch.equal(m.trial[60:], sets[1].trial + 3)
+    assert [t["index"] for t in m.manifest["trials"]] == list(range(6))
+    assert m.manifest["trials"][4]["path"] == "set1/t1.c3d"
+    bad = load_windows(tmp_path / "w1")
+    bad.manifest = dict(bad.manifest, window=7)
+    with pytest.raises(DataError, match="window"):
+        merge_windows([sets[0], bad])

@@ -86,3 +86,79 @@ fn train_fits_the_calibration_of_the_model_it_writes() {
     let c = r["mean_confidence"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&c), "{c}");
 }
+
+/// `train --init` fine-tunes a built-in model: the model it writes keeps the built-in's
+/// marker set, network, features and label settings, your trials always train, and a
+/// marker set other than the model's is refused.
+#[test]
+fn train_init_fine_tunes_a_built_in_model() {
+    let Some(py) = python_with_torch() else {
+        println!("SKIP: no Python with torch ($MOCAP_PYTHON or .venv): train --init not run");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let own = dir.path().join("lab");
+    std::fs::create_dir_all(&own).unwrap();
+    let o = bin()
+        .args(["synth", "--markerset", "ior-lower", "--task", "squat"])
+        .args(["--frames", "200", "--seed", "78", "-o"])
+        .arg(own.join("squat.c3d"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = dir.path().join("tuned");
+    let o = bin()
+        .env("MOCAP_PYTHON", &py)
+        .args(["train", "--init", "ior-lower", "--trials"])
+        .arg(&own)
+        .arg("--out")
+        .arg(&out)
+        .args(["--synthetic", "8", "--epochs", "1"])
+        .args(["--set", "calibration_trials=0", "--set", "threads=2"])
+        .output()
+        .unwrap();
+    let log = text(&o.stderr);
+    assert!(o.status.success(), "{log}");
+    assert!(log.contains("starting from the weights of"), "{log}");
+    assert!(log.contains("1 trial(s) under"), "{log}");
+    let read = |p: PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let tuned = read(out.join("model.json"));
+    let base = read(out.join("data/init/model.json"));
+    assert_eq!(tuned["architecture"], base["architecture"]);
+    assert_eq!(tuned["classes"], base["classes"]);
+    assert_eq!(tuned["features"]["scales"], base["features"]["scales"]);
+    assert_eq!(tuned["settings"], base["settings"]);
+    // It labels a trial of its set.
+    let o = bin()
+        .arg("label")
+        .arg(own.join("squat.c3d"))
+        .arg("--model")
+        .arg(&out)
+        .arg("-o")
+        .arg(dir.path().join("squat.labelled.c3d"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = bin()
+        .env("MOCAP_PYTHON", &py)
+        .args([
+            "train",
+            "--init",
+            "ior-lower",
+            "--markerset",
+            "plug-in-gait",
+            "--out",
+        ])
+        .arg(dir.path().join("refused"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        text(&o.stderr).contains("is not the marker set of --init"),
+        "{}",
+        text(&o.stderr)
+    );
+}

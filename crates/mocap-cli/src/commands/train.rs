@@ -107,7 +107,8 @@ impl InitModel {
             return Ok(());
         };
         let path = out.join("model.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let mut v: serde_json::Value = serde_json::from_str(&text)?;
         if let Some(o) = v.as_object_mut() {
             o.entry("settings").or_insert_with(|| settings.clone());
@@ -136,7 +137,7 @@ The own height and the direction of motion are in the features by default with t
 upright and local variants (--no-own-height, --no-facing leave them out); the relative and \
 absolute variants never have them.\n\n\
 Settings (--set KEY=VALUE, --settings FILE): tasks (the synthetic task mix), frames, rates, \
-step (of the training windows), preset (fast, thesis), seed, threads (torch), calibration_trials.\n\nLast, the confidence calibration (OUT/data/calibration): calibration_trials held-out synthetic \
+step (of the training windows), own_step (of your --trials when fine-tuning), preset (fast, thesis), seed, threads (torch), calibration_trials.\n\nLast, the confidence calibration (OUT/data/calibration): calibration_trials held-out synthetic \
 trials (seeds far from the training ones) are scored clean and with --occlude 5 --ghosts 3 \
 (`eval --pieces`) and `calibrate --into OUT` fits it, so that the model's confidences are \
 probabilities (README, \"Confidence\")."
@@ -155,7 +156,8 @@ pub struct Args {
     /// Model folder to write.
     #[arg(long)]
     out: PathBuf,
-    /// A folder of your own labelled trials to add to the synthetic ones.
+    /// A folder of your own labelled trials to add to the synthetic ones (they always
+    /// train: the validation and test trials are drawn from the others).
     #[arg(long)]
     trials: Option<PathBuf>,
     /// Number of synthetic trials to generate.
@@ -241,6 +243,9 @@ struct TrainSettings {
     /// Step between window starts of the training set (the default trades windows of one
     /// trial for more trials; labelling always covers every frame).
     step: usize,
+    /// Step between window starts in your own trials (`--trials`) when fine-tuning
+    /// (`--init`): they are few, so they are cut densely.
+    own_step: usize,
     /// Trainer preset.
     preset: Preset,
     /// Seed of the synthetic data and of training.
@@ -259,6 +264,7 @@ impl Default for TrainSettings {
             frames: 250,
             rates: vec![50.0, 60.0, 100.0, 120.0, 150.0, 200.0, 250.0],
             step: 150,
+            own_step: 4,
             preset: Preset::Fast,
             seed: 1,
             threads: 0,
@@ -459,7 +465,11 @@ pub fn run(args: Args) -> CmdResult {
                 .arg(&synth),
         )?;
     }
-    if !(args.resume && windows.join("manifest.json").exists()) {
+    // A fine-tuning run cuts the lab's own trials apart, at the denser `own_step`: they
+    // are few, and the initial model's fixed features let the two exports be merged.
+    let own_windows = work.join("windows-own");
+    let separate_own = init.is_some() && args.trials.is_some();
+    let windows_cmd = |step: usize, out: &Path| {
         let variant = mocap_features::Variant::from(args.variant);
         let mut cmd = Command::new(&exe);
         cmd.args([
@@ -470,9 +480,9 @@ pub fn run(args: Args) -> CmdResult {
             "unlabelled_class=true",
             "--skip-unreadable",
         ])
-        .args(["--set", &format!("step={}", settings.step)])
+        .args(["--set", &format!("step={step}")])
         .arg("--out")
-        .arg(&windows);
+        .arg(out);
         match &init {
             // The initial model's features, scales included.
             Some(i) => {
@@ -488,19 +498,35 @@ pub fn run(args: Args) -> CmdResult {
                 }
             }
         }
+        cmd
+    };
+    let synthetic_windows = args.synthetic > 0 || !separate_own;
+    if synthetic_windows && !(args.resume && windows.join("manifest.json").exists()) {
+        let mut cmd = windows_cmd(settings.step, &windows);
         if args.synthetic > 0 {
             cmd.arg(&synth);
         }
-        if let Some(t) = &args.trials {
+        if let (Some(t), false) = (&args.trials, separate_own) {
             cmd.arg(t);
         }
         run_step("training windows", &mut cmd)?;
+    }
+    if let (Some(t), true) = (&args.trials, separate_own) {
+        if !(args.resume && own_windows.join("manifest.json").exists()) {
+            let mut cmd = windows_cmd(settings.own_step, &own_windows);
+            cmd.arg(t);
+            run_step("training windows of your trials", &mut cmd)?;
+        }
     }
     let py = python_for(&training)?;
     let mut cmd = Command::new(&py);
     cmd.current_dir(&training)
         .args(["-m", "mocap_train", "train", "--windows"])
-        .arg(std::path::absolute(&windows)?)
+        .arg(std::path::absolute(if synthetic_windows {
+            &windows
+        } else {
+            &own_windows
+        })?)
         .arg("--out")
         .arg(std::path::absolute(&args.out)?)
         .args([
@@ -513,6 +539,14 @@ pub fn run(args: Args) -> CmdResult {
             "--device",
             args.device.name(),
         ]);
+    if separate_own && synthetic_windows {
+        cmd.arg("--more-windows")
+            .arg(std::path::absolute(&own_windows)?);
+    }
+    // Your own trials are few: they always train (never only validate).
+    if let Some(t) = &args.trials {
+        cmd.arg("--keep-in-train").arg(t);
+    }
     if let Some(i) = &init {
         let a = &i.architecture;
         cmd.arg("--init")
@@ -541,7 +575,13 @@ pub fn run(args: Args) -> CmdResult {
     }
     mocap_model::Model::load(&args.out)?;
     if settings.calibration_trials > 0 {
-        calibrate(&exe, &markerset, &args, &settings, &work.join("calibration"))?;
+        calibrate(
+            &exe,
+            &markerset,
+            &args,
+            &settings,
+            &work.join("calibration"),
+        )?;
     }
     let model = mocap_model::Model::load(&args.out)?;
     eprintln!(
