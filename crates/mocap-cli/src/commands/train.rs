@@ -95,7 +95,7 @@ impl InitModel {
             markerset,
             set,
             features,
-            architecture: meta.architecture.clone(),
+            architecture: meta.architecture,
             settings: value.get("settings").cloned(),
         })
     }
