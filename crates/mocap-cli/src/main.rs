@@ -65,6 +65,7 @@ enum Command {
     Report(commands::report::Args),
     Relabel(commands::relabel::Args),
     Convert(commands::convert::Args),
+    Markerset(commands::markerset::Args),
     Windows(commands::windows::Args),
     Synth(Box<commands::synth::Args>),
 }
@@ -90,6 +91,7 @@ fn main() -> ExitCode {
         Command::Report(a) => commands::report::run(a),
         Command::Relabel(a) => commands::relabel::run(a),
         Command::Convert(a) => commands::convert::run(a),
+        Command::Markerset(a) => commands::markerset::run(a),
         Command::Windows(a) => commands::windows::run(a),
         Command::Synth(a) => commands::synth::run(*a),
     };

@@ -14,6 +14,7 @@
 pub mod body;
 pub mod config;
 mod fastrng;
+pub mod fit;
 mod generate;
 pub mod landmarks;
 pub mod markers;
@@ -24,6 +25,7 @@ pub mod subject;
 pub mod truth;
 
 pub use config::{Layout, Side, SynthConfig, Task, TaskWeight, Vertical, TASKS};
+pub use fit::{fit_static, FittedSet};
 pub use generate::{generate, generate_crowd, generate_with_motion, Crowd, Synthetic};
 pub use truth::Truth;
 

@@ -8,6 +8,7 @@ pub mod eval;
 pub mod eval_html;
 pub mod info;
 pub mod label;
+pub mod markerset;
 pub mod models;
 pub mod relabel;
 pub mod report;

@@ -143,7 +143,8 @@ trials (seeds far from the training ones) are scored clean and with --occlude 5 
 probabilities (README, \"Confidence\")."
 )]
 pub struct Args {
-    /// Marker set: a built-in name or a file (.xml, .osim, .json) [default with --init: the
+    /// Marker set: a built-in name, a file (.xml, .osim, .json), or a labelled static trial
+    /// (.c3d, .tdf, .trc) to fit one to (`mocap-label markerset`) [default with --init: the
     /// initial model's].
     #[arg(long, required_unless_present = "init")]
     markerset: Option<String>,
@@ -420,6 +421,23 @@ pub fn run(args: Args) -> CmdResult {
         (Some(m), _) => m.clone(),
         (None, Some(i)) => i.markerset.clone(),
         (None, None) => return Err("give --markerset (or --init MODEL)".into()),
+    };
+    // A labelled static trial gives the set: fitted to the body model (`markerset`).
+    let markerset = if mocap_io::Format::from_path(Path::new(&markerset)).is_ok() {
+        let fitted = super::markerset::fit(Path::new(&markerset), None)?;
+        let path = args.out.join("data").join("markerset.xml");
+        std::fs::create_dir_all(args.out.join("data"))?;
+        super::markerset::write(&fitted.set, &path)?;
+        eprintln!(
+            "marker set fitted to {}: {} markers, {:.1} mm from the body surface (rms), written to {}",
+            markerset,
+            fitted.set.len(),
+            fitted.rms_m * 1e3,
+            path.display()
+        );
+        path.display().to_string()
+    } else {
+        markerset
     };
     let set = MarkerSet::load(&markerset)?;
     if let Some(i) = &init {

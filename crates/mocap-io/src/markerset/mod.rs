@@ -261,6 +261,14 @@ impl MarkerSet {
         xml::read_own(&xml::parse(text)?)
     }
 
+    /// The set as an OpenSim MarkerSet document (`<OpenSimDocument><MarkerSet>`): the
+    /// markers with a segment and an offset, each as a `Marker` with `socket_parent_frame`
+    /// `/bodyset/<segment>` and `location` in metres. [`MarkerSet::load`] reads it back
+    /// (without descriptions, aliases and substitutes, which OpenSim does not hold).
+    pub fn to_opensim_xml(&self) -> String {
+        xml::write_opensim(self)
+    }
+
     /// Writes the set in the project's XML schema; [`MarkerSet::from_xml`] reads it back
     /// identical.
     pub fn to_xml(&self) -> String {

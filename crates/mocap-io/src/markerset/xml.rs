@@ -268,6 +268,33 @@ pub(super) fn write_own(set: &MarkerSet) -> String {
     s
 }
 
+/// Writes an OpenSim MarkerSet document (OpenSim 4: `socket_parent_frame`, `location`) of
+/// the markers that have a segment and an offset; descriptions, aliases and substitutes,
+/// which OpenSim has no place for, are left out.
+pub(super) fn write_opensim(set: &MarkerSet) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n");
+    s.push_str("<OpenSimDocument Version=\"40000\">\n");
+    let _ = writeln!(s, "  <MarkerSet name=\"{}\">", esc(&set.name));
+    s.push_str("    <objects>\n");
+    for m in &set.markers {
+        let (Some(seg), Some([x, y, z])) = (&m.segment, m.offset) else {
+            continue;
+        };
+        let _ = writeln!(s, "      <Marker name=\"{}\">", esc(&m.label));
+        let _ = writeln!(
+            s,
+            "        <socket_parent_frame>/bodyset/{}</socket_parent_frame>",
+            esc(seg.trim_start_matches("/bodyset/"))
+        );
+        let _ = writeln!(s, "        <location>{x} {y} {z}</location>");
+        s.push_str("        <fixed>false</fixed>\n");
+        s.push_str("      </Marker>\n");
+    }
+    s.push_str("    </objects>\n    <groups />\n  </MarkerSet>\n</OpenSimDocument>\n");
+    s
+}
+
 /// Reads an OpenSim MarkerSet document or model from its root element.
 pub(super) fn read_opensim(root: &Elem) -> Result<MarkerSet> {
     let ms = if root.name == "MarkerSet" {

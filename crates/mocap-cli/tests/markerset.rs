@@ -1,0 +1,70 @@
+//! `markerset`: a set fitted to a labelled static trial, written as an OpenSim MarkerSet
+//! that `synth` (and so `train`) reads back.
+
+mod common;
+
+use common::{bin, text};
+
+#[test]
+fn a_static_trial_gives_a_set_that_synth_wears() {
+    let dir = tempfile::tempdir().unwrap();
+    let stat = dir.path().join("static.c3d");
+    let o = bin()
+        .args([
+            "synth",
+            "--markerset",
+            "plug-in-gait",
+            "--task",
+            "static",
+            "--clean",
+        ])
+        .args(["--frames", "120", "--seed", "3", "-o"])
+        .arg(&stat)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let set = dir.path().join("lab.xml");
+    let o = bin()
+        .arg("markerset")
+        .arg(&stat)
+        .arg("-o")
+        .arg(&set)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let markers = r["markers"].as_array().unwrap();
+    assert_eq!(markers.len(), 39);
+    let seg = |l: &str| {
+        markers
+            .iter()
+            .find(|m| m["label"] == l)
+            .map(|m| m["segment"].as_str().unwrap_or("").to_string())
+            .unwrap_or_default()
+    };
+    assert_eq!(seg("LASI"), "pelvis");
+    assert_eq!(seg("RTHI"), "femur_r");
+    let xml = std::fs::read_to_string(&set).unwrap();
+    assert!(xml.contains("<OpenSimDocument") && xml.contains("/bodyset/pelvis"));
+    // The set is read back and worn by synthetic trials.
+    let o = bin()
+        .arg("synth")
+        .arg("--markerset")
+        .arg(&set)
+        .args(["--task", "gait", "--frames", "100", "-o"])
+        .arg(dir.path().join("walk.c3d"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    // An output that is neither .xml nor .json is refused, naming it.
+    let o = bin()
+        .arg("markerset")
+        .arg(&stat)
+        .arg("-o")
+        .arg(dir.path().join("lab.txt"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("lab.txt"), "{}", text(&o.stderr));
+}

@@ -1,0 +1,546 @@
+//! A marker set from a labelled static trial: where each marker of a lab's own set sits on
+//! the body model, so that the generator can make training trials of a set it has no
+//! built-in landmarks for.
+//!
+//! The static trial is taken as a subject standing in the anatomical position (legs
+//! straight, arms down). [`fit_static`]:
+//!
+//! 1. takes each labelled marker's median position over the trial (in metres);
+//! 2. finds the vertical (the axis along which the markers range most: a standing body is
+//!    taller than wide, pointing up) and the subject's left (from markers named on the left
+//!    and on the right: `L_ASIS`/`R_ASIS`, `LKNE`/`RKNE`, `Left...`/`Right...`), so the
+//!    forward direction;
+//! 3. places the generic body model (neutral pose) in that frame, its size and position
+//!    fitted so that the markers lie on the body's surface: every segment is a capsule
+//!    around its bone, and the sum of the squared distances of the markers to the surface
+//!    of the nearest capsule (of their own side, for a sided label) is made least;
+//! 4. gives each marker the segment of its nearest capsule and its offset in that
+//!    segment's frame, in the generic model's size (the generator scales it per subject).
+//!
+//! A set fitted so places its markers where the lab put them, clusters and wands
+//! included; it knows nothing of how they slide on the skin (the generator's default skin
+//! motion applies) and it cannot fit arms held away from the body.
+
+use mocap_io::markerset::{MarkerDef, MarkerSet};
+use mocap_io::{is_generic_label, Trial};
+
+use crate::body::{seg, Body, Frame, Pose, N_SEG, SEGMENTS};
+use crate::math::{self, V3};
+use crate::{Error, Result};
+
+/// A marker set fitted to a static trial, with what the fit found.
+#[derive(Debug, Clone)]
+pub struct FittedSet {
+    /// The set: every labelled marker of the trial with its segment and offset.
+    pub set: MarkerSet,
+    /// The subject's size relative to the generic model (1.70 m).
+    pub scale: f64,
+    /// Root-mean-square distance of the markers to the body surface after the fit, metres.
+    pub rms_m: f64,
+    /// Each marker's distance to its segment's surface, metres (set order).
+    pub distances_m: Vec<f64>,
+}
+
+/// A capsule around a bone: the points within `radius` of the segment `a`-`b` (model
+/// frame, generic size).
+#[derive(Debug, Clone, Copy)]
+struct Capsule {
+    segment: usize,
+    a: V3,
+    b: V3,
+    radius: f64,
+    /// -1 left, 0 midline, +1 right.
+    side: i8,
+}
+
+/// The side a label names: `L_ASIS`, `LKNE`, `Left...` -> -1; `R...` -> +1; else 0.
+fn side_of(label: &str) -> i8 {
+    let l = label.trim();
+    let l = l.rsplit_once(':').map_or(l, |(_, b)| b);
+    let lower = l.to_ascii_lowercase();
+    if lower.starts_with("left") {
+        return -1;
+    }
+    if lower.starts_with("right") {
+        return 1;
+    }
+    let mut c = l.chars();
+    match (c.next(), c.next()) {
+        (Some('L'), Some(n)) if n == '_' || n.is_ascii_uppercase() => -1,
+        (Some('R'), Some(n)) if n == '_' || n.is_ascii_uppercase() => 1,
+        _ => 0,
+    }
+}
+
+/// The segments a marker's name allows: the head, the trunk, an arm or the pelvis and
+/// legs, by the words labs name markers with (`HEAD`, `C7`, `ELB`, `THIGH`, `ASIS`, ...);
+/// `None` for a name that says nothing.
+fn region_of_name(label: &str) -> Option<&'static [usize]> {
+    const HEAD: &[usize] = &[seg::HEAD];
+    const TRUNK: &[usize] = &[seg::TORSO];
+    const ARM: &[usize] = &[
+        seg::HUMERUS_R,
+        seg::ULNA_R,
+        seg::RADIUS_R,
+        seg::HAND_R,
+        seg::HUMERUS_L,
+        seg::ULNA_L,
+        seg::RADIUS_L,
+        seg::HAND_L,
+        seg::TORSO,
+    ];
+    const LEG: &[usize] = &[
+        seg::PELVIS,
+        seg::FEMUR_R,
+        seg::TIBIA_R,
+        seg::CALCN_R,
+        seg::TOES_R,
+        seg::FEMUR_L,
+        seg::TIBIA_L,
+        seg::CALCN_L,
+        seg::TOES_L,
+    ];
+    let l = label.trim();
+    let l = l
+        .rsplit_once(':')
+        .map_or(l, |(_, b)| b)
+        .to_ascii_uppercase();
+    let has = |words: &[&str]| words.iter().any(|w| l.contains(w));
+    if has(&["HEAD", "HD", "EAR", "TEMPLE", "FOREHEAD"]) {
+        Some(HEAD)
+    } else if has(&[
+        "C7", "T10", "T8", "CLAV", "STRN", "STERN", "BACK", "XIPH", "SPINE", "THORAX",
+    ]) {
+        Some(TRUNK)
+    } else if has(&[
+        "SHO", "ELB", "WR", "FIN", "HAND", "ARM", "UPA", "FRM", "HUM", "ACROM", "OLEC",
+    ]) {
+        Some(ARM)
+    } else if has(&[
+        "ASI", "PSI", "SACR", "ILIA", "TROC", "THI", "KNE", "TIB", "SHANK", "SHIN", "ANK", "MALL",
+        "HEE", "TOE", "MT", "MET", "CALC", "FOOT", "FEM", "PELV", "HIP", "LEG",
+    ]) {
+        Some(LEG)
+    } else {
+        None
+    }
+}
+
+/// Metres per unit of a trial's unit string (millimetres when unknown).
+fn metres_per_unit(units: &str) -> f64 {
+    match units.trim().to_ascii_lowercase().as_str() {
+        "m" => 1.0,
+        "cm" => 0.01,
+        _ => 0.001,
+    }
+}
+
+/// The capsules of the generic model in the neutral pose, in its frame (x forward, y up,
+/// z right; pelvis origin at 0).
+fn capsules() -> Vec<Capsule> {
+    let body = Body::new([[1.0; 3]; N_SEG]);
+    let mut f = [Frame::default(); N_SEG];
+    body.forward(&Pose::default(), &mut f);
+    let o = |s: usize| f[s].pos;
+    let at = |s: usize, p: V3| f[s].apply(p);
+    let mut c = Vec::new();
+    let mut add = |segment: usize, a: V3, b: V3, radius: f64, side: i8| {
+        c.push(Capsule {
+            segment,
+            a,
+            b,
+            radius,
+            side,
+        })
+    };
+    // Pelvis: the triangle of its origin and hip centres, and the iliac crests.
+    add(seg::PELVIS, o(seg::FEMUR_R), o(seg::FEMUR_L), 0.09, 0);
+    add(seg::PELVIS, o(seg::PELVIS), o(seg::FEMUR_R), 0.09, 0);
+    add(seg::PELVIS, o(seg::PELVIS), o(seg::FEMUR_L), 0.09, 0);
+    for (side, s) in [(1i8, 1.0), (-1, -1.0)] {
+        let (femur, tibia, talus, calcn, toes) = if side > 0 {
+            (
+                seg::FEMUR_R,
+                seg::TIBIA_R,
+                seg::TALUS_R,
+                seg::CALCN_R,
+                seg::TOES_R,
+            )
+        } else {
+            (
+                seg::FEMUR_L,
+                seg::TIBIA_L,
+                seg::TALUS_L,
+                seg::CALCN_L,
+                seg::TOES_L,
+            )
+        };
+        add(femur, o(femur), o(tibia), 0.075, side);
+        add(tibia, o(tibia), o(talus), 0.055, side);
+        // The heel behind the ankle down to the floor, the foot to the toes.
+        add(calcn, at(calcn, [-0.01, 0.01, 0.0]), o(toes), 0.045, side);
+        add(toes, o(toes), at(toes, [0.06, 0.0, 0.005 * s]), 0.03, side);
+        let (hum, ulna, hand) = if side > 0 {
+            (seg::HUMERUS_R, seg::ULNA_R, seg::HAND_R)
+        } else {
+            (seg::HUMERUS_L, seg::ULNA_L, seg::HAND_L)
+        };
+        add(hum, o(hum), o(ulna), 0.055, side);
+        add(ulna, o(ulna), o(hand), 0.045, side);
+        add(hand, o(hand), at(hand, [0.0, -0.09, 0.0]), 0.04, side);
+    }
+    add(seg::TORSO, o(seg::TORSO), o(seg::HEAD), 0.13, 0);
+    add(seg::TORSO, o(seg::HUMERUS_R), o(seg::HUMERUS_L), 0.06, 0);
+    add(
+        seg::HEAD,
+        at(seg::HEAD, [0.02, 0.08, 0.0]),
+        at(seg::HEAD, [0.0, 0.2, 0.0]),
+        0.1,
+        0,
+    );
+    c
+}
+
+/// Distance from `p` to the segment `a`-`b`.
+fn to_segment(p: V3, a: V3, b: V3) -> f64 {
+    let ab = math::sub(b, a);
+    let len2 = math::dot(ab, ab);
+    let t = if len2 > 0.0 {
+        (math::dot(math::sub(p, a), ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    math::norm(math::sub(p, math::add(a, math::scale(ab, t))))
+}
+
+/// What a marker's label says of where it is: its side and the segments it may be on.
+#[derive(Debug, Clone, Copy)]
+struct Hint {
+    side: i8,
+    region: Option<&'static [usize]>,
+}
+
+/// The capsule nearest to `p` (model frame, generic size) among those allowed for a
+/// marker of hint `h` on a subject `s` times the generic size, and the signed distance to
+/// its surface in metres (bones scale with the subject, soft tissue does not).
+fn nearest(caps: &[Capsule], p: V3, h: Hint, s: f64) -> (usize, f64) {
+    let mut best = (0, f64::INFINITY);
+    for (i, c) in caps.iter().enumerate() {
+        if h.side != 0 && c.side != 0 && c.side != h.side {
+            continue;
+        }
+        if h.region.is_some_and(|r| !r.contains(&c.segment)) {
+            continue;
+        }
+        let d = to_segment(p, c.a, c.b) * s - c.radius;
+        if d.abs() < best.1.abs() || (best.1.is_infinite()) {
+            best = (i, d);
+        }
+    }
+    best
+}
+
+/// Fits the labelled markers of the static trial `trial` to the body model (see the
+/// module documentation) and returns the set named `name`. Fails when the trial has fewer
+/// than four labelled markers with data, or no markers named on both sides.
+pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
+    let unit = metres_per_unit(&trial.units);
+    let mut labels = Vec::new();
+    let mut points: Vec<V3> = Vec::new();
+    for p in 0..trial.n_points() {
+        let label = trial.labels.get(p).map(|l| l.trim()).unwrap_or("");
+        if is_generic_label(label) {
+            continue;
+        }
+        let mut xs: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        for f in 0..trial.frames() {
+            if let Some(v) = trial.point(f, p) {
+                if v != [0.0; 3] {
+                    for a in 0..3 {
+                        xs[a].push(v[a] as f64 * unit);
+                    }
+                }
+            }
+        }
+        if xs[0].is_empty() {
+            continue;
+        }
+        let med = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let [mut x, mut y, mut z] = xs;
+        let bare = label.rsplit_once(':').map_or(label, |(_, b)| b).to_string();
+        if labels.contains(&bare) {
+            continue;
+        }
+        labels.push(bare);
+        points.push([med(&mut x), med(&mut y), med(&mut z)]);
+    }
+    if points.len() < 4 {
+        return Err(Error::Config(format!(
+            "a static trial needs at least 4 labelled markers with data to fit a marker set, this one has {}",
+            points.len()
+        )));
+    }
+    // The vertical: the axis along which the markers range most.
+    let range = |a: usize| {
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
+                (l.min(p[a]), h.max(p[a]))
+            });
+        hi - lo
+    };
+    let up_axis = (0..3)
+        .max_by(|&a, &b| range(a).total_cmp(&range(b)))
+        .unwrap_or(2);
+    let mut up = [0.0; 3];
+    up[up_axis] = 1.0;
+    // The subject's left, from the markers named on each side.
+    let sides: Vec<i8> = labels.iter().map(|l| side_of(l)).collect();
+    let hints: Vec<Hint> = labels
+        .iter()
+        .zip(&sides)
+        .map(|(l, &side)| Hint {
+            side,
+            region: region_of_name(l),
+        })
+        .collect();
+    let mean_of = |s: i8| {
+        let sel: Vec<V3> = points
+            .iter()
+            .zip(&sides)
+            .filter(|(_, &k)| k == s)
+            .map(|(p, _)| *p)
+            .collect();
+        (!sel.is_empty()).then(|| {
+            math::scale(
+                sel.iter().fold([0.0; 3], |a, &p| math::add(a, p)),
+                1.0 / sel.len() as f64,
+            )
+        })
+    };
+    let (Some(left_mean), Some(right_mean)) = (mean_of(-1), mean_of(1)) else {
+        return Err(Error::Config(
+            "the static trial's labels name no markers on both sides (L.../R..., Left.../Right...): its left cannot be told from its right".into(),
+        ));
+    };
+    let lr = math::sub(right_mean, left_mean);
+    let right = math::normalize(math::sub(lr, math::scale(up, math::dot(lr, up))));
+    let forward = math::cross(up, right);
+    // Lab point -> model frame (x forward, y up, z right), before scale and translation.
+    let to_model = |p: V3| [math::dot(p, forward), math::dot(p, up), math::dot(p, right)];
+    let local: Vec<V3> = points.iter().map(|&p| to_model(p)).collect();
+    let caps = capsules();
+    // The feet stand on the floor: the lowest marker is 3 cm above the sole, whatever the
+    // size. The fit: scale s and horizontal translation, model point = (lab - t) / s.
+    let sole = {
+        let body = Body::new([[1.0; 3]; N_SEG]);
+        let mut f = [Frame::default(); N_SEG];
+        body.forward(&Pose::default(), &mut f);
+        f[seg::CALCN_R].apply([0.0, -0.03, 0.0])[1].min(f[seg::TOES_R].pos[1] - 0.02)
+    };
+    let n = local.len() as f64;
+    let lowest = local.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+    let placed = |s: f64, t: V3| [t[0], lowest - 0.03 - s * sole, t[2]];
+    let cost = |s: f64, t: V3| -> f64 {
+        let t = placed(s, t);
+        local
+            .iter()
+            .zip(&hints)
+            .map(|(&p, &h)| {
+                let m = math::scale(math::sub(p, t), 1.0 / s);
+                let d = nearest(&caps, m, h, s).1;
+                d.clamp(-0.15, 0.15).powi(2)
+            })
+            .sum()
+    };
+    let mut s = 1.0;
+    let mut t = [
+        local.iter().map(|p| p[0]).sum::<f64>() / n,
+        0.0,
+        local.iter().map(|p| p[2]).sum::<f64>() / n,
+    ];
+    let best = cost(s, t);
+    // The horizontal position at a size: coordinate descent on the cost.
+    let settle = |s: f64, mut t: V3| -> V3 {
+        let mut best = cost(s, t);
+        for step in [0.04, 0.02, 0.01, 0.005, 0.002] {
+            loop {
+                let mut improved = false;
+                for k in [0, 2] {
+                    for dir in [-1.0, 1.0] {
+                        let mut t2 = t;
+                        t2[k] += dir * step;
+                        let c = cost(s, t2);
+                        if c < best - 1e-12 {
+                            (t, best) = (t2, c);
+                            improved = true;
+                        }
+                    }
+                }
+                if !improved {
+                    break;
+                }
+            }
+        }
+        t
+    };
+    // The size: markers on clusters and wands stand far from the bones, so the surface
+    // distance does not tell the size well; the pelvis does. The generic pelvis markers
+    // (ASIS, PSIS, iliac crests) are at the pelvis origin's height, so the markers found
+    // on the pelvis at the generic size give the subject's floor-to-pelvis height.
+    t = settle(s, t);
+    let pelvic: Vec<f64> = local
+        .iter()
+        .zip(&hints)
+        .filter(|(&p, &h)| {
+            let m = math::sub(p, placed(s, t));
+            caps[nearest(&caps, m, h, s).0].segment == seg::PELVIS
+        })
+        .map(|(p, _)| p[1])
+        .collect();
+    if !pelvic.is_empty() {
+        let height = pelvic.iter().sum::<f64>() / pelvic.len() as f64 - (lowest - 0.03);
+        s = (height / -sole).clamp(0.7, 1.3);
+        t = settle(s, t);
+    }
+    let _ = best;
+    // Each marker's segment and offset (generic size).
+    let body = Body::new([[1.0; 3]; N_SEG]);
+    let mut frames = [Frame::default(); N_SEG];
+    body.forward(&Pose::default(), &mut frames);
+    let t = placed(s, t);
+    let mut markers = Vec::with_capacity(labels.len());
+    let mut distances = Vec::with_capacity(labels.len());
+    for ((label, &p), &h) in labels.iter().zip(&local).zip(&hints) {
+        let m = math::scale(math::sub(p, t), 1.0 / s);
+        let (ci, d) = nearest(&caps, m, h, s);
+        let segment = caps[ci].segment;
+        let fr = &frames[segment];
+        let rel = math::sub(m, fr.pos);
+        // The rotation's transpose takes the model frame into the segment's.
+        let off = [
+            fr.rot[0][0] * rel[0] + fr.rot[1][0] * rel[1] + fr.rot[2][0] * rel[2],
+            fr.rot[0][1] * rel[0] + fr.rot[1][1] * rel[1] + fr.rot[2][1] * rel[2],
+            fr.rot[0][2] * rel[0] + fr.rot[1][2] * rel[1] + fr.rot[2][2] * rel[2],
+        ];
+        let round = |v: f64| (v * 1e5).round() / 1e5;
+        markers.push(MarkerDef {
+            label: label.clone(),
+            description: String::new(),
+            segment: Some(SEGMENTS[segment].to_string()),
+            offset: Some([round(off[0]), round(off[1]), round(off[2])]),
+            aliases: Vec::new(),
+        });
+        distances.push(d);
+    }
+    let rms = (distances.iter().map(|d| d * d).sum::<f64>() / distances.len() as f64).sqrt();
+    Ok(FittedSet {
+        set: MarkerSet::new(name, markers),
+        scale: s,
+        rms_m: rms,
+        distances_m: distances,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{SynthConfig, Task, TaskWeight};
+
+    /// A clean synthetic static trial of the built-in Plug-in Gait set (markers placed on
+    /// their landmarks): the fit finds the subject's size and puts every marker on the
+    /// segment of its landmark; a set fitted from it gives the same fit again.
+    #[test]
+    fn a_static_trial_gives_each_marker_its_segment() {
+        let set = MarkerSet::load("plug-in-gait").unwrap();
+        let cfg = SynthConfig {
+            markerset: set,
+            tasks: vec![TaskWeight {
+                task: Task::Static,
+                weight: 1.0,
+            }],
+            frames: 100,
+            frames_max: None,
+            ..SynthConfig::default()
+        }
+        .clean();
+        let s = crate::generate(&cfg, 11).unwrap();
+        let fitted = fit_static(&s.trial, "pig-static").unwrap();
+        let truth_scale = s.truth.subject.height / crate::body::GENERIC_HEIGHT;
+        assert!(
+            (fitted.scale - truth_scale).abs() < 0.08,
+            "scale {} against {truth_scale}",
+            fitted.scale
+        );
+        let seg_of = |l: &str| {
+            fitted
+                .set
+                .markers
+                .iter()
+                .find(|m| m.label == l)
+                .and_then(|m| m.segment.clone())
+                .unwrap_or_default()
+        };
+        let expect: [(&str, &[&str]); 12] = [
+            ("LASI", &["pelvis"]),
+            ("RPSI", &["pelvis"]),
+            ("LTHI", &["femur_l"]),
+            ("RKNE", &["femur_r", "tibia_r"]),
+            ("LTIB", &["tibia_l"]),
+            ("RANK", &["tibia_r", "calcn_r"]),
+            ("LHEE", &["calcn_l"]),
+            ("RTOE", &["calcn_r", "toes_r"]),
+            ("LFHD", &["head"]),
+            ("C7", &["torso"]),
+            ("STRN", &["torso"]),
+            ("RELB", &["humerus_r", "ulna_r"]),
+        ];
+        for (label, segs) in expect {
+            assert!(
+                segs.contains(&seg_of(label).as_str()),
+                "{label} on {}",
+                seg_of(label)
+            );
+        }
+        // Thigh and shank wands stand off the skin.
+        assert!(fitted.rms_m < 0.06, "rms {}", fitted.rms_m);
+        // The fitted set makes trials, and its own static fits the same way.
+        let cfg2 = SynthConfig {
+            markerset: fitted.set.clone(),
+            ..cfg
+        };
+        let again = fit_static(&crate::generate(&cfg2, 12).unwrap().trial, "again").unwrap();
+        let same = fitted
+            .set
+            .markers
+            .iter()
+            .zip(&again.set.markers)
+            .filter(|(a, b)| a.segment == b.segment)
+            .count();
+        assert!(
+            same * 10 >= fitted.set.len() * 9,
+            "{same} of {}",
+            fitted.set.len()
+        );
+    }
+
+    #[test]
+    fn a_trial_without_sides_or_markers_is_refused() {
+        let mut t = Trial::new(10, 5, 100.0);
+        for p in 0..5 {
+            t.labels[p] = format!("M{p}X");
+            for f in 0..10 {
+                t.set_point(f, p, Some([p as f32 * 100.0, 0.0, p as f32 * 300.0]));
+            }
+        }
+        let e = fit_static(&t, "x").unwrap_err().to_string();
+        assert!(e.contains("both sides"), "{e}");
+        let e = fit_static(&Trial::new(10, 2, 100.0), "x")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("at least 4"), "{e}");
+    }
+}
