@@ -16,6 +16,7 @@ use super::CmdResult;
 and the labels must name markers on both sides (L.../R..., Left.../Right...). The output is an \
 OpenSim MarkerSet (.xml) or the project's JSON (.json), by extension.\n\nExamples:\n  \
 mocap-label markerset static.c3d -o my-set.xml\n  \
+mocap-label markerset static.c3d --like walk01.c3d -o my-dynamic-set.xml\n  \
 mocap-label train --markerset my-set.xml --out models/my-lab --trials my-lab/"
 )]
 pub struct Args {
@@ -27,20 +28,72 @@ pub struct Args {
     /// The set's name [default: the trial's file stem].
     #[arg(long)]
     pub name: Option<String>,
+    /// Keep only the markers that these trials wear (e.g. a walking trial of a protocol
+    /// whose anatomical markers come off after the static): the set the model learns is
+    /// then that of the trials it will label. Repeatable.
+    #[arg(long, value_name = "TRIAL")]
+    pub like: Vec<PathBuf>,
+    /// Keep only these markers (comma-separated labels).
+    #[arg(long, value_delimiter = ',')]
+    pub markers: Vec<String>,
     /// Print what the fit found as JSON.
     #[arg(long)]
     pub json: bool,
 }
 
-/// Fits the set of the static trial `input`, named `name` (else the file stem).
-pub fn fit(input: &Path, name: Option<&str>) -> Result<mocap_synth::FittedSet, String> {
+/// Fits the set of the static trial `input`, named `name` (else the file stem), with all
+/// its labelled markers; then keeps only the markers labelled `keep` (all when empty).
+/// Fails when `keep` names none of the set's markers.
+pub fn fit(
+    input: &Path,
+    name: Option<&str>,
+    keep: &[String],
+) -> Result<mocap_synth::FittedSet, String> {
     let trial = read_trial(input).map_err(|e| e.to_string())?;
     let stem = input
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("static");
-    mocap_synth::fit_static(&trial, name.unwrap_or(stem))
-        .map_err(|e| format!("{}: {e}", input.display()))
+    let mut fitted = mocap_synth::fit_static(&trial, name.unwrap_or(stem))
+        .map_err(|e| format!("{}: {e}", input.display()))?;
+    if !keep.is_empty() {
+        let wanted = |m: &mocap_io::markerset::MarkerDef| keep.iter().any(|k| m.matches(k));
+        let distances = std::mem::take(&mut fitted.distances_m);
+        let (markers, distances): (Vec<_>, Vec<_>) = fitted
+            .set
+            .markers
+            .drain(..)
+            .zip(distances)
+            .filter(|(m, _)| wanted(m))
+            .unzip();
+        if markers.is_empty() {
+            return Err(format!(
+                "{}: none of its markers is among those to keep ({})",
+                input.display(),
+                keep.join(", ")
+            ));
+        }
+        fitted.rms_m =
+            (distances.iter().map(|d| d * d).sum::<f64>() / distances.len() as f64).sqrt();
+        fitted.set.markers = markers;
+        fitted.distances_m = distances;
+    }
+    Ok(fitted)
+}
+
+/// The labels (not generic ones) the trials `paths` wear, in order of first appearance.
+pub fn labels_worn(paths: &[PathBuf]) -> Result<Vec<String>, String> {
+    let mut out: Vec<String> = Vec::new();
+    for p in paths {
+        let t = read_trial(p).map_err(|e| e.to_string())?;
+        for l in &t.labels {
+            let bare = l.rsplit_once(':').map_or(l.as_str(), |(_, b)| b).trim();
+            if !mocap_io::is_generic_label(bare) && !out.iter().any(|o| o == bare) {
+                out.push(bare.to_string());
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// Writes `set` to `path`: OpenSim XML for `.xml`, JSON for `.json`.
@@ -73,7 +126,9 @@ pub fn run(args: Args) -> CmdResult {
         )
         .into());
     }
-    let fitted = fit(&args.input, args.name.as_deref())?;
+    let mut keep = args.markers.clone();
+    keep.extend(labels_worn(&args.like)?);
+    let fitted = fit(&args.input, args.name.as_deref(), &keep)?;
     write(&fitted.set, &args.output)?;
     if args.json {
         let markers: Vec<serde_json::Value> = fitted

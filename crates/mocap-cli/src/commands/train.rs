@@ -424,7 +424,15 @@ pub fn run(args: Args) -> CmdResult {
     };
     // A labelled static trial gives the set: fitted to the body model (`markerset`).
     let markerset = if mocap_io::Format::from_path(Path::new(&markerset)).is_ok() {
-        let fitted = super::markerset::fit(Path::new(&markerset), None)?;
+        // The markers your trials wear, when you give some (a dynamic protocol often
+        // takes the static's anatomical markers off).
+        let keep = match &args.trials {
+            Some(t) => super::markerset::labels_worn(&mocap_io::collect_trial_files(
+                std::slice::from_ref(t),
+            ))?,
+            None => Vec::new(),
+        };
+        let fitted = super::markerset::fit(Path::new(&markerset), None, &keep)?;
         let path = args.out.join("data").join("markerset.xml");
         std::fs::create_dir_all(args.out.join("data"))?;
         super::markerset::write(&fitted.set, &path)?;
