@@ -190,6 +190,17 @@ pub struct Parameters {
 }
 
 impl Parameters {
+    /// Names the subjects of a capture in the `SUBJECTS` group as Vicon Nexus writes it:
+    /// `USED` (their number), `NAMES`, `LABEL_PREFIXES` (`Name:`) and `USES_PREFIXES` (1).
+    pub fn set_subjects(&mut self, names: &[String]) {
+        let prefixes: Vec<String> = names.iter().map(|n| format!("{n}:")).collect();
+        let used = i16::try_from(names.len()).unwrap_or(i16::MAX);
+        self.set("SUBJECTS", Parameter::ints("USED", &[used], true));
+        self.set("SUBJECTS", Parameter::strings("NAMES", names));
+        self.set("SUBJECTS", Parameter::strings("LABEL_PREFIXES", &prefixes));
+        self.set("SUBJECTS", Parameter::ints("USES_PREFIXES", &[1], true));
+    }
+
     /// The group named `name` (case-insensitive).
     pub fn group(&self, name: &str) -> Option<&Group> {
         self.groups

@@ -4,7 +4,6 @@
 //! (`Anna:LASI`, `Ben:LASI`), as Vicon Nexus writes a capture of two subjects.
 
 use mocap_features::{model_output_points, SubjectSplit};
-use mocap_io::params::Parameter;
 use mocap_io::Trial;
 
 use super::{Labeler, Labelled, Timings};
@@ -143,16 +142,7 @@ impl MultiLabelled {
             k += 1;
         }
         let names: Vec<String> = self.subjects.iter().map(|s| s.name.clone()).collect();
-        let prefixes: Vec<String> = names.iter().map(|n| format!("{n}:")).collect();
-        let used = i16::try_from(names.len()).unwrap_or(i16::MAX);
-        out.parameters
-            .set("SUBJECTS", Parameter::ints("USED", &[used], true));
-        out.parameters
-            .set("SUBJECTS", Parameter::strings("NAMES", &names));
-        out.parameters
-            .set("SUBJECTS", Parameter::strings("LABEL_PREFIXES", &prefixes));
-        out.parameters
-            .set("SUBJECTS", Parameter::ints("USES_PREFIXES", &[1], true));
+        out.parameters.set_subjects(&names);
         out
     }
 

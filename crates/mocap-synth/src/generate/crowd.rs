@@ -3,7 +3,6 @@
 //! first subject's markers range least, and merged into one trial whose labels carry
 //! each subject's prefix (`Subject1:LASI`), as Vicon Nexus writes a capture of two.
 
-use mocap_io::params::Parameter;
 use mocap_io::Trial;
 
 use super::{generate_with_motion, Synthetic};
@@ -120,20 +119,7 @@ pub fn generate_crowd(
         p0 += s.trial.n_points();
         names.push(name);
     }
-    let prefixes: Vec<String> = names.iter().map(|n| format!("{n}:")).collect();
-    let used = i16::try_from(names.len()).unwrap_or(i16::MAX);
-    trial
-        .parameters
-        .set("SUBJECTS", Parameter::ints("USED", &[used], true));
-    trial
-        .parameters
-        .set("SUBJECTS", Parameter::strings("NAMES", &names));
-    trial
-        .parameters
-        .set("SUBJECTS", Parameter::strings("LABEL_PREFIXES", &prefixes));
-    trial
-        .parameters
-        .set("SUBJECTS", Parameter::ints("USES_PREFIXES", &[1], true));
+    trial.parameters.set_subjects(&names);
     Ok(Crowd {
         trial,
         subjects,
