@@ -53,7 +53,8 @@ struct Capsule {
     side: i8,
 }
 
-/// The side a label names: `L_ASIS`, `LKNE`, `Left...` -> -1; `R...` -> +1; else 0.
+/// The side a label names: `L_ASIS`, `LKNE`, `l asis`, `Left...` -> -1; `R...` -> +1;
+/// else 0.
 fn side_of(label: &str) -> i8 {
     let l = label.trim();
     let l = l.rsplit_once(':').map_or(l, |(_, b)| b);
@@ -64,10 +65,14 @@ fn side_of(label: &str) -> i8 {
     if lower.starts_with("right") {
         return 1;
     }
+    // `LKNE`, `L_KNEE`, `l knee`, `l.knee`: a side letter, then a capital or a separator.
     let mut c = l.chars();
+    let sep = |n: char| matches!(n, '_' | ' ' | '-' | '.');
     match (c.next(), c.next()) {
-        (Some('L'), Some(n)) if n == '_' || n.is_ascii_uppercase() => -1,
-        (Some('R'), Some(n)) if n == '_' || n.is_ascii_uppercase() => 1,
+        (Some('L'), Some(n)) if sep(n) || n.is_ascii_uppercase() => -1,
+        (Some('R'), Some(n)) if sep(n) || n.is_ascii_uppercase() => 1,
+        (Some('l'), Some(n)) if sep(n) => -1,
+        (Some('r'), Some(n)) if sep(n) => 1,
         _ => 0,
     }
 }
@@ -525,6 +530,26 @@ mod tests {
             "{same} of {}",
             fitted.set.len()
         );
+    }
+
+    #[test]
+    fn sides_are_read_from_the_ways_labs_name_them() {
+        for l in [
+            "LASI",
+            "L_ASIS",
+            "l asis",
+            "l.knee",
+            "LeftKnee",
+            "Anna:LKNE",
+        ] {
+            assert_eq!(side_of(l), -1, "{l}");
+        }
+        for l in ["RASI", "R_THIGH_1", "r bar 1", "RightHeel"] {
+            assert_eq!(side_of(l), 1, "{l}");
+        }
+        for l in ["C7", "SACRUM", "LEFT", "lumbar", "Rib"] {
+            assert_eq!(side_of(l), if l == "LEFT" { -1 } else { 0 }, "{l}");
+        }
     }
 
     #[test]
