@@ -4,14 +4,14 @@
 use std::path::Path;
 
 use mocap_label::eval::{prepare, score, Corruption, PieceTruth, Prediction};
-use mocap_label::features::{model_output_points, split_subjects, SplitSettings};
+use mocap_label::features::{marker_points, split_subjects, SplitSettings};
 use mocap_label::io::Trial;
 use mocap_label::model::{LabelSettings, Labeler, Model};
 use mocap_label::synth::{generate_crowd, SynthConfig, Task, TaskWeight};
 
-/// The subject prefix of a label (`Subject1` of `Subject1:LASI`).
+/// The subject prefix of a label (`Subject1` of `Subject1:LASI`), "" for none.
 fn prefix(label: &str) -> &str {
-    label.rsplit_once(':').map_or("", |(p, _)| p)
+    mocap_label::io::label_prefix(label).unwrap_or("")
 }
 
 /// Strips `truth`'s labels, splits it into pieces and shuffles them (seed 1), finds the
@@ -28,10 +28,7 @@ fn label_two(labeler: &Labeler, truth: &Trial, names: &[&str]) -> Vec<f64> {
             ..Corruption::default()
         },
     );
-    let outputs = model_output_points(&case.trial);
-    let markers: Vec<usize> = (0..case.trial.n_points())
-        .filter(|p| !outputs.contains(p))
-        .collect();
+    let markers = marker_points(&case.trial);
     let split = split_subjects(&case.trial, &markers, &SplitSettings::default());
     assert_eq!(split.subjects.len(), names.len(), "subjects found");
     let multi = labeler.label_subjects(&case.trial, &split).expect("label");
@@ -123,13 +120,7 @@ fn two_synthetic_subjects_are_found_and_each_is_labelled() {
 fn two_real_subjects_side_by_side_are_each_labelled() {
     let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/samples/nexgen-walk.c3d");
     let one = mocap_label::io::read_trial(&sample).unwrap();
-    let markers: Vec<usize> = {
-        let outputs = model_output_points(&one);
-        (0..one.n_points())
-            .filter(|p| !outputs.contains(p))
-            .collect()
-    };
-    let one = one.select_points(&markers);
+    let one = one.select_points(&marker_points(&one));
     let (nf, n) = (one.frames(), one.n_points());
     let mut two = Trial::new(nf, 2 * n, one.rate);
     two.units = one.units.clone();
@@ -149,8 +140,8 @@ fn two_real_subjects_side_by_side_are_each_labelled() {
     let shift = (3.0 / mocap_label::features::preprocess::unit_scale(&one.units)) as f32;
     for p in 0..n {
         two.copy_point(p, &one, p);
-        two.labels[p] = format!("Anna:{}", prefix_free(&one.labels[p]));
-        two.labels[n + p] = format!("Ben:{}", prefix_free(&one.labels[p]));
+        two.labels[p] = format!("Anna:{}", mocap_label::io::bare_label(&one.labels[p]));
+        two.labels[n + p] = format!("Ben:{}", mocap_label::io::bare_label(&one.labels[p]));
         for f in 0..nf {
             let v = one.point(nf - 1 - f, p).map(|mut v| {
                 v[side] += shift;
@@ -165,10 +156,6 @@ fn two_real_subjects_side_by_side_are_each_labelled() {
     for a in acc {
         assert!(a >= 0.95, "accuracy {a}");
     }
-}
-
-fn prefix_free(label: &str) -> &str {
-    label.rsplit_once(':').map_or(label, |(_, l)| l)
 }
 
 /// Over every readable trial of the real corpus, the split finds one subject, except the
@@ -187,10 +174,7 @@ fn the_real_corpus_splits_only_its_capture_of_two() {
             continue;
         };
         read += 1;
-        let outputs = model_output_points(&trial);
-        let markers: Vec<usize> = (0..trial.n_points())
-            .filter(|p| !outputs.contains(p))
-            .collect();
+        let markers = marker_points(&trial);
         let split = split_subjects(&trial, &markers, &SplitSettings::default());
         let name = path.display().to_string();
         if name.contains("ART-Human_2persons") {

@@ -156,6 +156,15 @@ mod tests {
     }
 }
 
+/// The points of `trial` that are markers: all but its [`model_output_points`], in order
+/// (the points a subject split or a labeller looks at).
+pub fn marker_points(trial: &Trial) -> Vec<usize> {
+    let outputs = model_output_points(trial);
+    (0..trial.n_points())
+        .filter(|p| !outputs.contains(p))
+        .collect()
+}
+
 /// Indices of the points of `trial` that are not markers but model outputs stored as
 /// points, which neither training nor labelling should see:
 /// - labels listed in the C3D parameters POINT:ANGLES, FORCES, MOMENTS, POWERS,

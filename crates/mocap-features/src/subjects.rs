@@ -134,13 +134,11 @@ pub fn split_subjects(trial: &Trial, points: &[usize], settings: &SplitSettings)
 /// gets a different one; else by `SUBJECTS:NAMES` in order when it names as many.
 fn name_subjects(trial: &Trial, subjects: &mut [SubjectPoints]) {
     let prefix_of = |p: usize| -> Option<&str> {
-        let l = trial.labels.get(p)?.trim();
+        let l = trial.labels.get(p)?;
         if mocap_io::is_generic_label(l) {
             return None;
         }
-        let i = l.rfind(':')?;
-        let s = l[..i].trim();
-        (!s.is_empty()).then_some(s)
+        mocap_io::label_prefix(l)
     };
     let mut names: Vec<Option<String>> = Vec::with_capacity(subjects.len());
     for s in subjects.iter() {

@@ -39,6 +39,7 @@ pub use file::{
 };
 pub use frames::{FrameSamples, Frames, TrialInfo};
 pub use trial::{
-    bare_label, is_generic_label, subject_prefix, AnalogData, Event, FormatExtra, Trial,
+    bare_label, is_generic_label, label_prefix, subject_prefix, AnalogData, Event, FormatExtra,
+    Trial,
 };
 pub use walk::collect_trial_files;

@@ -416,18 +416,24 @@ pub fn bare_label(label: &str) -> &str {
     }
 }
 
+/// The subject prefix of one label, trimmed, without its colon: `"Derrick:LASI"` ->
+/// `Some("Derrick")`; `None` for a label without one.
+pub fn label_prefix(label: &str) -> Option<&str> {
+    let l = label.trim();
+    let p = l[..l.rfind(':')?].trim();
+    (!p.is_empty()).then_some(p)
+}
+
 /// The subject prefix that every prefixed label of a trial shares (`"Male"` for
 /// `Male:LFHD`, `Male:RFHD`, ...), or `None` when no label has one or the labels name
 /// several subjects. Labelling writes it back in front of the labels it gives.
 pub fn subject_prefix(labels: &[String]) -> Option<&str> {
     let mut prefix: Option<&str> = None;
     for l in labels {
-        let l = l.trim();
-        let Some(i) = l.rfind(':') else {
+        let Some(p) = label_prefix(l) else {
             continue;
         };
-        let p = l[..i].trim();
-        if p.is_empty() || is_generic_label(l) {
+        if is_generic_label(l) {
             continue;
         }
         match prefix {

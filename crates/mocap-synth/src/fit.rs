@@ -57,7 +57,7 @@ struct Capsule {
 /// else 0.
 fn side_of(label: &str) -> i8 {
     let l = label.trim();
-    let l = l.rsplit_once(':').map_or(l, |(_, b)| b);
+    let l = mocap_io::bare_label(l);
     let lower = l.to_ascii_lowercase();
     if lower.starts_with("left") {
         return -1;
@@ -105,11 +105,7 @@ fn region_of_name(label: &str) -> Option<&'static [usize]> {
         seg::CALCN_L,
         seg::TOES_L,
     ];
-    let l = label.trim();
-    let l = l
-        .rsplit_once(':')
-        .map_or(l, |(_, b)| b)
-        .to_ascii_uppercase();
+    let l = mocap_io::bare_label(label).to_ascii_uppercase();
     let has = |words: &[&str]| words.iter().any(|w| l.contains(w));
     if has(&["HEAD", "HD", "EAR", "TEMPLE", "FOREHEAD"]) {
         Some(HEAD)
@@ -140,12 +136,16 @@ fn metres_per_unit(units: &str) -> f64 {
     }
 }
 
-/// The capsules of the generic model in the neutral pose, in its frame (x forward, y up,
-/// z right; pelvis origin at 0).
-fn capsules() -> Vec<Capsule> {
-    let body = Body::new([[1.0; 3]; N_SEG]);
+/// The segment frames of the generic model in the neutral pose (x forward, y up, z
+/// right; pelvis origin at 0).
+fn neutral_frames() -> [Frame; N_SEG] {
     let mut f = [Frame::default(); N_SEG];
-    body.forward(&Pose::default(), &mut f);
+    Body::new([[1.0; 3]; N_SEG]).forward(&Pose::default(), &mut f);
+    f
+}
+
+/// The capsules of the generic model in the neutral pose `f` ([`neutral_frames`]).
+fn capsules(f: &[Frame; N_SEG]) -> Vec<Capsule> {
     let o = |s: usize| f[s].pos;
     let at = |s: usize, p: V3| f[s].apply(p);
     let mut c = Vec::new();
@@ -275,7 +275,7 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
             v[v.len() / 2]
         };
         let [mut x, mut y, mut z] = xs;
-        let bare = label.rsplit_once(':').map_or(label, |(_, b)| b).to_string();
+        let bare = mocap_io::bare_label(label).to_string();
         if labels.contains(&bare) {
             continue;
         }
@@ -337,15 +337,12 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
     // Lab point -> model frame (x forward, y up, z right), before scale and translation.
     let to_model = |p: V3| [math::dot(p, forward), math::dot(p, up), math::dot(p, right)];
     let local: Vec<V3> = points.iter().map(|&p| to_model(p)).collect();
-    let caps = capsules();
+    let frames = neutral_frames();
+    let caps = capsules(&frames);
     // The feet stand on the floor: the lowest marker is 3 cm above the sole, whatever the
     // size. The fit: scale s and horizontal translation, model point = (lab - t) / s.
-    let sole = {
-        let body = Body::new([[1.0; 3]; N_SEG]);
-        let mut f = [Frame::default(); N_SEG];
-        body.forward(&Pose::default(), &mut f);
-        f[seg::CALCN_R].apply([0.0, -0.03, 0.0])[1].min(f[seg::TOES_R].pos[1] - 0.02)
-    };
+    let sole =
+        frames[seg::CALCN_R].apply([0.0, -0.03, 0.0])[1].min(frames[seg::TOES_R].pos[1] - 0.02);
     let n = local.len() as f64;
     let lowest = local.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
     let placed = |s: f64, t: V3| [t[0], lowest - 0.03 - s * sole, t[2]];
@@ -367,7 +364,6 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
         0.0,
         local.iter().map(|p| p[2]).sum::<f64>() / n,
     ];
-    let best = cost(s, t);
     // The horizontal position at a size: coordinate descent on the cost.
     let settle = |s: f64, mut t: V3| -> V3 {
         let mut best = cost(s, t);
@@ -411,11 +407,7 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
         s = (height / -sole).clamp(0.7, 1.3);
         t = settle(s, t);
     }
-    let _ = best;
     // Each marker's segment and offset (generic size).
-    let body = Body::new([[1.0; 3]; N_SEG]);
-    let mut frames = [Frame::default(); N_SEG];
-    body.forward(&Pose::default(), &mut frames);
     let t = placed(s, t);
     let mut markers = Vec::with_capacity(labels.len());
     let mut distances = Vec::with_capacity(labels.len());

@@ -121,21 +121,13 @@ pub(crate) struct NetworkRow {
 fn subject_names(trial: &mocap_io::Trial) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     for l in &trial.labels {
-        if let Some(n) = prefix_of(l) {
+        if let Some(n) = mocap_io::label_prefix(l) {
             if !names.iter().any(|m| m == n) {
                 names.push(n.to_string());
             }
         }
     }
     names
-}
-
-/// The subject prefix of a label (`Anna` of `Anna:LASI`), if it has one.
-fn prefix_of(label: &str) -> Option<&str> {
-    let l = label.trim();
-    let i = l.rfind(':')?;
-    let p = l[..i].trim();
-    (!p.is_empty()).then_some(p)
 }
 
 /// The scored pieces of one trial: truth and prediction in one class space, each
@@ -269,9 +261,11 @@ pub fn run(args: Args) -> CmdResult {
                 let split = args.common.split(&case.trial);
                 let multi = lab.label_subjects(&case.trial, &split)?;
                 let subject_of = |t: &PieceTruth| {
-                    t.source
-                        .and_then(|p| trial.labels.get(p))
-                        .and_then(|l| names.iter().position(|n| Some(n.as_str()) == prefix_of(l)))
+                    t.source.and_then(|p| trial.labels.get(p)).and_then(|l| {
+                        names
+                            .iter()
+                            .position(|n| Some(n.as_str()) == mocap_io::label_prefix(l))
+                    })
                 };
                 let mut groups = Vec::new();
                 for s in &multi.subjects {

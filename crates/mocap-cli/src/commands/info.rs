@@ -81,10 +81,7 @@ fn describe(path: &std::path::Path, trial: &Trial, format: Format) -> Info {
         _ => (None, None),
     };
     let range = trial.data_range();
-    let outputs = mocap_features::model_output_points(trial);
-    let markers: Vec<usize> = (0..trial.n_points())
-        .filter(|p| !outputs.contains(p))
-        .collect();
+    let markers = mocap_features::marker_points(trial);
     let split =
         mocap_features::split_subjects(trial, &markers, &mocap_features::SplitSettings::default());
     let subjects = split

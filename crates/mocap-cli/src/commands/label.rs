@@ -72,10 +72,7 @@ impl LabelOptions {
     /// The subjects of `trial` (`--subjects`): its markers (without model outputs) split
     /// by [`mocap_features::split_subjects`]; one subject with `--subjects 1`.
     pub fn split(&self, trial: &Trial) -> SubjectSplit {
-        let outputs = mocap_features::model_output_points(trial);
-        let markers: Vec<usize> = (0..trial.n_points())
-            .filter(|p| !outputs.contains(p))
-            .collect();
+        let markers = mocap_features::marker_points(trial);
         if self.subjects == 1 {
             return SubjectSplit {
                 subjects: vec![mocap_features::SubjectPoints {

@@ -87,7 +87,7 @@ pub fn labels_worn(paths: &[PathBuf]) -> Result<Vec<String>, String> {
     for p in paths {
         let t = read_trial(p).map_err(|e| e.to_string())?;
         for l in &t.labels {
-            let bare = l.rsplit_once(':').map_or(l.as_str(), |(_, b)| b).trim();
+            let bare = mocap_io::bare_label(l);
             if !mocap_io::is_generic_label(bare) && !out.iter().any(|o| o == bare) {
                 out.push(bare.to_string());
             }

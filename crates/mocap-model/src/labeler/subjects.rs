@@ -164,8 +164,14 @@ impl MultiLabelled {
                 points.push(p);
             }
         }
-        let mut side = Sidecar::of_labelled(&self.subjects[0].labelled, input, model, rate, frames);
-        side.points = points;
-        side
+        Sidecar {
+            format: crate::sidecar::FORMAT.to_string(),
+            input: input.display().to_string(),
+            model: model.to_string(),
+            rate,
+            frames,
+            points,
+            corrections: Vec::new(),
+        }
     }
 }
