@@ -1,7 +1,8 @@
 //! Memory of a label run, counted by a global allocator: the heap a `Labeler` needs to
-//! label a trial and stream the labelled trial to a file grows with frames x points, by a
-//! bounded number of bytes per point-frame, and stays under 100 MB at 10,000 frames of
-//! the 39-marker Plug-in Gait set.
+//! label a trial and stream the labelled trial to a file grows with frames x points up to
+//! a block (`blocks.frames`), by a bounded number of bytes per point-frame, and no longer
+//! with the trial beyond it; it stays under 100 MB at 10,000 and 30,000 frames of the
+//! 39-marker Plug-in Gait set.
 //!
 //! One test function only: the counter is process-wide, and tests of one binary run in
 //! parallel threads.
@@ -99,7 +100,8 @@ fn labelling_memory_grows_with_point_frames_and_stays_bounded() {
     let labeler = Labeler::new(model, LabelSettings::default().with_threads(1)).unwrap();
     let dir = tempfile_dir();
     let mut per_point_frame = Vec::new();
-    for frames in [2_500usize, 10_000] {
+    let mut peaks = Vec::new();
+    for frames in [2_500usize, 10_000, 30_000] {
         let (peak, points) = label_peak(&labeler, frames, &dir);
         let bytes = peak as f64 / (frames * points) as f64;
         eprintln!(
@@ -107,8 +109,9 @@ fn labelling_memory_grows_with_point_frames_and_stays_bounded() {
             peak as f64 / 1e6
         );
         per_point_frame.push(bytes);
-        if frames == 10_000 {
-            assert!(peak < 100_000_000, "peak {peak} bytes at 10,000 frames");
+        peaks.push(peak);
+        if frames >= 10_000 {
+            assert!(peak < 100_000_000, "peak {peak} bytes at {frames} frames");
         }
     }
     // Whole-trial arrays only (prepared points, probabilities, segments): a term in
@@ -120,6 +123,12 @@ fn labelling_memory_grows_with_point_frames_and_stays_bounded() {
     assert!(
         per_point_frame[1] < 1.5 * per_point_frame[0],
         "bytes per point-frame grow with the trial: {per_point_frame:?}"
+    );
+    // In blocks (10,000 frames are two, 30,000 five): three times the frames, about the
+    // memory of one block more.
+    assert!(
+        (peaks[2] as f64) < 1.5 * peaks[1] as f64,
+        "memory grows with the trial beyond a block: {peaks:?}"
     );
     std::fs::remove_dir_all(&dir).ok();
 }

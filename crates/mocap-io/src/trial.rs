@@ -174,6 +174,33 @@ impl Trial {
         out
     }
 
+    /// The points of frames `start..end` of this trial (samples, residuals, camera masks,
+    /// labels and descriptions), with its units and rate and the first frame moved by
+    /// `start`; nothing else (no analog data, events or parameters). The range is clipped
+    /// to the trial's frames.
+    pub fn select_frames(&self, start: usize, end: usize) -> Trial {
+        let end = end.min(self.frames());
+        let start = start.min(end);
+        let range = ndarray::s![start..end, .., ..];
+        let rows = ndarray::s![start..end, ..];
+        Trial {
+            points: self.points.slice(range).to_owned(),
+            residuals: self.residuals.slice(rows).to_owned(),
+            camera_masks: self.camera_masks.slice(rows).to_owned(),
+            labels: self.labels.clone(),
+            descriptions: self.descriptions.clone(),
+            units: self.units.clone(),
+            rate: self.rate,
+            first_frame: self
+                .first_frame
+                .saturating_add(u32::try_from(start).unwrap_or(u32::MAX)),
+            analog: AnalogData::default(),
+            events: Vec::new(),
+            parameters: Parameters::default(),
+            extra: FormatExtra::None,
+        }
+    }
+
     /// Number of points (trajectories).
     pub fn n_points(&self) -> usize {
         self.points.shape()[1]
@@ -482,6 +509,29 @@ pub fn is_generic_label(label: &str) -> bool {
 
 #[cfg(test)]
 mod tests {
+    /// A frame range keeps the points, their residuals, masks and labels of those
+    /// frames, moves the first frame and is clipped to the trial.
+    #[test]
+    fn select_frames_keeps_the_range() {
+        let mut t = Trial::new(10, 2, 50.0);
+        t.labels = vec!["A".into(), "B".into()];
+        t.units = "m".into();
+        for f in 0..10 {
+            t.set_point(f, 0, Some([f as f32, 0.0, 0.0]));
+            t.residuals[[f, 0]] = f as f32 / 10.0;
+            t.camera_masks[[f, 0]] = f as u8;
+        }
+        let s = t.select_frames(4, 7);
+        assert_eq!((s.frames(), s.n_points()), (3, 2));
+        assert_eq!(s.point(0, 0), Some([4.0, 0.0, 0.0]));
+        assert_eq!(s.point(2, 1), None);
+        assert_eq!((s.residuals[[1, 0]], s.camera_masks[[2, 0]]), (0.5, 6));
+        assert_eq!((s.first_frame, s.rate, s.units.as_str()), (5, 50.0, "m"));
+        assert_eq!(s.labels, t.labels);
+        assert_eq!(t.select_frames(8, 100).frames(), 2);
+        assert_eq!(t.select_frames(12, 100).frames(), 0);
+    }
+
     use super::*;
 
     #[test]

@@ -57,6 +57,23 @@ pub struct LabelSettings {
     pub rigid: RigidSettings,
     /// The pass without the markers outside the set (docs/ALGORITHM.md, 10.9).
     pub extras: ExtrasSettings,
+    /// Long trials labelled block by block (memory bounded by a block).
+    pub blocks: BlockSettings,
+}
+
+/// A trial longer than a block and its two margins is labelled in blocks of frames, each
+/// with its own features, network passes and assignment, and each piece takes the label
+/// its blocks vote for (docs/ALGORITHM.md, stage 16). Memory then grows with the block,
+/// not the trial, beyond the trial's own samples.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BlockSettings {
+    /// Frames in a block's core (default 6,000; 0 = never in blocks). The cores cut the
+    /// trial into equal parts; a piece's frames vote in the block whose core holds them.
+    pub frames: usize,
+    /// Context labelled on each side of a core and not voted with, s (default 2): the
+    /// filter, the windows and the assignment see past the core's ends.
+    pub margin_s: f64,
 }
 
 /// A second pass over a trial crowded with markers outside the set: the pieces the
@@ -283,6 +300,16 @@ impl Default for LabelSettings {
             links: LinkSettings::default(),
             rigid: RigidSettings::default(),
             extras: ExtrasSettings::default(),
+            blocks: BlockSettings::default(),
+        }
+    }
+}
+
+impl Default for BlockSettings {
+    fn default() -> Self {
+        BlockSettings {
+            frames: 6_000,
+            margin_s: 2.0,
         }
     }
 }
@@ -479,6 +506,14 @@ impl LabelSettings {
         probability("adaptive.sure", a.sure as f64)?;
         probability("adaptive.margin", a.margin as f64)?;
         at_least_one("still.first_pass_stride", self.still.first_pass_stride)?;
+        let b = &self.blocks;
+        need(
+            b.frames == 0 || b.frames >= 100,
+            "blocks.frames",
+            b.frames as f64,
+            "0 (never in blocks) or at least 100 frames",
+        )?;
+        non_negative("blocks.margin_s", b.margin_s)?;
         let s = &self.assign;
         need(
             s.clip > 0.0 && s.clip < 0.5,

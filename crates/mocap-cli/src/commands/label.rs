@@ -165,6 +165,8 @@ pub struct Summary {
     /// Of those, windows of still frames labelled a second time with the direction the
     /// first pass's labels face (models with the facing feature).
     pub refined_windows: usize,
+    /// Blocks of frames the trial was labelled in (1 = at once; `blocks.frames`).
+    pub blocks: usize,
     /// The model.
     pub model: ModelSummary,
     /// Stage timings.
@@ -342,7 +344,7 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
     let (mut labels, mut missing, mut subjects) = (Vec::new(), Vec::new(), Vec::new());
     let (mut wsum, mut csum) = (0.0, 0.0);
     let (mut unlabelled, mut linked, mut rigid, mut pieces) = (0, 0, 0, 0);
-    let (mut windows, mut all_windows, mut refined_windows) = (0, 0, 0);
+    let (mut windows, mut all_windows, mut refined_windows, mut blocks) = (0, 0, 0, 0);
     for &(name, l) in parts {
         let (found, miss, w, c) = found_missing(l);
         if let Some(n) = name {
@@ -369,6 +371,7 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         windows += l.windows;
         all_windows += l.all_windows;
         refined_windows += l.refined_windows;
+        blocks = blocks.max(l.blocks);
     }
     Summary {
         input: String::new(),
@@ -383,6 +386,7 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         windows,
         all_windows,
         refined_windows,
+        blocks,
         model: ModelSummary {
             name: meta.name.clone(),
             layers: meta.architecture.layers,
@@ -445,7 +449,7 @@ pub fn print_summary(s: &Summary) {
         }
     );
     outln!(
-        "  pieces      {} ({} unlabelled, {} linked across gaps, {} changed by the rigid check), {} of {} windows{}",
+        "  pieces      {} ({} unlabelled, {} linked across gaps, {} changed by the rigid check), {} of {} windows{}{}",
         s.pieces,
         s.unlabelled,
         s.linked,
@@ -454,6 +458,11 @@ pub fn print_summary(s: &Summary) {
         s.all_windows,
         if s.refined_windows > 0 {
             format!(" ({} again with the direction faced)", s.refined_windows)
+        } else {
+            String::new()
+        },
+        if s.blocks > 1 {
+            format!(", in {} blocks of frames", s.blocks)
         } else {
             String::new()
         }

@@ -48,6 +48,8 @@ pub struct Labelled {
     /// [`mocap_features::split_pieces_with_gap`]): by input point, then first frame.
     pub pieces: Vec<PieceLabel>,
     /// The full assignment (per-segment choices = the per-frame assignment, ghosts, ...).
+    /// A trial labelled in blocks ([`Labelled::blocks`] > 1) has no per-frame choices
+    /// (`assignment.frames` is empty): each block's went with the block.
     pub assignment: Assignment,
     /// Marker labels in class order.
     pub labels: Vec<String>,
@@ -61,6 +63,8 @@ pub struct Labelled {
     pub refined_windows: usize,
     /// Stage timings.
     pub timings: Timings,
+    /// Blocks the trial was labelled in ([`crate::settings::BlockSettings`]; 1 = at once).
+    pub blocks: usize,
     pub(crate) ghost_policy: GhostPolicy,
     /// The input's markers, where piece `i` is read in column `column[i]`; the input's
     /// model outputs (angles, forces, segment frames stored as points: not labelled,

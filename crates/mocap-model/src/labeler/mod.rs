@@ -13,10 +13,11 @@ use mocap_io::Trial;
 use crate::adaptive;
 use crate::assign::{self, Assignment, Classes, Span, Tracks, WindowRef};
 use crate::error::{ModelError, Result};
-use crate::input::{self, PieceIndex};
+use crate::input::{self, Parts, PieceIndex};
 use crate::model::Model;
 use crate::settings::{LabelSettings, Resolved};
 
+mod blocks;
 mod confidence;
 mod extras;
 mod labelled;
@@ -133,9 +134,7 @@ impl Labeler {
     }
 
     fn label_cow(&self, trial: Cow<'_, Trial>) -> Result<Labelled> {
-        let mut tm = Timings::default();
         let t0 = Instant::now();
-        let trial_rate = trial.rate;
         // Model outputs stored as points (angles, forces, segment frames) are not markers.
         let outputs = if self.cfg.exclude_model_outputs {
             model_output_points(&trial)
@@ -145,14 +144,110 @@ impl Labeler {
         // Samples stored as data that code a gap ((0,0,0), Vicon's unsigned -1 word) are
         // gaps in the markers; the model outputs written back keep them.
         let parts = input::split(trial, &outputs);
+        let split_ms = ms(t0);
         let markers = &parts.tracks;
-        let mut pieces = find_pieces(markers, self.cfg.max_gap);
+        let plan = blocks::plan(
+            markers.frames(),
+            self.rate_of(markers),
+            &self.settings.blocks,
+        );
+        let mut run = if plan.len() > 1 {
+            blocks::label_in_blocks(self, markers, &plan)?
+        } else {
+            self.label_markers(markers)?
+        };
+        run.timings.preprocess_ms += split_ms;
+        self.finish(parts, run)
+    }
+
+    /// The rate a trial's settings are resolved at: its own, else the fallback.
+    fn rate_of(&self, trial: &Trial) -> f64 {
+        if trial.rate.is_finite() && trial.rate > 0.0 {
+            trial.rate
+        } else {
+            self.settings.windows.fallback_rate_hz
+        }
+    }
+
+    /// The reported confidence, the least confidence and the [`Labelled`] of a run over
+    /// the markers of `parts`.
+    fn finish(&self, parts: Parts, run: MarkerRun) -> Result<Labelled> {
+        let MarkerRun {
+            mut pieces,
+            mut assignment,
+            windows,
+            all_windows,
+            refined_windows,
+            timings,
+            blocks,
+        } = run;
+        let meta = self.model.meta();
         // Piece i lives in column `column[i]` of the markers; `source` is the input point.
         let column: Vec<usize> = pieces.iter().map(|p| p.source).collect();
-        let index = PieceIndex::new(&pieces, markers.n_points());
         for p in &mut pieces {
             p.source = parts.kept.get(p.source).copied().unwrap_or(p.source);
         }
+        // Ghost pairs: with the drop policy only the piece with more evidence keeps the label.
+        if self.settings.assign.ghost_policy == crate::assign::GhostPolicy::Drop {
+            confidence::drop_weaker_ghosts(&mut assignment, &pieces);
+        }
+        // The confidence reported: calibrated when the model has a calibration (and the
+        // settings want it), else the vote share.
+        let confidence = confidence::reported(
+            meta.calibration
+                .as_ref()
+                .filter(|_| self.settings.calibrated),
+            &mut assignment,
+            &pieces,
+            self.rate_of(&parts.tracks),
+        );
+        // Labels below the least confidence asked for are dropped everywhere: the pieces,
+        // the assignment and so the labelled trial.
+        let least = self.settings.min_confidence;
+        if least > 0.0 {
+            for (l, &c) in assignment.label.iter_mut().zip(&confidence) {
+                if c < least {
+                    *l = None;
+                }
+            }
+        }
+        let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();
+        let out_pieces = pieces
+            .iter()
+            .enumerate()
+            .map(|(i, p)| PieceLabel {
+                source: p.source,
+                first: p.first,
+                last: p.last,
+                label: assignment.label[i],
+                name: assignment.label[i].map(|l| labels[l].clone()),
+                confidence: confidence[i],
+            })
+            .collect();
+        Ok(Labelled {
+            pieces: out_pieces,
+            assignment,
+            labels,
+            windows,
+            all_windows,
+            refined_windows,
+            timings,
+            blocks,
+            ghost_policy: self.settings.assign.ghost_policy,
+            parts,
+            column,
+        })
+    }
+
+    /// Labels the markers of a split trial at once: pieces (their `source` the column of
+    /// `markers`), features, the network's passes and the assignment, before the ghost
+    /// policy and the reported confidence ([`Labeler::finish`]).
+    fn label_markers(&self, markers: &Trial) -> Result<MarkerRun> {
+        let mut tm = Timings::default();
+        let t0 = Instant::now();
+        let pieces = find_pieces(markers, self.cfg.max_gap);
+        let column: Vec<usize> = pieces.iter().map(|p| p.source).collect();
+        let index = PieceIndex::new(&pieces, markers.n_points());
         let prepared = prepare(markers, &self.cfg);
         tm.preprocess_ms = ms(t0);
 
@@ -160,7 +255,7 @@ impl Labeler {
         let meta = self.model.meta();
         // The settings in this trial's unit and frames.
         let resolved = self.settings.resolve(
-            trial_rate,
+            markers.rate,
             prepared.unit_scale,
             &meta.classes[..meta.n_markers()],
         );
@@ -270,54 +365,14 @@ impl Labeler {
         if self.settings.extras.enabled && meta.unlabelled_class {
             assignment = extras::passes(self, &mut run, &solver, assignment, &pieces, &column)?;
         }
-        // Ghost pairs: with the drop policy only the piece with more evidence keeps the label.
-        if self.settings.assign.ghost_policy == crate::assign::GhostPolicy::Drop {
-            confidence::drop_weaker_ghosts(&mut assignment, &pieces);
-        }
-        // The confidence reported: calibrated when the model has a calibration (and the
-        // settings want it), else the vote share.
-        let confidence = confidence::reported(
-            meta.calibration
-                .as_ref()
-                .filter(|_| self.settings.calibrated),
-            &mut assignment,
-            &pieces,
-            resolved.rate,
-        );
-        // Labels below the least confidence asked for are dropped everywhere: the pieces,
-        // the assignment and so the labelled trial.
-        let least = self.settings.min_confidence;
-        if least > 0.0 {
-            for (l, &c) in assignment.label.iter_mut().zip(&confidence) {
-                if c < least {
-                    *l = None;
-                }
-            }
-        }
-        let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();
-        let out_pieces = pieces
-            .iter()
-            .enumerate()
-            .map(|(i, p)| PieceLabel {
-                source: p.source,
-                first: p.first,
-                last: p.last,
-                label: assignment.label[i],
-                name: assignment.label[i].map(|l| labels[l].clone()),
-                confidence: confidence[i],
-            })
-            .collect();
-        Ok(Labelled {
-            pieces: out_pieces,
+        Ok(MarkerRun {
+            pieces,
             assignment,
-            labels,
             windows: run.done.len(),
             all_windows: run.wins.len(),
             refined_windows: refined,
             timings: run.timings,
-            ghost_policy: self.settings.assign.ghost_policy,
-            parts,
-            column,
+            blocks: 1,
         })
     }
 
@@ -385,6 +440,19 @@ impl Labeler {
         }
         Ok(later)
     }
+}
+
+/// One labelling of a split trial's markers (or of a block of them): its pieces, their
+/// `source` the markers' column, and the assignment before the ghost policy and the
+/// reported confidence.
+struct MarkerRun {
+    pieces: Vec<mocap_features::Piece>,
+    assignment: Assignment,
+    windows: usize,
+    all_windows: usize,
+    refined_windows: usize,
+    timings: Timings,
+    blocks: usize,
 }
 
 /// The assignment's inputs that stay the same over a trial's passes.
