@@ -32,12 +32,36 @@ pub enum Task {
     /// overhead, with the trunk turning (`side`: which arm leads; `both` moves both).
     /// Not in [`TASKS`]: named in a mix (`--tasks gait,arms`).
     Arms,
+    /// Kneeling: stand, half-kneel, kneel on both knees (upright or on the heels),
+    /// half-kneel, stand ([`FLOOR_TASKS`]).
+    Kneel,
+    /// Down to the floor and up: half-kneel, kneel, hands and knees, lie prone, roll to
+    /// supine, sit up, deep squat, stand ([`FLOOR_TASKS`]).
+    Floor,
+    /// Split-stance lunges, the back knee lowered towards the floor ([`FLOOR_TASKS`]).
+    Lunge,
+    /// Sit-to-stand from a knee-high seat and back ([`FLOOR_TASKS`]).
+    SitStand,
+    /// Whole-body range of motion in any orientation: every joint and the pelvis's three
+    /// angles sweeping through their range, the lowest marker on the floor
+    /// ([`FLOOR_TASKS`]).
+    Rom,
     /// Replay of joint angles from an OpenSim .mot file.
     Replay,
 }
 
+/// The floor, transition and range-of-motion tasks: like [`Task::Arms`], drawn only
+/// when a mix names them (`--tasks gait,floor,kneel`).
+pub const FLOOR_TASKS: [Task; 5] = [
+    Task::Kneel,
+    Task::Floor,
+    Task::Lunge,
+    Task::SitStand,
+    Task::Rom,
+];
+
 /// The parametric tasks a trial is drawn from when no mix is given, in command-line
-/// order ([`Task::Arms`] and [`Task::Replay`] only by name).
+/// order ([`Task::Arms`], [`FLOOR_TASKS`] and [`Task::Replay`] only by name).
 pub const TASKS: [Task; 10] = [
     Task::Static,
     Task::Gait,
@@ -66,6 +90,11 @@ impl Task {
             Task::Pirouette => "pirouette",
             Task::Run => "run",
             Task::Arms => "arms",
+            Task::Kneel => "kneel",
+            Task::Floor => "floor",
+            Task::Lunge => "lunge",
+            Task::SitStand => "sit-stand",
+            Task::Rom => "rom",
             Task::Replay => "replay",
         }
     }
@@ -76,7 +105,9 @@ impl Task {
         TASKS
             .iter()
             .copied()
-            .chain([Task::Arms, Task::Replay])
+            .chain([Task::Arms])
+            .chain(FLOOR_TASKS)
+            .chain([Task::Replay])
             .find(|t| t.name() == s || (s == "hip_rotation" && *t == Task::HipRotation))
     }
 }

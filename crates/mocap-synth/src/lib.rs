@@ -24,7 +24,7 @@ pub mod motion;
 pub mod subject;
 pub mod truth;
 
-pub use config::{Layout, Side, SynthConfig, Task, TaskWeight, Vertical, TASKS};
+pub use config::{Layout, Side, SynthConfig, Task, TaskWeight, Vertical, FLOOR_TASKS, TASKS};
 pub use fit::{fit_static, FittedSet};
 pub use generate::{generate, generate_crowd, generate_with_motion, Crowd, Synthetic};
 pub use truth::Truth;

@@ -15,6 +15,8 @@ use crate::config::{Side, Task};
 use crate::mot::MotData;
 use crate::subject::uniform;
 
+mod floor;
+
 /// Gravity, m/s^2.
 const G: f64 = 9.81;
 
@@ -153,9 +155,12 @@ impl Motion {
             Task::Pirouette => uniform(rng, [5.0, 8.0]),
             Task::Arms => 1.0,
             Task::Replay => 1.0,
+            Task::Kneel | Task::Floor | Task::Lunge | Task::SitStand | Task::Rom => 1.0,
         };
         let offset = match task {
-            Task::Gait | Task::Run | Task::Static | Task::Arms => rng.random_range(0.0..10.0),
+            Task::Gait | Task::Run | Task::Static | Task::Arms | Task::Rom => {
+                rng.random_range(0.0..10.0)
+            }
             _ => rng.random_range(0.0..0.3),
         };
         Motion {
@@ -215,6 +220,11 @@ impl Motion {
             Task::Axel => self.axel(t, pose),
             Task::Pirouette => self.pirouette(t, pose),
             Task::Arms => self.arms(t, pose),
+            Task::Kneel => self.kneel(t, pose),
+            Task::Floor => self.floor(t, pose),
+            Task::Lunge => self.lunge(t, pose),
+            Task::SitStand => self.sit_stand(t, pose),
+            Task::Rom => self.rom(t, pose),
             Task::Replay => {
                 if let Some(m) = &self.mot {
                     m.apply(t - self.offset, pose);
@@ -857,7 +867,10 @@ mod tests {
     #[test]
     fn every_task_gives_finite_poses() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        for task in crate::config::TASKS {
+        for task in crate::config::TASKS
+            .into_iter()
+            .chain(crate::config::FLOOR_TASKS)
+        {
             for side in [Side::Left, Side::Right, Side::Both] {
                 let m = Motion::new(task, side, None, &mut rng);
                 let mut p = Pose::default();

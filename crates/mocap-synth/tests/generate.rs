@@ -672,3 +672,105 @@ fn arms_task_moves_the_hands_not_the_feet() {
     assert_eq!(Task::from_name("arms"), Some(Task::Arms));
     assert!(!TASKS.contains(&Task::Arms));
 }
+
+/// The markers of the set (not ghosts or extras) visible at frame `f`, with their heights
+/// (Z up, mm).
+fn set_heights(t: &Trial, n_set: usize, f: usize) -> Vec<(usize, f32)> {
+    (0..n_set)
+        .filter_map(|p| t.point(f, p).map(|x| (p, x[2])))
+        .collect()
+}
+
+/// Floor and transition tasks: named in a mix only; the body goes down to the floor and
+/// up again resting on its lowest marker (never floating, never through the floor), and
+/// the markers under a body lying face down are hidden even on a clean trial.
+#[test]
+fn floor_tasks_rest_on_the_floor_and_hide_what_lies_under_the_body() {
+    for (name, task) in [
+        ("kneel", Task::Kneel),
+        ("floor", Task::Floor),
+        ("lunge", Task::Lunge),
+        ("sit-stand", Task::SitStand),
+        ("rom", Task::Rom),
+    ] {
+        assert_eq!(Task::from_name(name), Some(task));
+        assert!(!TASKS.contains(&task));
+        assert!(mocap_synth::FLOOR_TASKS.contains(&task));
+    }
+    let mut c = cfg(Task::Floor, 3000).clean();
+    c.vertical = Vertical::Z;
+    let n_set = c.markerset.len();
+    let t = generate(&c, 5).unwrap().trial;
+    let (head, strn) = (idx(&t, "LFHD"), idx(&t, "STRN"));
+    let (mut low_head, mut high_head, mut strn_hidden) = (f32::MAX, f32::MIN, 0);
+    let mut lows = Vec::new();
+    for f in 0..t.frames() {
+        let h = set_heights(&t, n_set, f);
+        let lowest = h.iter().map(|x| x.1).fold(f32::MAX, f32::min);
+        // A marker centre rests 7 mm above the floor; on tiptoe the toe marker rides
+        // some 60 mm above the toes' tips, and the markers the body lies on are hidden.
+        assert!(
+            (-1.0..150.0).contains(&lowest),
+            "frame {f}: lowest marker at {lowest} mm"
+        );
+        lows.push(lowest);
+        if let Some(x) = t.point(f, head) {
+            low_head = low_head.min(x[2]);
+            high_head = high_head.max(x[2]);
+        }
+        strn_hidden += usize::from(t.point(f, strn).is_none());
+    }
+    lows.sort_by(f32::total_cmp);
+    assert!(
+        lows[lows.len() / 2] < 40.0,
+        "median lowest {}",
+        lows[lows.len() / 2]
+    );
+    assert!(
+        low_head < 400.0 && high_head > 1200.0,
+        "{low_head} {high_head}"
+    );
+    assert!(
+        strn_hidden > 20 && strn_hidden < t.frames() / 2,
+        "the sternum lying face down: hidden in {strn_hidden} frames"
+    );
+    // Kneeling: a knee marker comes within 10 cm of the floor, the head stays high.
+    let mut k = cfg(Task::Kneel, 2000).clean();
+    k.vertical = Vertical::Z;
+    let t = generate(&k, 3).unwrap().trial;
+    let knees = [idx(&t, "LKNE"), idx(&t, "RKNE")];
+    let lowest_knee = (0..t.frames())
+        .flat_map(|f| knees.iter().map(move |&p| (f, p)))
+        .filter_map(|(f, p)| t.point(f, p).map(|x| x[2]))
+        .fold(f32::MAX, f32::min);
+    assert!(lowest_knee < 100.0, "{lowest_knee}");
+}
+
+/// The range-of-motion task turns the trunk through every orientation: upright, lying
+/// and upside down in one trial.
+#[test]
+fn the_range_of_motion_task_turns_the_body_every_way() {
+    let mut c = cfg(Task::Rom, 4000).clean();
+    c.vertical = Vertical::Z;
+    let t = generate(&c, 9).unwrap().trial;
+    let (c7, l, r) = (idx(&t, "C7"), idx(&t, "LPSI"), idx(&t, "RPSI"));
+    let (mut up, mut down) = (0usize, 0usize);
+    for f in 0..t.frames() {
+        let (Some(a), Some(b), Some(e)) = (t.point(f, c7), t.point(f, l), t.point(f, r)) else {
+            continue;
+        };
+        let mid = [
+            (b[0] + e[0]) / 2.0,
+            (b[1] + e[1]) / 2.0,
+            (b[2] + e[2]) / 2.0,
+        ];
+        let v = [a[0] - mid[0], a[1] - mid[1], a[2] - mid[2]];
+        let cos = v[2] / (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        up += usize::from(cos > 0.8);
+        down += usize::from(cos < -0.5);
+    }
+    assert!(
+        up > 50 && down > 50,
+        "trunk up in {up} frames, down in {down}"
+    );
+}

@@ -18,6 +18,13 @@ const TIP: V3 = [0.055, -0.005, 0.0];
 /// Height (mm) under which a foot contact point counts as on the floor.
 const FLAT_MM: f64 = 30.0;
 
+/// Height (m) of a marker's centre above the floor when it rests on it (a 14 mm marker).
+const RESTING_M: f64 = 0.007;
+
+/// Height (mm) under which a marker other than a foot's is buried under the body lying,
+/// kneeling or sitting on it: the cameras cannot see it.
+const BURIED_MM: f32 = 30.0;
+
 /// The clean marker positions at the key frames, and the key timing that maps them to
 /// the trial's frames.
 pub(super) struct KeyPostures {
@@ -25,6 +32,8 @@ pub(super) struct KeyPostures {
     pub keys: Vec<f32>,
     /// Key x marker: a foot marker near the floor (for occlusion).
     pub low: Vec<bool>,
+    /// Key x marker: a marker other than a foot's at the floor, under the body (hidden).
+    pub buried: Vec<bool>,
     /// Markers per key.
     pub m: usize,
     /// Number of keys.
@@ -66,6 +75,7 @@ impl KeyPostures {
         let mut k = KeyPostures {
             keys: vec![0f32; nkeys * m * 3],
             low: vec![false; nkeys * m],
+            buried: vec![false; nkeys * m],
             m,
             nkeys,
             kr,
@@ -160,14 +170,19 @@ impl KeyPostures {
                 kc.anchor = p[q::ANCHOR];
                 kc.vel = [p[q::VEL_X], p[q::VEL_Z]];
                 let breath = p[q::BREATH];
-                for (mk, o) in placed.iter().zip(out.chunks_exact_mut(3)) {
+                kc.lowest = (f64::INFINITY, usize::MAX, [0.0; 3]);
+                for (j, (mk, o)) in placed.iter().zip(out.chunks_exact_mut(3)).enumerate() {
                     let qv = p[mk.sta_coord];
                     let mut l = mk.local;
                     for (c, lc) in l.iter_mut().enumerate() {
                         *lc +=
                             mk.sta_lin[c] * qv + mk.sta_quad[c] * qv * qv + mk.breath[c] * breath;
                     }
-                    o.copy_from_slice(&to_lab(fr[mk.segment].apply(l), z_up));
+                    let g = fr[mk.segment].apply(l);
+                    if g[1] < kc.lowest.0 {
+                        kc.lowest = (g[1], j, g);
+                    }
+                    o.copy_from_slice(&to_lab(g, z_up));
                 }
             });
         contact
@@ -184,6 +199,8 @@ impl KeyPostures {
         let mut prev: Option<[V3; 6]> = None;
         let mut vel = [0.0f64; 2];
         let mut prev_dy: Option<f64> = None;
+        // The marker the body rested on at the last key, and where (lowest-marker mode).
+        let mut rest: Option<(usize, V3)> = None;
         let up = if z_up { 2 } else { 1 };
         let mut flat = vec![[false; 4]; self.nkeys];
         for (k, kc) in contact.iter().enumerate() {
@@ -200,10 +217,22 @@ impl KeyPostures {
                     best = (r, i);
                 }
             }
-            let dy = kc.lift - best.0;
+            let on_lowest = kc.anchor > 1.5;
+            let mut dy = kc.lift - best.0;
             let mut dxz = [0.0, 0.0];
             let anchored = kc.anchor > 0.5 && kc.lift <= 1e-4;
-            if let Some(pr) = prev {
+            if on_lowest {
+                // The lowest of the feet's contact points and the markers' surfaces
+                // rests on the floor; the marker it is stays where it is (no slip).
+                let (y, j, g) = kc.lowest;
+                let low = best.0.min(y - RESTING_M);
+                dy = kc.lift - low;
+                let at = [g[0] + pos[0], g[1], g[2] + pos[1]];
+                if let Some((_, pat)) = rest.filter(|r| r.0 == j && prev.is_some()) {
+                    dxz = [pat[0] - at[0], pat[2] - at[2]];
+                }
+                rest = Some((j, [at[0] + dxz[0], at[1], at[2] + dxz[1]]));
+            } else if let Some(pr) = prev {
                 if anchored {
                     // The supporting point: low, and still on the ground (small
                     // displacement when the body moves on at the current velocity), so
@@ -260,19 +289,25 @@ impl KeyPostures {
             pos = [pos[0] + dxz[0], pos[1] + dxz[1]];
             for (i, fl) in flat[k].iter_mut().enumerate() {
                 let (side, point) = (i / 2, i % 2);
-                *fl = anchored && cp[side * 3 + point][1] - kc.floor[side] < FLAT_MM * 1e-3;
+                // On the lowest marker the body is held by it, not by its feet.
+                *fl = anchored
+                    && !on_lowest
+                    && cp[side * 3 + point][1] - kc.floor[side] < FLAT_MM * 1e-3;
             }
             let t = to_lab([pos[0], dy, pos[1]], z_up);
             let out = &mut self.keys[k * m * 3..(k + 1) * m * 3];
-            for ((o, mk), lw) in out
+            for (((o, mk), lw), bu) in out
                 .chunks_exact_mut(3)
                 .zip(placed)
                 .zip(&mut self.low[k * m..(k + 1) * m])
+                .zip(&mut self.buried[k * m..(k + 1) * m])
             {
                 o[0] += t[0];
                 o[1] += t[1];
                 o[2] += t[2];
-                *lw = mk.region == Region::Foot && o[up] < 80.0;
+                let foot = mk.region == Region::Foot;
+                *lw = foot && o[up] < 80.0;
+                *bu = !foot && o[up] < BURIED_MM;
             }
         }
         flat
@@ -288,6 +323,8 @@ struct KeyContact {
     lift: f64,
     anchor: f64,
     vel: [f64; 2],
+    /// The lowest marker centre, pelvis at the origin: height (m), marker, position.
+    lowest: (f64, usize, V3),
 }
 
 /// Lab axes of an OpenSim-frame vector (metres in, mm out).

@@ -40,15 +40,49 @@ pub(super) fn render(
 ) -> Rendered {
     let cols = plan.columns(scene.markers());
     // Occlusion gaps, planned from the key postures alone.
-    let gaps = match &plan.shadow {
+    let mut gaps = match &plan.shadow {
         Some(sh) => sh.gaps(cfg, scene, keys, &plan.protocol.absent, fast),
         None => Vec::new(),
     };
+    // Markers under a body on the floor are hidden whatever the occlusion settings.
+    let buried = buried_gaps(keys);
+    if !buried.is_empty() {
+        gaps.extend(buried);
+        gaps.sort_unstable();
+    }
     let mut pass = FramePass::new(scene, keys, plan, cols, gaps, fast);
     for f in 0..scene.frames {
         pass.frame(f);
     }
     pass.finish()
+}
+
+/// The frames `(first, end, marker)` where a marker other than a foot's lies under the
+/// body on the floor ([`KeyPostures::buried`]), by marker and frame.
+fn buried_gaps(keys: &KeyPostures) -> Vec<(usize, usize, usize)> {
+    let m = keys.m;
+    let mut gaps = Vec::new();
+    if !keys.buried.iter().any(|&b| b) {
+        return gaps;
+    }
+    for j in 0..m {
+        let mut start = None;
+        for f in 0..keys.frames {
+            let b = keys.buried[keys.key_of(f) * m + j];
+            match (b, start) {
+                (true, None) => start = Some(f),
+                (false, Some(a)) => {
+                    gaps.push((a, f, j));
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(a) = start {
+            gaps.push((a, keys.frames, j));
+        }
+    }
+    gaps
 }
 
 /// The state of the frame pass.
