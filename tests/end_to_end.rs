@@ -21,7 +21,9 @@ fn label_and_score(
     let mut t = Vec::new();
     let mut p = Vec::new();
     for piece in &out.pieces {
-        let tr = &case.truth[piece.source];
+        let tr = case
+            .truth_at(piece.source, piece.first)
+            .expect("each labelled piece is a piece of the case");
         t.push(PieceTruth {
             class: tr.class,
             source: tr.source,

@@ -21,6 +21,12 @@ pub struct Corruption {
     pub noise_mm: f64,
     /// Seed of every random choice (the shuffle included).
     pub seed: u64,
+    /// Pieces share points: several pieces of one subject go into one point of the case,
+    /// at least this many missing frames apart (more than the labeller's gap fill, so
+    /// that it finds them as pieces of their own). 0 gives every piece its own point, the
+    /// case's memory then growing with frames x pieces.
+    #[serde(default)]
+    pub pack_gap: usize,
 }
 
 impl Default for Corruption {
@@ -30,6 +36,7 @@ impl Default for Corruption {
             ghosts: 0.0,
             noise_mm: 0.0,
             seed: 0,
+            pack_gap: 0,
         }
     }
 }
@@ -49,13 +56,70 @@ pub struct PieceTruth {
     pub last: usize,
 }
 
-/// A prepared evaluation case: the unlabelled trial to label, and the truth per point.
+/// A prepared evaluation case: the unlabelled trial to label, and the truth per piece.
 #[derive(Debug, Clone)]
 pub struct EvalCase {
-    /// The unlabelled, shuffled trial: one point per piece, generic labels `*0`, `*1`, ...
+    /// The unlabelled, shuffled trial: generic labels `*0`, `*1`, ...; one point per piece,
+    /// or, with [`Corruption::pack_gap`], several pieces per point.
     pub trial: Trial,
-    /// Truth for each point of `trial`, in the same order.
+    /// Truth for each piece.
     pub truth: Vec<PieceTruth>,
+    /// Per point of `trial`, the pieces it holds (indices in `truth`), by first frame.
+    pub points: Vec<Vec<usize>>,
+}
+
+impl EvalCase {
+    /// The truth of the piece of point `point` that holds frame `frame`.
+    pub fn truth_at(&self, point: usize, frame: usize) -> Option<&PieceTruth> {
+        let ps = self.points.get(point)?;
+        let k = ps.partition_point(|&i| self.truth[i].first <= frame);
+        let t = &self.truth[ps[k.checked_sub(1)?]];
+        (t.last >= frame).then_some(t)
+    }
+}
+
+/// A point of a packed case: the group (subject) of its runs, and their (first, last)
+/// frames, sorted.
+struct PackedPoint {
+    group: Option<usize>,
+    runs: Vec<(usize, usize)>,
+}
+
+/// The point of the case each run goes into: its own (`gap` 0), or the first point of its
+/// group (subject) where it keeps `gap` missing frames from the runs already there.
+fn pack(spans: &[(usize, usize, Option<usize>)], gap: usize) -> (Vec<usize>, usize) {
+    if gap == 0 {
+        return ((0..spans.len()).collect(), spans.len());
+    }
+    let mut points: Vec<PackedPoint> = Vec::new();
+    let mut at = Vec::with_capacity(spans.len());
+    for &(first, last, group) in spans {
+        let fits = |runs: &Vec<(usize, usize)>| {
+            let k = runs.partition_point(|r| r.0 <= first);
+            let before = k.checked_sub(1).map(|j| runs[j]);
+            let after = runs.get(k);
+            before.is_none_or(|b| b.1 + gap < first) && after.is_none_or(|a| last + gap < a.0)
+        };
+        let i = match points
+            .iter()
+            .position(|p| p.group == group && fits(&p.runs))
+        {
+            Some(i) => i,
+            None => {
+                points.push(PackedPoint {
+                    group,
+                    runs: Vec::new(),
+                });
+                points.len() - 1
+            }
+        };
+        let runs = &mut points[i].runs;
+        let k = runs.partition_point(|r| r.0 <= first);
+        runs.insert(k, (first, last));
+        at.push(i);
+    }
+    let n = points.len();
+    (at, n)
 }
 
 fn geometric(rng: &mut ChaCha8Rng, mean: f64, lo: usize, hi: usize) -> usize {
@@ -188,14 +252,41 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
     }
     runs.shuffle(&mut rng);
 
-    // Every piece becomes one point of the case; the arrays are made once (pushing
-    // point by point would copy the trial once per piece).
-    let mut out = Trial::new(nf, runs.len(), truth.rate);
+    // Every piece becomes a point of the case, or shares one with others of its subject
+    // (`pack_gap`); the arrays are made once (pushing point by point would copy the
+    // trial once per piece).
+    let prefixes: Vec<Option<&str>> = truth
+        .labels
+        .iter()
+        .map(|l| mocap_io::label_prefix(l))
+        .collect();
+    let mut groups: Vec<Option<&str>> = Vec::new();
+    let spans: Vec<(usize, usize, Option<usize>)> = runs
+        .iter()
+        .map(|r| {
+            let p = r.source.or(r.ghost_of.map(|g| g.0));
+            let prefix = p.and_then(|p| prefixes[p]);
+            let g = match groups.iter().position(|x| *x == prefix) {
+                Some(g) => g,
+                None => {
+                    groups.push(prefix);
+                    groups.len() - 1
+                }
+            };
+            (r.first, r.last, Some(g))
+        })
+        .collect();
+    let (at, n_points) = pack(&spans, c.pack_gap);
+    let mut out = Trial::new(nf, n_points, truth.rate);
     out.units = truth.units.clone();
     out.first_frame = truth.first_frame;
+    for (i, l) in out.labels.iter_mut().enumerate() {
+        *l = format!("*{i}");
+    }
+    let mut points = vec![Vec::new(); n_points];
     let mut truth_out = Vec::with_capacity(runs.len());
-    for (i, r) in runs.iter().enumerate() {
-        out.labels[i] = format!("*{i}");
+    for (r, &i) in runs.iter().zip(&at) {
+        points[i].push(truth_out.len());
         for f in r.first..=r.last {
             let (p, off, jitter) = match (r.source, r.ghost_of) {
                 (Some(p), _) => (p, [0.0; 3], c.noise_mm * mm),
@@ -221,9 +312,13 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
             last: r.last,
         });
     }
+    for ps in &mut points {
+        ps.sort_by_key(|&k| truth_out[k].first);
+    }
     EvalCase {
         trial: out,
         truth: truth_out,
+        points,
     }
 }
 
@@ -265,6 +360,40 @@ mod tests {
         for (p, t) in case.truth.iter().enumerate() {
             let src = t.source.unwrap();
             assert_eq!(case.trial.point(t.first, p), truth().point(t.first, src));
+            assert_eq!(case.truth_at(p, t.first), Some(t));
+        }
+    }
+
+    /// Packed, the pieces share points, each found where its truth says, at least the
+    /// gap apart, with the same samples.
+    #[test]
+    fn packed_pieces_share_points() {
+        let set = MarkerSet::builtin("plug-in-gait").unwrap();
+        let c = Corruption {
+            occlusions: 2.0,
+            seed: 3,
+            ..Corruption::default()
+        };
+        let one = prepare(&truth(), &set, &c);
+        let packed = prepare(&truth(), &set, &Corruption { pack_gap: 4, ..c });
+        assert_eq!(one.truth.len(), packed.truth.len());
+        assert!(packed.trial.n_points() < one.trial.n_points());
+        for (p, ps) in packed.points.iter().enumerate() {
+            for w in ps.windows(2) {
+                let (a, b) = (&packed.truth[w[0]], &packed.truth[w[1]]);
+                assert!(a.last + 4 < b.first, "{a:?} {b:?}");
+            }
+            for &k in ps {
+                let t = &packed.truth[k];
+                assert_eq!(packed.truth_at(p, t.last), Some(t));
+                for f in t.first..=t.last {
+                    assert_eq!(
+                        packed.trial.point(f, p),
+                        truth().point(f, t.source.unwrap())
+                    );
+                }
+                assert!(t.first == 0 || packed.trial.point(t.first - 1, p).is_none());
+            }
         }
     }
 
@@ -276,6 +405,7 @@ mod tests {
             ghosts: 1.0,
             noise_mm: 0.5,
             seed: 7,
+            ..Corruption::default()
         };
         let a = prepare(&truth(), &set, &c);
         let b = prepare(&truth(), &set, &c);

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use mocap_eval::{prepare, Accumulator, Corruption, PieceTruth, Prediction, Scores};
+use mocap_eval::{prepare, Accumulator, Corruption, EvalCase, PieceTruth, Prediction, Scores};
 use mocap_io::{atomic_write, collect_trial_files, read_trial, same_file};
 use mocap_model::{select, Labeler, Model};
 use serde::Serialize;
@@ -152,7 +152,7 @@ impl Scored {
         &mut self,
         labelled: &mocap_model::Labelled,
         subject: Option<(usize, usize)>,
-        truth: &[PieceTruth],
+        case: &EvalCase,
         subject_of: impl Fn(&PieceTruth) -> Option<usize>,
     ) {
         let t = &labelled.timings;
@@ -161,7 +161,7 @@ impl Scored {
         self.network_ms += t.network_ms;
         self.label_ms += t.preprocess_ms + t.features_ms + t.network_ms + t.assignment_ms;
         for (i, p) in labelled.pieces.iter().enumerate() {
-            let Some(tr) = truth.get(p.source) else {
+            let Some(tr) = case.truth_at(p.source, p.first) else {
                 continue;
             };
             let (class, label) = match subject {
@@ -250,6 +250,9 @@ pub fn run(args: Args) -> CmdResult {
                 ghosts: args.ghosts,
                 noise_mm: args.noise,
                 seed: args.seed.wrapping_add(i as u64),
+                // Pieces share points, more missing frames apart than the gap fill
+                // bridges: the case's memory grows with frames x markers, not pieces.
+                pack_gap: lab.model().meta().features.max_gap + 1,
             };
             let case = prepare(&trial, set, &corruption);
             // A capture of several subjects (their labels carry different prefixes) is
@@ -271,7 +274,7 @@ pub fn run(args: Args) -> CmdResult {
                 for s in &multi.subjects {
                     let mut votes = vec![0usize; names.len()];
                     for p in s.labelled.pieces.iter().filter(|p| p.label.is_some()) {
-                        if let Some(k) = case.truth.get(p.source).and_then(subject_of) {
+                        if let Some(k) = case.truth_at(p.source, p.first).and_then(subject_of) {
                             votes[k] += p.last + 1 - p.first;
                         }
                     }
@@ -280,15 +283,13 @@ pub fn run(args: Args) -> CmdResult {
                 }
                 let mut scored = Scored::default();
                 for (s, &g) in multi.subjects.iter().zip(&groups) {
-                    scored.add(&s.labelled, Some((g, set.len())), &case.truth, |t| {
-                        subject_of(t)
-                    });
+                    scored.add(&s.labelled, Some((g, set.len())), &case, |t| subject_of(t));
                 }
                 scored
             } else {
                 let labelled = lab.label(&case.trial)?;
                 let mut scored = Scored::default();
-                scored.add(&labelled, None, &case.truth, |_| None);
+                scored.add(&labelled, None, &case, |_| None);
                 scored
             };
             network.windows += scored.windows;
@@ -386,6 +387,7 @@ pub fn run(args: Args) -> CmdResult {
             ghosts: args.ghosts,
             noise_mm: args.noise,
             seed: args.seed,
+            pack_gap: lab.model().meta().features.max_gap + 1,
         },
         network,
         scores,

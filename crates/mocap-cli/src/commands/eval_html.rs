@@ -405,6 +405,7 @@ mod tests {
                 ghosts: 1.0,
                 noise_mm: 0.5,
                 seed: 7,
+                pack_gap: 4,
             },
             scores,
         }
