@@ -161,6 +161,10 @@ impl Motion {
             Task::Gait | Task::Run | Task::Static | Task::Arms | Task::Rom => {
                 rng.random_range(0.0..10.0)
             }
+            // A short trial starts anywhere in the sequence of key poses (about 10-30 s).
+            Task::Kneel | Task::Floor | Task::Lunge | Task::SitStand => {
+                rng.random_range(0.0..40.0)
+            }
             _ => rng.random_range(0.0..0.3),
         };
         Motion {
