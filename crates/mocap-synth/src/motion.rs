@@ -162,9 +162,7 @@ impl Motion {
                 rng.random_range(0.0..10.0)
             }
             // A short trial starts anywhere in the sequence of key poses (about 10-30 s).
-            Task::Kneel | Task::Floor | Task::Lunge | Task::SitStand => {
-                rng.random_range(0.0..40.0)
-            }
+            Task::Kneel | Task::Floor | Task::Lunge | Task::SitStand => rng.random_range(0.0..40.0),
             _ => rng.random_range(0.0..0.3),
         };
         Motion {

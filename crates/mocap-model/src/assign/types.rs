@@ -27,6 +27,16 @@ impl Span {
     }
 }
 
+impl From<&mocap_features::Piece> for Span {
+    /// The frames of a piece of a trajectory.
+    fn from(p: &mocap_features::Piece) -> Span {
+        Span {
+            first: p.first,
+            last: p.last,
+        }
+    }
+}
+
 /// Euclidean distance between two points.
 pub(crate) fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()

@@ -231,13 +231,7 @@ fn add_timings(total: &mut Timings, t: &Timings) {
 /// evidence (confidence x frames) loses the label and is listed as demoted; until no
 /// such pair is left.
 fn resolve_duplicates(a: &mut Assignment, pieces: &[Piece], n_labels: usize) {
-    let spans: Vec<Span> = pieces
-        .iter()
-        .map(|p| Span {
-            first: p.first,
-            last: p.last,
-        })
-        .collect();
+    let spans: Vec<Span> = pieces.iter().map(Span::from).collect();
     let weight = |a: &Assignment, p: usize| a.confidence[p] as f64 * spans[p].len() as f64;
     for ps in pieces_by_label(&a.label, &spans, n_labels) {
         // `ps` is sorted by first frame; the pieces holding the label so far.

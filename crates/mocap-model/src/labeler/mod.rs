@@ -281,13 +281,7 @@ impl Labeler {
         };
         let mut run = Passes::new(self, prepared, wins, refs, tm);
 
-        let spans: Vec<Span> = pieces
-            .iter()
-            .map(|p| Span {
-                first: p.first,
-                last: p.last,
-            })
-            .collect();
+        let spans: Vec<Span> = pieces.iter().map(Span::from).collect();
         let tracks = Tracks::new(markers.points.view(), &column, &spans).ok_or_else(|| {
             ModelError::Features(mocap_features::Error::Window(
                 "pieces outside their trial".into(),
