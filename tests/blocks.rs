@@ -1,24 +1,8 @@
 //! Long trials labelled in blocks (`blocks.frames`) get the labels the whole trial gets.
 
-use mocap_label::model::{LabelSettings, Labeler, Labelled, Model};
+use mocap_label::model::{LabelSettings, Labeler, Model};
 use mocap_label::synth::{generate, SynthConfig, Task, TaskWeight};
-
-/// The share of the labelled trial's marker-frames (points named in the set) whose piece
-/// took the point's own label.
-fn accuracy(l: &Labelled, truth: &[String], set: &[String]) -> f64 {
-    let (mut right, mut all) = (0usize, 0usize);
-    for p in &l.pieces {
-        let Some(t) = truth.get(p.source).filter(|t| set.contains(t)) else {
-            continue;
-        };
-        let n = p.last + 1 - p.first;
-        all += n;
-        if p.name.as_ref() == Some(t) {
-            right += n;
-        }
-    }
-    right as f64 / all.max(1) as f64
-}
+use mocap_testkit::label_accuracy as accuracy;
 
 /// A 30 s walk with occlusions and ghosts, in three blocks of 10 s and at once: both
 /// label it as well, and the blocked run merges one label per piece.

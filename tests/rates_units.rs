@@ -1,22 +1,9 @@
 //! The protocols labs run besides 100 Hz millimetres, Z up: 25 and 50 Hz, metres and
 //! centimetres, Y up, labelled as well as the usual trial by the built-in model.
 
-use mocap_label::model::{LabelSettings, Labeler, Labelled, Model};
+use mocap_label::model::{LabelSettings, Labeler, Model};
 use mocap_label::synth::{generate, SynthConfig, Task, TaskWeight, Vertical};
-
-/// The share of the set's marker-frames whose piece took the point's own label.
-fn accuracy(l: &Labelled, truth: &[String], set: &[String]) -> f64 {
-    let (mut right, mut all) = (0usize, 0usize);
-    for p in &l.pieces {
-        let Some(t) = truth.get(p.source).filter(|t| set.contains(t)) else {
-            continue;
-        };
-        let n = p.last + 1 - p.first;
-        all += n;
-        right += n * usize::from(p.name.as_ref() == Some(t));
-    }
-    right as f64 / all.max(1) as f64
-}
+use mocap_testkit::label_accuracy as accuracy;
 
 #[test]
 fn low_rates_other_units_and_y_up_are_labelled_as_well() {

@@ -10,7 +10,8 @@
 //! - [`moving_trial`]: a generated labelled trial of markers moving together, with gaps.
 //! - With the `model` feature: [`random_model`] and [`random_model_for`] (random
 //!   weights), [`random_input`]
-//!   (network input) and [`problem`] (a synthetic labelling problem with known answers).
+//!   (network input), [`problem`] (a synthetic labelling problem with known answers) and
+//!   [`label_accuracy`] (the share of a labelled trial's marker-frames a run named right).
 //!
 //! Everything here is deterministic for a given seed.
 #![forbid(unsafe_code)]
@@ -22,6 +23,8 @@ mod model;
 mod problem;
 pub mod realdata;
 mod rng;
+#[cfg(feature = "model")]
+mod score;
 mod trial;
 
 #[cfg(feature = "model")]
@@ -29,4 +32,6 @@ pub use model::{random_input, random_model, random_model_for};
 #[cfg(feature = "model")]
 pub use problem::{problem, Problem};
 pub use rng::Rng;
+#[cfg(feature = "model")]
+pub use score::label_accuracy;
 pub use trial::moving_trial;
