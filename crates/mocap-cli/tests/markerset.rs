@@ -59,32 +59,29 @@ fn a_static_trial_gives_a_set_that_synth_wears() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     // --markers and --like keep the markers named or worn: the set of the trials to label.
     let lower = dir.path().join("lower.json");
-    let o = bin()
-        .arg("markerset")
-        .arg(&stat)
-        .args(["--markers", "LASI,RASI"])
-        .arg("--like")
-        .arg(dir.path().join("walk.c3d"))
-        .arg("-o")
-        .arg(&lower)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let kept: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&lower).unwrap()).unwrap();
-    assert_eq!(kept["markers"].as_array().unwrap().len(), 39);
-    let o = bin()
-        .arg("markerset")
-        .arg(&stat)
-        .args(["--markers", "LASI,RASI,LPSI,RPSI"])
-        .arg("-o")
-        .arg(&lower)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let kept: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&lower).unwrap()).unwrap();
-    assert_eq!(kept["markers"].as_array().unwrap().len(), 4);
+    let kept = |extra: &[std::ffi::OsString]| -> usize {
+        let o = bin()
+            .arg("markerset")
+            .arg(&stat)
+            .args(extra)
+            .arg("-o")
+            .arg(&lower)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let set: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&lower).unwrap()).unwrap();
+        set["markers"].as_array().unwrap().len()
+    };
+    let walk = dir.path().join("walk.c3d");
+    let like = [
+        "--markers".into(),
+        "LASI,RASI".into(),
+        "--like".into(),
+        walk.into(),
+    ];
+    assert_eq!(kept(&like), 39);
+    assert_eq!(kept(&["--markers".into(), "LASI,RASI,LPSI,RPSI".into()]), 4);
     // An output that is neither .xml nor .json is refused, naming it.
     let o = bin()
         .arg("markerset")

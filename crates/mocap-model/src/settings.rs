@@ -129,6 +129,17 @@ pub struct WindowSettings {
     pub fallback_rate_hz: f64,
 }
 
+impl WindowSettings {
+    /// `rate` when it is a positive number of Hz, else [`WindowSettings::fallback_rate_hz`].
+    pub fn rate_or_fallback(&self, rate: f64) -> f64 {
+        if rate.is_finite() && rate > 0.0 {
+            rate
+        } else {
+            self.fallback_rate_hz
+        }
+    }
+}
+
 /// Adaptive inference: the network first sees a few windows of each piece and the rest
 /// only of pieces it is not sure of ([`crate::adaptive`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -586,11 +597,7 @@ impl LabelSettings {
     /// (non-positive: millimetres), for a model whose marker labels are `labels` (the
     /// bilateral pairs are found among them by name).
     pub fn resolve<S: AsRef<str>>(&self, rate: f64, unit_m: f64, labels: &[S]) -> Resolved {
-        let rate = if rate.is_finite() && rate > 0.0 {
-            rate
-        } else {
-            self.windows.fallback_rate_hz
-        };
+        let rate = self.windows.rate_or_fallback(rate);
         let unit_m = if unit_m > 0.0 { unit_m } else { 0.001 };
         // Millimetres -> the trial's unit.
         let mm = |v: f64| v * 0.001 / unit_m;

@@ -84,6 +84,26 @@ pub fn read(path: &Path) -> Option<Sidecar> {
 }
 
 impl Sidecar {
+    /// A sidecar of `points` for `input` labelled by `model`, at `rate` Hz over `frames`
+    /// frames, with no corrections yet.
+    pub fn new(
+        input: &Path,
+        model: &str,
+        rate: f64,
+        frames: usize,
+        points: Vec<PointRecord>,
+    ) -> Sidecar {
+        Sidecar {
+            format: FORMAT.to_string(),
+            input: input.display().to_string(),
+            model: model.to_string(),
+            rate,
+            frames,
+            points,
+            corrections: Vec::new(),
+        }
+    }
+
     /// The sidecar of a label run: `input` as given, the model's name, the labelled trial's
     /// rate and frame count, and per output point, in the point order of
     /// [`Labelled::to_trial`] (the labels found in class order, then one point per
@@ -131,15 +151,7 @@ impl Sidecar {
                 }],
             });
         }
-        Sidecar {
-            format: FORMAT.to_string(),
-            input: input.display().to_string(),
-            model: model.to_string(),
-            rate,
-            frames,
-            points,
-            corrections: Vec::new(),
-        }
+        Sidecar::new(input, model, rate, frames, points)
     }
 }
 

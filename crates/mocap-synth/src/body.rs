@@ -66,6 +66,12 @@ pub mod seg {
     pub const ULNA_L: usize = 18;
     pub const RADIUS_L: usize = 19;
     pub const HAND_L: usize = 20;
+    /// Each leg's segments, hip to toes (femur, tibia, talus, calcaneus, toes): the right
+    /// leg's, then the left's.
+    pub const LEGS: [[usize; 5]; 2] = [
+        [FEMUR_R, TIBIA_R, TALUS_R, CALCN_R, TOES_R],
+        [FEMUR_L, TIBIA_L, TALUS_L, CALCN_L, TOES_L],
+    ];
 }
 
 /// The index of a segment name (OpenSim body names; a few common aliases accepted:
@@ -410,23 +416,7 @@ impl Body {
             pos: [p[q::PELVIS_TX], p[q::PELVIS_TY], p[q::PELVIS_TZ]],
         };
         for (side, base) in [(1.0f64, 0usize), (-1.0, q::LEG_L)] {
-            let (femur, tibia, talus, calcn, toes) = if side > 0.0 {
-                (
-                    seg::FEMUR_R,
-                    seg::TIBIA_R,
-                    seg::TALUS_R,
-                    seg::CALCN_R,
-                    seg::TOES_R,
-                )
-            } else {
-                (
-                    seg::FEMUR_L,
-                    seg::TIBIA_L,
-                    seg::TALUS_L,
-                    seg::CALCN_L,
-                    seg::TOES_L,
-                )
-            };
+            let [femur, tibia, talus, calcn, toes] = seg::LEGS[usize::from(side < 0.0)];
             let hip = math::zxy_sc(
                 sc(q::HIP_FLEX_R + base),
                 scs(side, q::HIP_ADD_R + base),

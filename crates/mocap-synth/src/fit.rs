@@ -163,23 +163,7 @@ fn capsules(f: &[Frame; N_SEG]) -> Vec<Capsule> {
     add(seg::PELVIS, o(seg::PELVIS), o(seg::FEMUR_R), 0.09, 0);
     add(seg::PELVIS, o(seg::PELVIS), o(seg::FEMUR_L), 0.09, 0);
     for (side, s) in [(1i8, 1.0), (-1, -1.0)] {
-        let (femur, tibia, talus, calcn, toes) = if side > 0 {
-            (
-                seg::FEMUR_R,
-                seg::TIBIA_R,
-                seg::TALUS_R,
-                seg::CALCN_R,
-                seg::TOES_R,
-            )
-        } else {
-            (
-                seg::FEMUR_L,
-                seg::TIBIA_L,
-                seg::TALUS_L,
-                seg::CALCN_L,
-                seg::TOES_L,
-            )
-        };
+        let [femur, tibia, talus, calcn, toes] = seg::LEGS[usize::from(side < 0)];
         add(femur, o(femur), o(tibia), 0.075, side);
         add(tibia, o(tibia), o(talus), 0.055, side);
         // The heel behind the ankle down to the floor, the foot to the toes.

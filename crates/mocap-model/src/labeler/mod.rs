@@ -162,11 +162,7 @@ impl Labeler {
 
     /// The rate a trial's settings are resolved at: its own, else the fallback.
     fn rate_of(&self, trial: &Trial) -> f64 {
-        if trial.rate.is_finite() && trial.rate > 0.0 {
-            trial.rate
-        } else {
-            self.settings.windows.fallback_rate_hz
-        }
+        self.settings.windows.rate_or_fallback(trial.rate)
     }
 
     /// The reported confidence, the least confidence and the [`Labelled`] of a run over

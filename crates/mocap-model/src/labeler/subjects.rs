@@ -164,14 +164,6 @@ impl MultiLabelled {
                 points.push(p);
             }
         }
-        Sidecar {
-            format: crate::sidecar::FORMAT.to_string(),
-            input: input.display().to_string(),
-            model: model.to_string(),
-            rate,
-            frames,
-            points,
-            corrections: Vec::new(),
-        }
+        Sidecar::new(input, model, rate, frames, points)
     }
 }
