@@ -20,7 +20,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
 
 def _overrides(a: argparse.Namespace) -> dict:
     keys = ("epochs", "batch", "optimizer", "lr", "momentum", "weight_decay", "schedule", "grad_clip",
-            "hidden", "layers", "fc", "dropout", "val_fraction", "test_fraction")
+            "hidden", "layers", "fc", "dropout", "val_fraction", "test_fraction", "epoch_windows")
     return {k: getattr(a, k, None) for k in keys}
 
 
@@ -49,6 +49,9 @@ def main(argv: list[str] | None = None) -> int:
                       ("layers", int), ("fc", int), ("dropout", float), ("val-fraction", float),
                       ("test-fraction", float)):
         t.add_argument(f"--{name}", type=typ, default=None)
+    t.add_argument("--epoch-windows", type=int, default=None, metavar="N",
+                   help="training windows per epoch (default 0: all); fewer make an epoch's time "
+                        "independent of the set's size, and the epochs walk on through the shuffled set")
 
     u = sub.add_parser("tune", help="Ray Tune search over the thesis's hyperparameters (needs ray)")
     _add_common(u)

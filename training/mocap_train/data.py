@@ -310,12 +310,12 @@ def batches(ws: WindowSet, batch_size: int, order: torch.Tensor | None = None,
     """Fast batching straight from the padded tensors; yields the same (x_pad, lengths, y) as
     ``collate`` would (padded to the longest window of the batch).
 
-    ``order``: window order (default 0..N). ``drop_singleton``: skip a last batch of one window
-    (BatchNorm cannot train on a batch of one).
+    ``order``: the windows to visit, in order (default all, 0..N). ``drop_singleton``: skip a
+    last batch of one window (BatchNorm cannot train on a batch of one).
     """
-    n = len(ws)
     if order is None:
-        order = torch.arange(n)
+        order = torch.arange(len(ws))
+    n = len(order)
     for lo in range(0, n, batch_size):
         idx = order[lo:lo + batch_size]
         if drop_singleton and idx.numel() == 1:

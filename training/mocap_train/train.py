@@ -69,6 +69,10 @@ class TrainConfig:
     val_fraction: float = 0.15
     test_fraction: float = 0.15
     eval_batch: int = 2048
+    #: Training windows one epoch visits (0: all of them). With fewer windows than the training
+    #: set, consecutive epochs walk on through the shuffled set (every window is visited once
+    #: before any twice), so the time of an epoch no longer grows with the marker set's size.
+    epoch_windows: int = 0
 
     def architecture(self, input_size: int, classes: int) -> Architecture:
         return Architecture(input_size=input_size, classes=classes, hidden=self.hidden,
@@ -81,6 +85,8 @@ class TrainConfig:
             raise TrainError(f"unknown schedule {self.schedule!r} (none, cosine, onecycle)")
         if self.epochs < 1 or self.batch < 2 or self.lr <= 0:
             raise TrainError("epochs >= 1, batch >= 2 and lr > 0 are required")
+        if self.epoch_windows < 0 or self.epoch_windows == 1:
+            raise TrainError(f"epoch_windows must be 0 (all) or at least 2, not {self.epoch_windows}")
 
 
 def make_config(preset: str = DEFAULT_PRESET, **overrides) -> TrainConfig:
@@ -135,6 +141,32 @@ def resolve_device(name: str) -> torch.device:
 def _epoch_order(n: int, seed: int, epoch: int) -> torch.Tensor:
     g = torch.Generator().manual_seed(int(seed) * 1_000_003 + int(epoch))
     return torch.randperm(n, generator=g)
+
+
+def _epoch_windows(n: int, per_epoch: int) -> int:
+    """Windows an epoch visits: ``per_epoch`` when it is set and below ``n``, else ``n``."""
+    return n if per_epoch <= 0 or per_epoch >= n else per_epoch
+
+
+def epoch_indices(n: int, per_epoch: int, seed: int, epoch: int) -> torch.Tensor:
+    """The training windows epoch ``epoch`` visits, in order.
+
+    With ``per_epoch`` 0 or at least ``n``: every window, in the order ``randperm(n, seed, epoch)``.
+    Else the epochs walk on through an endless sequence of shuffled passes over the set (pass
+    ``p`` in the order ``randperm(n, seed, p)``) and epoch ``e`` takes its ``per_epoch`` windows
+    ``e * per_epoch ..``: every window is visited once before any window twice, and an epoch's
+    windows depend only on its number (a resumed run visits the same ones).
+    """
+    k = _epoch_windows(n, per_epoch)
+    if k == n:
+        return _epoch_order(n, seed, epoch)
+    lo, parts = epoch * k, []
+    while k > 0:
+        p, off = divmod(lo, n)
+        take = min(k, n - off)
+        parts.append(_epoch_order(n, seed, p)[off:off + take])
+        lo, k = lo + take, k - take
+    return torch.cat(parts)
 
 
 def _make_optimizer(cfg: TrainConfig, model: nn.Module) -> torch.optim.Optimizer:
@@ -304,7 +336,8 @@ def train(
         _load_init(model, init, log)
     model = model.to(dev)
     opt = _make_optimizer(cfg, model)
-    spe = _steps_per_epoch(len(train_ws), cfg.batch)
+    per_epoch = _epoch_windows(len(train_ws), cfg.epoch_windows)
+    spe = _steps_per_epoch(per_epoch, cfg.batch)
     sched = _make_scheduler(cfg, opt, spe)
     history: list[dict] = []
     start_epoch = 0
@@ -356,14 +389,15 @@ def train(
     log(f"training {arch} on {len(train_ws)} windows ({len(split.train_trials)} trials), "
         f"validating on {len(val_ws)} ({len(split.val_trials)} trials), test {len(test_ws)} "
         f"({len(split.test_trials)} trials); preset {cfg.preset}, {cfg.optimizer} lr {cfg.lr}, "
-        f"batch {cfg.batch}, {threads} threads, device {dev.type}")
+        f"batch {cfg.batch}, {threads} threads, device {dev.type}"
+        + (f"; {per_epoch} windows per epoch" if per_epoch < len(train_ws) else ""))
 
     end_epoch = cfg.epochs if stop_after is None else min(cfg.epochs, start_epoch + stop_after)
     model.train()
     for epoch in range(start_epoch, end_epoch):
         t0 = time.perf_counter()
         c0 = time.process_time()
-        order = _epoch_order(len(train_ws), cfg.seed, epoch)
+        order = epoch_indices(len(train_ws), cfg.epoch_windows, cfg.seed, epoch)
         it = batches(train_ws, cfg.batch, order, drop_singleton=True)
         bar = tqdm(it, total=spe, desc=f"epoch {epoch + 1}/{cfg.epochs}", unit="batch", leave=False) if tqdm else None
         loss_sum, correct, seen = 0.0, 0, 0
@@ -398,6 +432,7 @@ def train(
             "val_per_class": val["per_class"],
             "lr": opt.param_groups[0]["lr"],
             "time_s": round(time.perf_counter() - t0, 3),
+            "windows": seen,
             "windows_per_s": round(seen / train_time, 1),
             "train_cpu_s": round(train_cpu, 3),
         }

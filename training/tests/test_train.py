@@ -205,3 +205,35 @@ def test_init_starts_from_a_model_and_refuses_another_network(tiny_windows, tmp_
         train(tiny_windows, tmp_path / "other", other, progress=False, log=quiet, init=tmp_path / "first")
     with pytest.raises(TrainError, match="--init"):
         train(tiny_windows, tmp_path / "none", tiny, progress=False, log=quiet, init=tmp_path / "missing")
+
+
+def test_epoch_windows_walk_through_the_set_once_before_twice():
+    from mocap_train.train import epoch_indices
+    n, k = 23, 7
+    seen = torch.cat([epoch_indices(n, k, 5, e) for e in range(6)])  # 42 windows: 1 pass + 19
+    assert all(len(epoch_indices(n, k, 5, e)) == k for e in range(6))
+    assert sorted(seen[:n].tolist()) == list(range(n))  # the first 23 are every window once
+    assert len(set(seen[n:].tolist())) == 42 - n  # then the second pass, no repeats within it
+    assert torch.equal(epoch_indices(n, k, 5, 4), seen[28:35])  # an epoch depends only on its number
+    assert torch.equal(epoch_indices(n, 0, 5, 2), epoch_indices(n, n + 4, 5, 2))  # all windows
+    assert sorted(epoch_indices(n, 0, 5, 2).tolist()) == list(range(n))
+
+
+def test_epoch_windows_bound_an_epoch_and_resume(tiny_windows, tmp_path):
+    ws = load_windows(tiny_windows)
+    cfg = make_config("fast", epochs=3, batch=16, lr=1e-2, epoch_windows=40, **SMALL)
+    a = train(tiny_windows, tmp_path / "a", cfg, progress=False, log=quiet)
+    assert a.finished and len(ws) > 100
+    full = train(tiny_windows, tmp_path / "f", make_config("fast", epochs=1, batch=16, lr=1e-2, **SMALL),
+                 progress=False, log=quiet)
+    assert [h["windows"] for h in a.history] == [40, 40, 40]
+    assert full.history[0]["windows"] == len(full.split.train) > 40
+    assert json.loads((tmp_path / "a" / "model.json").read_text())["training"]["config"]["epoch_windows"] == 40
+    part = train(tiny_windows, tmp_path / "b", cfg, stop_after=1, progress=False, log=quiet)
+    assert not part.finished
+    b = train(tiny_windows, tmp_path / "b", cfg, resume=True, progress=False, log=quiet)
+    for k, v in a.model.state_dict().items():
+        assert torch.equal(v, b.model.state_dict()[k]), k
+    assert not torch.equal(a.model.state_dict()["fc2.weight"], full.model.state_dict()["fc2.weight"])
+    with pytest.raises(TrainError, match="epoch_windows"):
+        make_config("fast", epoch_windows=1)

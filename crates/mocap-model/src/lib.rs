@@ -54,6 +54,7 @@ pub mod sidecar;
 pub mod weights;
 
 pub use adaptive::AdaptiveSettings;
+pub use assign::{Template, TemplateError};
 pub use error::{ModelError, Result};
 pub use fused::Output;
 pub use labeler::{Labeler, Labelled, MultiLabelled, PieceLabel, SubjectLabelled, Timings};

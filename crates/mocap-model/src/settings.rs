@@ -295,6 +295,15 @@ pub struct RigidSettings {
     pub min_prob: f64,
     /// Relabelling considers pieces of at least this many frames (default 3).
     pub min_frames: usize,
+    /// With a static trial's distances (`label --static`), a check of a pair the static
+    /// measured passes within this much more than `tolerance_mm` (or 3 spreads), mm
+    /// (default 10: skin moves a marker by some millimetres between standing and moving).
+    pub static_tolerance_mm: f64,
+    /// A static trial's distances are used only when at least this share of the pairs
+    /// rigid in the trial that the static measured keep its distance (default 0.8: a
+    /// static of the same subject and session agreed on 95 % or more on generated and
+    /// real trials, one of another subject on 30-60 %).
+    pub static_min_agreement: f64,
 }
 
 impl Default for LabelSettings {
@@ -438,6 +447,8 @@ impl Default for RigidSettings {
             fit_margin: 0.1,
             min_prob: 0.001,
             min_frames: 3,
+            static_tolerance_mm: 10.0,
+            static_min_agreement: 0.8,
         }
     }
 }
@@ -577,6 +588,8 @@ impl LabelSettings {
         non_negative("rigid.spread_mm", r.spread_mm)?;
         non_negative("rigid.tolerance_mm", r.tolerance_mm)?;
         non_negative("rigid.max_distance_mm", r.max_distance_mm)?;
+        non_negative("rigid.static_tolerance_mm", r.static_tolerance_mm)?;
+        probability("rigid.static_min_agreement", r.static_min_agreement)?;
         non_negative("rigid.ghost_tolerances", r.ghost_tolerances)?;
         non_negative("rigid.quartile_spread", r.quartile_spread)?;
         at_least_one("rigid.pair_frames", r.pair_frames)?;
@@ -622,6 +635,7 @@ impl LabelSettings {
                 tolerance: mm(r.tolerance_mm),
                 near: r.ghost_tolerances * mm(r.tolerance_mm),
                 max_distance: mm(r.max_distance_mm),
+                static_tolerance: mm(r.static_tolerance_mm),
             },
         };
         Resolved {

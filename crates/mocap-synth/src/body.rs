@@ -74,6 +74,17 @@ pub mod seg {
     ];
 }
 
+/// The segment a marker on `segment` moves rigidly with: the ulna for the radius (a
+/// forearm carries its markers as one body, turning only about its own axis), else the
+/// segment itself.
+pub fn rigid_body(segment: usize) -> usize {
+    match segment {
+        seg::RADIUS_R => seg::ULNA_R,
+        seg::RADIUS_L => seg::ULNA_L,
+        s => s,
+    }
+}
+
 /// The index of a segment name (OpenSim body names; a few common aliases accepted:
 /// `calcaneus_r`, `foot_r`, `thorax`, `humerus`, `ulna`/`radius` of Rajagopal names,
 /// `lunate_r`).

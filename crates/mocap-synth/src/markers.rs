@@ -44,6 +44,25 @@ fn tangent<R: Rng>(n: V3, rng: &mut R) -> V3 {
     math::normalize(math::sub(e, math::scale(n, math::dot(e, n))))
 }
 
+/// The body segment (an index into [`crate::body::SEGMENTS`]) each marker of `set` is
+/// placed on, as [`place`] places it: its definition's segment when the definition has
+/// one with an offset (and not the ground), else the built-in landmark of its label;
+/// `None` when neither is known.
+pub fn segments(set: &MarkerSet) -> Vec<Option<usize>> {
+    set.markers
+        .iter()
+        .map(|m| {
+            let from_def = match (&m.segment, m.offset) {
+                (Some(s), Some(_)) if !s.trim_start_matches('/').eq_ignore_ascii_case("ground") => {
+                    body::segment_index(s)
+                }
+                _ => None,
+            };
+            from_def.or_else(|| landmarks::landmark(&m.label).map(|l| l.segment))
+        })
+        .collect()
+}
+
 /// Places every marker of `set` on `subject`. Markers are found by their built-in
 /// landmark (by label) first, else by `MarkerDef::segment` + `offset` (an OpenSim marker
 /// location, scaled with the segment). A marker with neither is an error naming it.

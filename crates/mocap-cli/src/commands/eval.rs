@@ -241,7 +241,7 @@ pub fn run(args: Args) -> CmdResult {
                     }
                 };
                 let settings = args.common.settings_for(&model)?;
-                labeler = Some(Labeler::new(model, settings)?);
+                labeler = Some(args.common.with_static(Labeler::new(model, settings)?)?);
             }
             let lab = labeler.as_ref().expect("set above");
             let set = &lab.model().meta().markerset;
@@ -262,6 +262,7 @@ pub fn run(args: Args) -> CmdResult {
             let several = names.len() > 1 && args.common.subjects != 1;
             let scored = if several {
                 let split = args.common.split(&case.trial);
+                args.common.check_static_subjects(split.subjects.len())?;
                 let multi = lab.label_subjects(&case.trial, &split)?;
                 let subject_of = |t: &PieceTruth| {
                     t.source.and_then(|p| trial.labels.get(p)).and_then(|l| {

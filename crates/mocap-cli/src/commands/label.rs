@@ -7,7 +7,7 @@ use std::time::Instant;
 use mocap_features::{SplitSettings, SubjectSplit};
 use mocap_io::{read_trial, write_frames_checked, Format, Frames, Trial};
 use mocap_model::sidecar::{self, Sidecar};
-use mocap_model::{LabelSettings, Labeler, Labelled, ModelChoice, MultiLabelled};
+use mocap_model::{LabelSettings, Labeler, Labelled, ModelChoice, MultiLabelled, Template};
 use serde::Serialize;
 
 use super::CmdResult;
@@ -17,7 +17,7 @@ use crate::settings_args::{SettingsArgs, SettingsError};
 #[derive(clap::Args, Clone)]
 #[command(
     after_help = "Without --model, the built-in model whose marker set fits the trial best is used \
-(by its labels when it has some, else by its marker count), and the choice is printed.\n\
+(by its labels when they name a set, else by how well each candidate labels a sample of the trial), and the choice is printed.\n\
 The output is never the input; it is written atomically, with a JSON sidecar (<stem>.json) that \
 `mocap-label report` reads.\n\nExamples:\n  mocap-label label walk.c3d\n  \
 mocap-label label walk.c3d -o walk-labelled.c3d --model plug-in-gait --json\n  \
@@ -56,6 +56,12 @@ pub struct LabelOptions {
     /// marker as one subject's, N splits into N (give it for people who touch).
     #[arg(long, default_value_t = 0)]
     pub subjects: usize,
+    /// A static trial of the same subject (.c3d, .tdf, .trc): the distances its markers
+    /// keep become the reference of the rigid check, so that a label the network gets
+    /// wrong for a whole trial is found. Unlabelled statics are labelled first. One
+    /// subject per capture.
+    #[arg(long = "static", value_name = "STATIC")]
+    pub static_trial: Option<PathBuf>,
     #[command(flatten)]
     pub tuning: SettingsArgs,
 }
@@ -96,6 +102,41 @@ impl LabelOptions {
             s.min_confidence = p;
         }
         Ok(s)
+    }
+}
+
+impl LabelOptions {
+    /// `labeler` with the distances of `--static` ([`Labeler::with_static`]), when given:
+    /// from the static's own labels, or, when fewer than three of them name the model's
+    /// markers, from the labels `labeler` gives it.
+    pub fn with_static(&self, labeler: Labeler) -> Result<Labeler, Box<dyn std::error::Error>> {
+        let Some(path) = &self.static_trial else {
+            return Ok(labeler);
+        };
+        let set = &labeler.model().meta().markerset;
+        let trial = read_trial(path)?;
+        let bodies = Template::bodies(set);
+        let template = match Template::from_trial(&trial, set, &bodies) {
+            Ok(t) => t,
+            Err(_) => {
+                let labelled = labeler.label(&trial)?.to_trial();
+                Template::from_trial(&labelled, set, &bodies)
+                    .map_err(|e| format!("{}: {e}", path.display()))?
+            }
+        };
+        Ok(labeler.with_static(template, path.display().to_string())?)
+    }
+
+    /// Fails when `--static` is given for a capture of several subjects.
+    pub fn check_static_subjects(&self, subjects: usize) -> Result<(), String> {
+        match &self.static_trial {
+            Some(p) if subjects > 1 => Err(format!(
+                "--static {}: a static is of one subject, and this capture has {subjects} \
+                 (label it with --subjects 1, or without --static)",
+                p.display()
+            )),
+            _ => Ok(()),
+        }
     }
 }
 
@@ -176,10 +217,28 @@ pub struct Summary {
     /// subjects, their labels prefixed (`Anna:LASI`).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub subjects: Vec<SubjectSummary>,
+    /// With `--static`: how well the static's distances agree with the trial's and
+    /// whether they were used (summed over subjects and blocks).
+    #[serde(rename = "static", skip_serializing_if = "Option::is_none")]
+    pub static_trial: Option<StaticSummary>,
     /// The process's peak resident memory after labelling and writing, MB (`label` on
     /// Linux; absent in batch reports, where trials share the process).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub peak_rss_mb: Option<f64>,
+}
+
+/// The static trial's part in a label run (`--static`).
+#[derive(Serialize, Clone)]
+pub struct StaticSummary {
+    /// The static trial.
+    pub file: String,
+    /// Pairs of labels on one body, rigid in the trial, that the static measured.
+    pub pairs: usize,
+    /// Of those, pairs that keep the static's distance in the trial.
+    pub agreeing: usize,
+    /// Whether the rigid check used the static's distances (enough pairs agree,
+    /// `rigid.static_min_agreement`); a static of another subject or session is not used.
+    pub used: bool,
 }
 
 /// One subject of a capture of several, in the summary.
@@ -221,7 +280,8 @@ fn labeler_for<'c>(
     if !cache.iter().any(|(k, _)| *k == choice.key) {
         let model = choice.load()?;
         let settings = opts.settings_for(&model)?;
-        cache.push((choice.key.clone(), Labeler::new(model, settings)?));
+        let labeler = opts.with_static(Labeler::new(model, settings)?)?;
+        cache.push((choice.key.clone(), labeler));
     }
     let labeler = &cache
         .iter()
@@ -244,6 +304,7 @@ pub fn label_trial(
 ) -> Result<Summary, Box<dyn std::error::Error>> {
     let t_total = Instant::now();
     let split = opts.split(&trial);
+    opts.check_static_subjects(split.subjects.len())?;
     if split.subjects.len() > 1 {
         return label_subjects(input, &trial, &split, read_ms, output, opts, cache, t_total);
     }
@@ -345,6 +406,7 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
     let (mut wsum, mut csum) = (0.0, 0.0);
     let (mut unlabelled, mut linked, mut rigid, mut pieces) = (0, 0, 0, 0);
     let (mut windows, mut all_windows, mut refined_windows, mut blocks) = (0, 0, 0, 0);
+    let mut agreement: Option<mocap_model::assign::rigid::StaticAgreement> = None;
     for &(name, l) in parts {
         let (found, miss, w, c) = found_missing(l);
         if let Some(n) = name {
@@ -372,6 +434,12 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         all_windows += l.all_windows;
         refined_windows += l.refined_windows;
         blocks = blocks.max(l.blocks);
+        if let Some(g) = l.assignment.rigid.static_agreement {
+            let a = agreement.get_or_insert_with(Default::default);
+            a.pairs += g.pairs;
+            a.agreeing += g.agreeing;
+            a.used |= g.used;
+        }
     }
     Summary {
         input: String::new(),
@@ -397,6 +465,15 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         },
         timings_ms: TimingsMs::default(),
         subjects,
+        static_trial: labeler.static_file().map(|f| {
+            let g = agreement.unwrap_or_default();
+            StaticSummary {
+                file: f.to_string(),
+                pairs: g.pairs,
+                agreeing: g.agreeing,
+                used: g.used,
+            }
+        }),
         peak_rss_mb: None,
     }
 }
@@ -471,6 +548,19 @@ pub fn print_summary(s: &Summary) {
         "  confidence  {:.3} (mean over labelled frames)",
         s.mean_confidence
     );
+    if let Some(st) = &s.static_trial {
+        outln!(
+            "  static      {}: {} of {} rigid pairs keep its distances; {}",
+            st.file,
+            st.agreeing,
+            st.pairs,
+            if st.used {
+                "used by the rigid check"
+            } else {
+                "NOT used (too few agree: another subject or session, or most labels wrong)"
+            }
+        );
+    }
     for sub in &s.subjects {
         outln!(
             "  subject     {}: {} labels, {} missing{}, confidence {:.3}",

@@ -17,6 +17,11 @@ use crate::settings_args::SettingsArgs;
 /// reached 0.984 held-out window accuracy in 24 minutes on 2 cores (training/README.md).
 const FAST_EPOCHS: usize = 8;
 
+/// Training windows per epoch by default (`epoch_windows`): on 2 cores an epoch of them
+/// takes about 100 s, so the default 8 epochs fit the 20-minute budget of a 62-marker set
+/// (docs/HISTORY.md, "Training in a time budget").
+const EPOCH_WINDOWS: usize = 200_000;
+
 /// Epochs of a fine-tuning run (`--init`) unless `--epochs` says otherwise.
 const FINE_TUNE_EPOCHS: usize = 3;
 
@@ -137,7 +142,7 @@ The own height and the direction of motion are in the features by default with t
 upright and local variants (--no-own-height, --no-facing leave them out); the relative and \
 absolute variants never have them.\n\n\
 Settings (--set KEY=VALUE, --settings FILE): tasks (the synthetic task mix), frames, rates, \
-step (of the training windows), own_step (of your --trials when fine-tuning), preset (fast, thesis), seed, threads (torch), calibration_trials.\n\nLast, the confidence calibration (OUT/data/calibration): calibration_trials held-out synthetic \
+step (of the training windows), own_step (of your --trials when fine-tuning), preset (fast, thesis), seed, threads (torch), epoch_windows (training windows per epoch, 0: all), calibration_trials.\n\nLast, the confidence calibration (OUT/data/calibration): calibration_trials held-out synthetic \
 trials (seeds far from the training ones) are scored clean and with --occlude 5 --ghosts 3 \
 (`eval --pieces`) and `calibrate --into OUT` fits it, so that the model's confidences are \
 probabilities (README, \"Confidence\")."
@@ -253,6 +258,10 @@ struct TrainSettings {
     seed: u64,
     /// Torch threads (0 = all cores).
     threads: usize,
+    /// Training windows one epoch visits (0: all). A larger marker set cuts more windows
+    /// from the same trials; with this bound the epochs walk on through the shuffled set
+    /// instead, so the training time stays the same whatever the set's size.
+    epoch_windows: usize,
     /// Held-out synthetic trials the confidence calibration is fitted on (0: none, the
     /// model reports vote shares).
     calibration_trials: usize,
@@ -269,6 +278,7 @@ impl Default for TrainSettings {
             preset: Preset::Fast,
             seed: 1,
             threads: 0,
+            epoch_windows: EPOCH_WINDOWS,
             calibration_trials: 16,
         }
     }
@@ -562,6 +572,8 @@ pub fn run(args: Args) -> CmdResult {
             &seed,
             "--threads",
             &settings.threads.to_string(),
+            "--epoch-windows",
+            &settings.epoch_windows.to_string(),
             "--device",
             args.device.name(),
         ]);

@@ -29,6 +29,7 @@ mod settings;
 mod settle;
 pub mod sides;
 pub mod solve;
+mod template;
 mod tracks;
 mod types;
 
@@ -38,6 +39,7 @@ pub use segments::Segments;
 pub use settings::{AssignSettings, GhostPolicy, LinkThresholds, RigidThresholds};
 pub use sides::Sides;
 pub use solve::Choice;
+pub use template::{Template, TemplateError};
 pub use tracks::Tracks;
 pub(crate) use types::{dist, mean_distance, pieces_by_label};
 pub use types::{Assignment, Classes, FrameAssignment, Span, WindowRef};
@@ -86,19 +88,22 @@ pub fn assign_with_sides(
         probs,
         classes,
         sides,
+        None,
         s,
     )
 }
 
 /// [`assign_with_sides`] with the pieces' samples read through `tracks` (their spans are
 /// `tracks.spans()`): the same assignment as with one column per piece, from an array
-/// of one column per trajectory (each holding its pieces).
+/// of one column per trajectory (each holding its pieces). `template`: a static trial's
+/// distances in the trial's unit, for the rigid check ([`rigid::check`]).
 pub fn assign_tracks(
     tracks: Tracks,
     windows: &[WindowRef],
     probs: &[f32],
     classes: Classes,
     sides: &Sides,
+    template: Option<&Template>,
     s: &AssignSettings,
 ) -> Assignment {
     let spans = tracks.spans();
@@ -172,8 +177,10 @@ pub fn assign_tracks(
                 &mut st.conf,
                 classes.labels,
                 thresholds,
+                template,
                 |p, l| segs.mean_prob(p, l, width),
             );
+            rigid.static_agreement = rigid.static_agreement.or(changes.static_agreement);
             if changes.rejected.is_empty() && changes.relabelled.is_empty() {
                 break;
             }

@@ -41,8 +41,7 @@
 //! trials are unchanged (1.000), held-out synthetic ones gain (0.998 -> 1.000 clean).
 
 pub use super::RigidThresholds;
-use super::{dist, mean_distance, Span, Tracks};
-#[cfg(doc)]
+use super::{dist, mean_distance, Span, Template, Tracks};
 use crate::settings::RigidSettings;
 
 const NONE: u32 = u32::MAX;
@@ -54,6 +53,8 @@ struct Partner {
     label: usize,
     median: f32,
     tol: f32,
+    /// The distance is the static trial's (a pair on one body), not the trial's own.
+    from_static: bool,
 }
 
 /// Which piece holds each label at each frame (the one with the most evidence, when a
@@ -115,8 +116,32 @@ fn sampled(first: usize, last: usize, n: usize) -> impl Iterator<Item = usize> {
     (first..=last).step_by(stride)
 }
 
-/// The rigid partners of every label, from the occupancy.
-fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Partner>> {
+/// How well a static trial's distances agree with the trial's own (see [`partners`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StaticAgreement {
+    /// Pairs rigid in the trial (as its labels stand) that the static measured.
+    pub pairs: usize,
+    /// Of those, pairs whose distance in the trial is the static's, within
+    /// `tolerance + static_tolerance`.
+    pub agreeing: usize,
+    /// Whether the static's distances were used: at least
+    /// [`RigidSettings::static_min_agreement`] of the pairs agree.
+    pub used: bool,
+}
+
+/// The rigid partners of every label: the pairs rigid in the occupancy, with their
+/// median distances. With a `template` that agrees with the trial (its
+/// [`StaticAgreement`]), every pair it measured (two markers of one body: rigid by where
+/// they are, whether or not the trial's labels show it) takes the static's distance
+/// instead, its tolerance widened by [`RigidThresholds::static_tolerance`] and by 3 of the
+/// pair's spreads over the trial. A static of another subject or session agrees on
+/// few pairs and is not used.
+fn partners(
+    tracks: &Tracks,
+    occ: &Occupancy,
+    t: RigidThresholds,
+    template: Option<&Template>,
+) -> (Vec<Vec<Partner>>, Option<StaticAgreement>) {
     let nl = occ.n_labels;
     // Every label's point at the sampled frames (NaN where none), then each pair's
     // distances in one flat buffer: no allocation per frame or pair.
@@ -134,8 +159,10 @@ fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Par
             }
         }
     }
+    let static_of = |a: usize, b: usize| template.and_then(|tp| tp.distance_mm(a, b));
     let mut d: Vec<f32> = Vec::with_capacity(frames.len());
-    let mut pairs: Vec<(usize, usize, f32, f64)> = Vec::new();
+    // (a, b, median, spread, rigid) of every pair with enough samples.
+    let mut pairs: Vec<(usize, usize, f32, f64, bool)> = Vec::new();
     for a in 0..nl {
         for b in a + 1..nl {
             d.clear();
@@ -151,7 +178,8 @@ fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Par
                 continue;
             }
             let m = median(&mut d);
-            if m as f64 > t.max_distance {
+            let measured = static_of(a, b).is_some();
+            if m as f64 > t.max_distance && !measured {
                 continue;
             }
             for x in d.iter_mut() {
@@ -160,30 +188,105 @@ fn partners(tracks: &Tracks, occ: &Occupancy, t: RigidThresholds) -> Vec<Vec<Par
             let spread = median(&mut d) as f64 * 1.4826;
             let k = d.len() * 3 / 4;
             let (_, q3, _) = d.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
-            if spread <= t.spread && (*q3 as f64) <= t.settings.quartile_spread * t.spread {
-                pairs.push((a, b, m, spread));
+            let rigid = m as f64 <= t.max_distance
+                && spread <= t.spread
+                && (*q3 as f64) <= t.settings.quartile_spread * t.spread;
+            if rigid || measured {
+                pairs.push((a, b, m, spread, rigid));
             }
         }
     }
+    let agreement = template.map(|_| {
+        let mut g = StaticAgreement::default();
+        for &(a, b, m, _, rigid) in &pairs {
+            if let Some(sd) = static_of(a, b).filter(|_| rigid) {
+                g.pairs += 1;
+                g.agreeing += ((m - sd).abs() as f64 <= t.tolerance + t.static_tolerance) as usize;
+            }
+        }
+        g.used =
+            g.pairs > 0 && g.agreeing as f64 >= t.settings.static_min_agreement * g.pairs as f64;
+        g
+    });
+    let use_static = agreement.is_some_and(|g| g.used);
     let mut out: Vec<Vec<Partner>> = vec![Vec::new(); nl];
-    for (a, b, median, spread) in pairs {
-        let tol = t.tolerance.max(3.0 * spread) as f32;
-        out[a].push(Partner {
-            label: b,
-            median,
-            tol,
-        });
-        out[b].push(Partner {
-            label: a,
-            median,
-            tol,
-        });
+    let mut push = |a: usize, b: usize, median: f32, tol: f32, from_static: bool| {
+        for (x, y) in [(a, b), (b, a)] {
+            out[x].push(Partner {
+                label: y,
+                median,
+                tol,
+                from_static,
+            });
+        }
+    };
+    for &(a, b, m, spread, rigid) in &pairs {
+        if rigid && !(use_static && static_of(a, b).is_some()) {
+            push(a, b, m, t.tolerance.max(3.0 * spread) as f32, false);
+        }
     }
-    out
+    if let (Some(tp), true) = (template, use_static) {
+        let base = t.tolerance + t.static_tolerance;
+        for a in 0..nl {
+            for b in a + 1..nl {
+                let Some(sd) = tp.distance_mm(a, b).filter(|d| *d as f64 <= t.max_distance) else {
+                    continue;
+                };
+                // A pair whose distance the trial's labels show varying (skin sliding
+                // over a thigh in a deep squat) passes within 3 of its spreads more.
+                let spread = pairs
+                    .iter()
+                    .find(|p| p.0 == a && p.1 == b)
+                    .map_or(0.0, |p| p.3);
+                push(a, b, sd, (base + 3.0 * spread) as f32, true);
+            }
+        }
+    }
+    (out, agreement)
 }
 
-/// (passed, checks) of piece `p` as label `l`: its distances to `l`'s rigid partners'
-/// pieces (other than `p`) at sampled frames.
+/// The checks of one piece as one label ([`fit`]): all of them, and those against the
+/// static's distances.
+#[derive(Debug, Clone, Copy, Default)]
+struct Fit {
+    good: usize,
+    checks: usize,
+    static_good: usize,
+    static_checks: usize,
+}
+
+impl Fit {
+    /// Whether the piece fails the label: the static's checks decide when there are
+    /// enough of them (they are the subject's own distances, while the trial's own pairs
+    /// of a label the network got wrong were learned from the wrong piece), else all
+    /// checks do.
+    fn rejects(&self, s: &RigidSettings) -> bool {
+        let (good, checks) = if self.static_checks >= s.min_checks {
+            (self.static_good, self.static_checks)
+        } else {
+            (self.good, self.checks)
+        };
+        checks >= s.min_checks && (good as f64) < s.reject_fit * checks as f64
+    }
+
+    /// The share of checks passed when there are enough for a relabel; `None` when there
+    /// are too few, or when the static's checks are enough and fewer than
+    /// [`RigidSettings::accept_fit`] of them pass.
+    fn accepts(&self, s: &RigidSettings) -> Option<f64> {
+        if self.checks < s.min_checks {
+            return None;
+        }
+        if self.static_checks >= s.min_checks
+            && (self.static_good as f64) < s.accept_fit * self.static_checks as f64
+        {
+            return None;
+        }
+        Some(self.good as f64 / self.checks as f64)
+    }
+}
+
+/// The checks of piece `p` as a label whose rigid partners are `partners`: its
+/// distances to their pieces (other than `p`) at sampled frames.
 fn fit(
     tracks: &Tracks,
     occ: &Occupancy,
@@ -191,14 +294,14 @@ fn fit(
     p: usize,
     span: Span,
     samples: usize,
-) -> (usize, usize) {
-    let (mut good, mut checks) = (0, 0);
+) -> Fit {
+    let mut out = Fit::default();
     if span.is_empty() || partners.is_empty() {
-        return (0, 0);
+        return out;
     }
     let last = span.last.min(occ.frames.saturating_sub(1));
     if last < span.first {
-        return (0, 0);
+        return out;
     }
     for f in sampled(span.first, last, samples) {
         let Some(x) = tracks.get(f, p) else {
@@ -214,13 +317,67 @@ fn fit(
             let Some(y) = tracks.get(f, o) else {
                 continue;
             };
-            checks += 1;
-            if (dist(x, y) - q.median as f64).abs() <= q.tol as f64 {
-                good += 1;
+            let pass = (dist(x, y) - q.median as f64).abs() <= q.tol as f64;
+            out.checks += 1;
+            out.good += pass as usize;
+            if q.from_static {
+                out.static_checks += 1;
+                out.static_good += pass as usize;
             }
         }
     }
-    (good, checks)
+    out
+}
+
+/// Of the pieces `failing` (each failing its label's checks against the occupancy of
+/// `label`), those that still fail when the worst are taken away one at a time: the
+/// piece with the smallest share of passed checks against the static's distances
+/// (of all checks when it has too few of those), the least confident of equals, loses
+/// its label first, and the rest are checked again without it. `label` is left as it
+/// was.
+fn reject_one_by_one(
+    tracks: &Tracks,
+    label: &[Option<usize>],
+    conf: &[f32],
+    order: &[usize],
+    rigid: &[Vec<Partner>],
+    mut failing: Vec<usize>,
+    t: RigidThresholds,
+) -> Vec<usize> {
+    let spans = tracks.spans();
+    let n_labels = rigid.len();
+    let mut kept: Vec<Option<usize>> = label.to_vec();
+    let mut rejected = Vec::new();
+    while !failing.is_empty() {
+        let mut occ = Occupancy::new(tracks.frames(), n_labels);
+        occ.fill(spans, &kept, order);
+        let mut worst: Option<(f64, f32, usize)> = None;
+        failing.retain(|&p| {
+            let Some(l) = kept[p] else { return false };
+            let f = fit(tracks, &occ, &rigid[l], p, spans[p], t.settings.samples);
+            if !f.rejects(&t.settings) {
+                return false;
+            }
+            let share = if f.static_checks >= t.settings.min_checks {
+                f.static_good as f64 / f.static_checks as f64
+            } else {
+                f.good as f64 / f.checks.max(1) as f64
+            };
+            let key = (share, conf[p], p);
+            if worst.is_none_or(|w| {
+                (key.0, key.1).partial_cmp(&(w.0, w.1)) == Some(std::cmp::Ordering::Less)
+            }) {
+                worst = Some(key);
+            }
+            true
+        });
+        let Some((_, _, p)) = worst else { break };
+        kept[p] = None;
+        rejected.push(p);
+        failing.retain(|&q| q != p);
+    }
+    rejected.sort_unstable();
+    rejected
 }
 
 /// Whether piece `p` follows, within `near` on average over their common frames,
@@ -248,17 +405,23 @@ pub struct RigidChanges {
     /// links that follow them from what it was before (set by the caller,
     /// [`crate::assign::assign_with_sides`]; [`check`] leaves it empty).
     pub changed: Vec<usize>,
+    /// With a static trial: how well its distances agree with the trial's, and whether
+    /// they were used (of the first round, when the caller runs several).
+    pub static_agreement: Option<StaticAgreement>,
 }
 
 /// Runs the step on `label` / `conf` (one entry per piece of `tracks`). `mean_prob(p, l)`
-/// is the network's mean probability of label `l` for piece `p`. See the module docs for
-/// what it does; it changes nothing when no pair of labels is rigid.
+/// is the network's mean probability of label `l` for piece `p`. `template`: a static
+/// trial's distances in the trial's unit ([`Template::scaled`]), which the pairs it
+/// measured keep instead of the distances the trial's labels give. See the module docs
+/// for what it does; it changes nothing when no pair of labels is rigid.
 pub fn check(
     tracks: &Tracks,
     label: &mut [Option<usize>],
     conf: &mut [f32],
     n_labels: usize,
     t: RigidThresholds,
+    template: Option<&Template>,
     mean_prob: impl Fn(usize, usize) -> f64,
 ) -> RigidChanges {
     let mut changes = RigidChanges::default();
@@ -277,7 +440,10 @@ pub fn check(
     });
     let mut occ = Occupancy::new(frames, n_labels);
     occ.fill(spans, label, &order);
-    let rigid = partners(tracks, &occ, t);
+    let (mut rigid, agreement) = partners(tracks, &occ, t, template);
+    changes.static_agreement = agreement;
+    // The static's distances, when they agree with the trial.
+    let template = template.filter(|_| agreement.is_some_and(|g| g.used));
     if rigid.iter().all(|r| r.is_empty()) {
         return changes;
     }
@@ -287,11 +453,23 @@ pub fn check(
         let Some(l) = label[p].filter(|&l| l < n_labels) else {
             continue;
         };
-        let (good, checks) = fit(tracks, &occ, &rigid[l], p, spans[p], t.settings.samples);
-        if checks >= t.settings.min_checks && (good as f64) < t.settings.reject_fit * checks as f64
-        {
+        if fit(tracks, &occ, &rigid[l], p, spans[p], t.settings.samples).rejects(&t.settings) {
             changes.rejected.push(p);
         }
+    }
+    if template.is_some() && changes.rejected.len() > 1 {
+        // A wrong piece fails its right partners' checks too, and on a body of two
+        // markers the right one then fails as well: reject the worst piece first and
+        // check the others again without it.
+        changes.rejected = reject_one_by_one(
+            tracks,
+            label,
+            conf,
+            &order,
+            &rigid,
+            std::mem::take(&mut changes.rejected),
+            t,
+        );
     }
     for &p in &changes.rejected {
         label[p] = None;
@@ -301,6 +479,11 @@ pub fn check(
         // The rejected pieces' frames go to the labels' other pieces (ghost partners).
         occ = Occupancy::new(frames, n_labels);
         occ.fill(spans, label, &order);
+        // With a static, the trial's own distances are learned again without the
+        // rejected pieces, which may have been the only ones of their labels.
+        if template.is_some() {
+            rigid = partners(tracks, &occ, t, template).0;
+        }
     }
 
     // Step 4: relabel, longest first.
@@ -323,12 +506,11 @@ pub fn check(
             if prob < t.settings.min_prob || !occ.free(spans[p], l) {
                 continue;
             }
-            let (good, checks) = fit(tracks, &occ, partners, p, spans[p], t.settings.samples);
-            if checks < t.settings.min_checks {
-                continue;
-            }
-            let f = good as f64 / checks as f64;
-            if f >= t.settings.accept_fit {
+            let fit = fit(tracks, &occ, partners, p, spans[p], t.settings.samples);
+            if let Some(f) = fit
+                .accepts(&t.settings)
+                .filter(|f| *f >= t.settings.accept_fit)
+            {
                 cands.push((f, prob, l));
             }
         }
@@ -442,6 +624,7 @@ mod tests {
             &mut conf,
             5,
             t(),
+            None,
             |_, l| {
                 if l == 2 {
                     0.3
@@ -459,6 +642,115 @@ mod tests {
         for p in [0, 1, 2, 4, 5, 7] {
             assert!(label[p].is_some());
         }
+    }
+
+    /// A static of the four-marker body (labels 0-3 on body 0; label 4 unknown), its
+    /// distances times `scale`, as the rigid check reads it.
+    fn static_of_body(scale: f64) -> Template {
+        use mocap_io::markerset::{MarkerDef, MarkerSet};
+        let set = MarkerSet::new(
+            "five",
+            ["A", "B", "C", "D", "E"]
+                .iter()
+                .map(|l| MarkerDef::new(l, ""))
+                .collect(),
+        );
+        let mut st = mocap_io::Trial::new(10, 4, 100.0);
+        for f in 0..10 {
+            for l in 0..4 {
+                for (c, x) in body(l, 0).into_iter().enumerate() {
+                    st.points[[f, l, c]] = (x * scale) as f32;
+                }
+            }
+        }
+        st.labels = ["A", "B", "C", "D"].map(String::from).to_vec();
+        Template::from_trial(&st, &set, &[Some(0), Some(0), Some(0), Some(0), None]).unwrap()
+    }
+
+    /// The body with label 2 given, for the whole trial, to a marker rigid with the body
+    /// at another place (an extraneous marker the network took for it), and the true
+    /// label-2 marker unlabelled: the trial's own distances learn the wrong place.
+    fn wrong_for_the_whole_trial(
+        template: Option<&Template>,
+        th: RigidThresholds,
+    ) -> (Vec<Option<usize>>, RigidChanges) {
+        let b = |l: usize| move |f: usize| body(l, f);
+        let (b0, b1, b2, b3) = (b(0), b(1), b(2), b(3));
+        let extraneous = |f: usize| {
+            let (c, s) = ((f as f64 * 0.02).cos(), (f as f64 * 0.02).sin());
+            let [x, y, z] = [-90.0, 200.0, 40.0];
+            [5.0 * f as f64 + c * x - s * y, s * x + c * y, 900.0 + z]
+        };
+        let pieces: Vec<Track> = vec![
+            (span(0, 199), &b0),
+            (span(0, 199), &b1),
+            (span(0, 199), &extraneous),
+            (span(0, 199), &b2),
+            (span(0, 199), &b3),
+        ];
+        let pts = points(200, &pieces);
+        let spans: Vec<Span> = pieces.iter().map(|p| p.0).collect();
+        let mut label = vec![Some(0), Some(1), Some(2), None, Some(3)];
+        let mut conf = vec![0.9f32; 5];
+        conf[3] = 0.0;
+        let ch = check(
+            &Tracks::dense(pts.view(), &spans),
+            &mut label,
+            &mut conf,
+            5,
+            th,
+            template,
+            |_, _| 0.2,
+        );
+        (label, ch)
+    }
+
+    #[test]
+    fn a_static_finds_a_label_wrong_for_the_whole_trial() {
+        let (label, ch) = wrong_for_the_whole_trial(None, t());
+        assert_eq!(
+            label,
+            vec![Some(0), Some(1), Some(2), None, Some(3)],
+            "{ch:?}"
+        );
+        assert_eq!(ch.static_agreement, None);
+
+        // Of the six pairs, the three of the right labels agree with the static and the
+        // wrong piece's three do not: a half, which the default (0.8) finds too few on a
+        // body this small, so the test lowers it.
+        let tp = static_of_body(1.0);
+        let (label, ch) = wrong_for_the_whole_trial(Some(&tp), t());
+        assert_eq!(
+            label,
+            vec![Some(0), Some(1), Some(2), None, Some(3)],
+            "{ch:?}"
+        );
+        let g = ch.static_agreement.unwrap();
+        assert_eq!((g.agreeing, g.pairs, g.used), (3, 6, false));
+
+        let mut th = t();
+        th.settings.static_min_agreement = 0.5;
+        let (label, ch) = wrong_for_the_whole_trial(Some(&tp), th);
+        assert_eq!(ch.rejected, vec![2], "{ch:?}");
+        assert_eq!(ch.relabelled, vec![3]);
+        assert_eq!(label, vec![Some(0), Some(1), None, Some(2), Some(3)]);
+        assert!(ch.static_agreement.unwrap().used);
+    }
+
+    #[test]
+    fn a_static_of_another_subject_is_not_used() {
+        // Distances 30 % larger: no pair agrees, nothing changes.
+        let tp = static_of_body(1.3);
+        let mut th = t();
+        th.settings.static_min_agreement = 0.5;
+        let (label, ch) = wrong_for_the_whole_trial(Some(&tp), th);
+        assert_eq!(
+            label,
+            vec![Some(0), Some(1), Some(2), None, Some(3)],
+            "{ch:?}"
+        );
+        let g = ch.static_agreement.unwrap();
+        assert!(!g.used && g.agreeing == 0 && g.pairs == 6, "{g:?}");
     }
 
     #[test]
@@ -487,6 +779,7 @@ mod tests {
             &mut conf,
             4,
             t(),
+            None,
             |_, _| 0.2,
         );
         assert!(ch.rejected.is_empty());
@@ -523,6 +816,7 @@ mod tests {
             &mut conf,
             2,
             t(),
+            None,
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());
@@ -545,6 +839,7 @@ mod tests {
             &mut conf,
             2,
             t(),
+            None,
             |_, _| 0.5,
         );
         assert_eq!(ch.rejected, vec![2]);
@@ -567,6 +862,7 @@ mod tests {
             &mut conf,
             2,
             t(),
+            None,
             |_, _| 0.5,
         );
         assert!(ch
@@ -581,6 +877,7 @@ mod tests {
             &mut conf,
             2,
             t(),
+            None,
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());
@@ -590,6 +887,7 @@ mod tests {
             &mut conf,
             0,
             t(),
+            None,
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());
@@ -600,6 +898,7 @@ mod tests {
             &mut conf,
             2,
             t(),
+            None,
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());
@@ -610,6 +909,7 @@ mod tests {
             &mut conf[..1],
             2,
             t(),
+            None,
             |_, _| 0.5,
         );
         assert_eq!(ch, RigidChanges::default());

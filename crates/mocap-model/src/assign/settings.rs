@@ -80,6 +80,9 @@ pub struct RigidThresholds {
     pub near: f64,
     /// Pairs farther apart than this (median) are not checked (default 450).
     pub max_distance: f64,
+    /// Added to a check's tolerance when a static trial gives the pair's distance
+    /// (default 10).
+    pub static_tolerance: f64,
 }
 
 impl Default for AssignSettings {

@@ -11,7 +11,7 @@ use mocap_features::{
 use mocap_io::Trial;
 
 use crate::adaptive;
-use crate::assign::{self, Assignment, Classes, Span, Tracks, WindowRef};
+use crate::assign::{self, Assignment, Classes, Span, Template, Tracks, WindowRef};
 use crate::error::{ModelError, Result};
 use crate::input::{self, Parts, PieceIndex};
 use crate::model::Model;
@@ -36,6 +36,9 @@ pub struct Labeler {
     settings: LabelSettings,
     cfg: FeatureConfig,
     pool: Option<rayon::ThreadPool>,
+    /// The subject's static distances, millimetres, and the static's name
+    /// ([`Labeler::with_static`]).
+    template: Option<(Template, String)>,
 }
 
 impl Labeler {
@@ -77,7 +80,35 @@ impl Labeler {
             settings,
             cfg,
             pool,
+            template: None,
         })
+    }
+
+    /// This labeler with the subject's own distances from a static trial
+    /// ([`Template::from_trial`] of the model's marker set): the rigid check holds the
+    /// pairs the static measured to them (`label --static`). Fails when the template is
+    /// of another number of labels than the model's. `name` names the static (its file)
+    /// in reports.
+    pub fn with_static(mut self, template: Template, name: String) -> Result<Labeler> {
+        let n = self.model.meta().n_markers();
+        if template.n_labels() != n {
+            return Err(ModelError::Meta(format!(
+                "the static template has {} labels, the model {n}",
+                template.n_labels()
+            )));
+        }
+        self.template = Some((template, name));
+        Ok(self)
+    }
+
+    /// The static template, if one was given ([`Labeler::with_static`]).
+    pub fn template(&self) -> Option<&Template> {
+        self.template.as_ref().map(|t| &t.0)
+    }
+
+    /// The name of the static the template came from ([`Labeler::with_static`]).
+    pub fn static_file(&self) -> Option<&str> {
+        self.template.as_ref().map(|t| t.1.as_str())
     }
 
     /// The model.
@@ -290,6 +321,9 @@ impl Labeler {
                 unlabelled_class: meta.unlabelled_class,
             },
             resolved: &resolved,
+            template: self
+                .template()
+                .map(|t| t.scaled(0.001 / run.prepared.unit_scale)),
         };
         let deferred = self.first_pass(&mut run, still.as_deref(), &resolved, pieces.len())?;
         let mut assignment = run.solve(&solver);
@@ -450,6 +484,8 @@ struct Solver<'a> {
     tracks: Tracks<'a>,
     classes: Classes,
     resolved: &'a Resolved,
+    /// The static template in the trial's unit.
+    template: Option<Template>,
 }
 
 /// The network's evidence over one trial's labelling windows as the passes add to it:
@@ -514,6 +550,7 @@ impl<'l> Passes<'l> {
             &rows,
             s.classes,
             &s.resolved.sides,
+            s.template.as_ref(),
             &s.resolved.assign,
         );
         self.timings.assignment_ms += ms(ta);
