@@ -44,6 +44,20 @@ fn tangent<R: Rng>(n: V3, rng: &mut R) -> V3 {
     math::normalize(math::sub(e, math::scale(n, math::dot(e, n))))
 }
 
+/// The segment and offset a marker's definition places it at, when it gives both and
+/// they are meant: a marker fixed to `ground`, or at the very origin of its segment (a
+/// placeholder of some published sets, which puts every such marker of a segment at one
+/// point), falls back to the built-in landmark of its name when there is one.
+fn defined_place(m: &mocap_io::markerset::MarkerDef) -> Option<(&str, [f64; 3])> {
+    let (s, o) = match (&m.segment, m.offset) {
+        (Some(s), Some(o)) => (s.as_str(), o),
+        _ => return None,
+    };
+    let placeholder =
+        s.trim_start_matches('/').eq_ignore_ascii_case("ground") || o.iter().all(|v| *v == 0.0);
+    (!(placeholder && landmarks::landmark(&m.label).is_some())).then_some((s, o))
+}
+
 /// The body segment (an index into [`crate::body::SEGMENTS`]) each marker of `set` is
 /// placed on, as [`place`] places it: its definition's segment when the definition has
 /// one with an offset (and not the ground), else the built-in landmark of its label;
@@ -52,12 +66,7 @@ pub fn segments(set: &MarkerSet) -> Vec<Option<usize>> {
     set.markers
         .iter()
         .map(|m| {
-            let from_def = match (&m.segment, m.offset) {
-                (Some(s), Some(_)) if !s.trim_start_matches('/').eq_ignore_ascii_case("ground") => {
-                    body::segment_index(s)
-                }
-                _ => None,
-            };
+            let from_def = defined_place(m).and_then(|(s, _)| body::segment_index(s));
             from_def.or_else(|| landmarks::landmark(&m.label).map(|l| l.segment))
         })
         .collect()
@@ -76,16 +85,7 @@ pub fn place<R: Rng>(
     let err_sd = subject.placement_sd_mm / 1000.0;
     let radius_extra = (diameter_mm - 14.0) / 2000.0;
     for m in &set.markers {
-        // A definition on a body segment of the model; one fixed to `ground` (a template
-        // mistake in some published sets) falls back to the built-in landmark of its name.
-        let from_def = match (&m.segment, m.offset) {
-            (Some(s), Some(o)) => Some((s, o)),
-            _ => None,
-        }
-        .filter(|(s, _)| {
-            !(s.trim_start_matches('/').eq_ignore_ascii_case("ground")
-                && landmarks::landmark(&m.label).is_some())
-        });
+        let from_def = defined_place(m);
         let mut wand = 0.0;
         let mut slide = 0.0;
         let mut spread = 0.0;

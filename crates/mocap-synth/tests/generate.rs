@@ -396,6 +396,20 @@ fn opensim_style_markers_scale_with_the_subject() {
     c.markerset = MarkerSet::new("g", vec![def("L_SIA", "/ground", [0.0, 1.0, 0.0])]);
     let e = generate(&c, 0).unwrap_err().to_string();
     assert!(e.contains("L_SIA") && e.contains("ground"), "{e}");
+    // Markers at the very origin of their segment (a placeholder some published sets
+    // carry) are placed at their built-in landmarks, not all at one point.
+    c.markerset = MarkerSet::new(
+        "zero",
+        ["LASI", "RASI", "LPSI", "RPSI"]
+            .iter()
+            .map(|l| def(l, "/bodyset/pelvis", [0.0, 0.0, 0.0]))
+            .collect(),
+    );
+    let t = generate(&c, 0).unwrap().trial;
+    let (p, q) = (t.point(0, 0).unwrap(), t.point(0, 1).unwrap());
+    let asis =
+        (((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)) as f64).sqrt();
+    assert!((150.0..350.0).contains(&asis), "LASI-RASI {asis} mm");
     // A marker without landmark or segment is an error naming it.
     c.markerset = MarkerSet::new("bad", vec![MarkerDef::new("NOPE", "")]);
     let e = generate(&c, 0).unwrap_err().to_string();
