@@ -568,8 +568,12 @@ mod tests {
             [0.0, 120.0, 0.0],
             [60.0, 60.0, 80.0],
         ];
+        on_body(local[l], f)
+    }
+
+    /// The point at `local` (mm) of the turning, walking body, at frame `f`.
+    fn on_body([x, y, z]: [f64; 3], f: usize) -> [f64; 3] {
         let (c, s) = ((f as f64 * 0.02).cos(), (f as f64 * 0.02).sin());
-        let [x, y, z] = local[l];
         [5.0 * f as f64 + c * x - s * y, s * x + c * y, 900.0 + z]
     }
 
@@ -676,11 +680,7 @@ mod tests {
     ) -> (Vec<Option<usize>>, RigidChanges) {
         let b = |l: usize| move |f: usize| body(l, f);
         let (b0, b1, b2, b3) = (b(0), b(1), b(2), b(3));
-        let extraneous = |f: usize| {
-            let (c, s) = ((f as f64 * 0.02).cos(), (f as f64 * 0.02).sin());
-            let [x, y, z] = [-90.0, 200.0, 40.0];
-            [5.0 * f as f64 + c * x - s * y, s * x + c * y, 900.0 + z]
-        };
+        let extraneous = |f: usize| on_body([-90.0, 200.0, 40.0], f);
         let pieces: Vec<Track> = vec![
             (span(0, 199), &b0),
             (span(0, 199), &b1),
