@@ -183,7 +183,10 @@ mod tests {
                 "{name}"
             );
             meta.features.validate().unwrap();
-            let expected = if raw["features"]["local_heading"] == true {
+            // The old form says "body" plus `local_heading`, today's "local".
+            let expected = if raw["features"]["local_heading"] == true
+                || raw["features"]["variant"] == "local"
+            {
                 Variant::Local
             } else {
                 Variant::Relative
