@@ -335,3 +335,73 @@ fn models_lists_json() {
         assert!(m["inputs"].as_u64().unwrap() > 0);
     }
 }
+
+/// `label --static`: the static's agreement in the JSON and the text, and a static that
+/// cannot be read named in the error.
+#[test]
+fn label_static_reports_whether_the_static_was_used() {
+    let d = tempfile::tempdir().unwrap();
+    let p = |n: &str| d.path().join(n).to_str().unwrap().to_string();
+    // One subject (the side set, so that both tasks draw the same subject), and another.
+    for (task, frames, seed, out) in [
+        ("static", "200", "9500", "static.c3d"),
+        ("gait", "600", "9500", "walk.c3d"),
+        ("static", "200", "9501", "other.c3d"),
+    ] {
+        let o = run(&[
+            "synth",
+            "--markerset",
+            "plug-in-gait",
+            "--task",
+            task,
+            "--frames",
+            frames,
+            "--rate",
+            "100",
+            "--seed",
+            seed,
+            "--set",
+            "side=both",
+            "-o",
+            &p(out),
+        ]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+    }
+    let label = |st: &str, json: bool| {
+        let mut args = vec![
+            "label".to_string(),
+            p("walk.c3d"),
+            "-o".into(),
+            p("out.c3d"),
+            "--model".into(),
+            "plug-in-gait".into(),
+            "--threads".into(),
+            "1".into(),
+            "--static".into(),
+            st.into(),
+        ];
+        if json {
+            args.push("--json".into());
+        }
+        run(&args.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let o = label(&p("static.c3d"), true);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(&text(&o.stdout)).unwrap();
+    let st = &v["static"];
+    assert_eq!(st["used"], true, "{st}");
+    assert!(st["pairs"].as_u64().unwrap() > 20, "{st}");
+    assert!(st["agreeing"].as_u64().unwrap() * 10 >= st["pairs"].as_u64().unwrap() * 9);
+
+    let o = label(&p("other.c3d"), false);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("NOT used"), "{}", text(&o.stdout));
+
+    let o = label(&p("missing.c3d"), false);
+    assert!(!o.status.success());
+    assert!(
+        text(&o.stderr).contains("missing.c3d"),
+        "{}",
+        text(&o.stderr)
+    );
+}
