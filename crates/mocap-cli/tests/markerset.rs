@@ -93,3 +93,38 @@ fn a_static_trial_gives_a_set_that_synth_wears() {
     assert!(!o.status.success());
     assert!(text(&o.stderr).contains("lab.txt"), "{}", text(&o.stderr));
 }
+
+/// A real Plug-in Gait calibration trial stores the model's outputs (angles, powers,
+/// forces, moments) as points beside its 35 markers: the set is fitted to the markers only.
+#[test]
+fn the_model_outputs_of_a_real_static_are_not_markers() {
+    let Some(stat) =
+        mocap_testkit::realdata::real_path("BTKData/PiG/PiG_Calibration-FlatFoot-One.c3d")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let set = dir.path().join("set.xml");
+    let o = bin()
+        .arg("markerset")
+        .arg(&stat)
+        .arg("-o")
+        .arg(&set)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let xml = std::fs::read_to_string(&set).unwrap();
+    let names: Vec<&str> = xml
+        .split("<Marker name=\"")
+        .skip(1)
+        .filter_map(|s| s.split('"').next())
+        .collect();
+    assert_eq!(names.len(), 35, "{names:?}");
+    for bad in ["Angles", "Power", "Force", "Moment"] {
+        assert!(!names.iter().any(|n| n.contains(bad)), "{names:?}");
+    }
+    assert!(
+        names.contains(&"LASI") && names.contains(&"RTOE"),
+        "{names:?}"
+    );
+}

@@ -42,7 +42,7 @@ pub struct Args {
 }
 
 /// Fits the set of the static trial `input`, named `name` (else the file stem), with all
-/// its labelled markers; then keeps only the markers labelled `keep` (all when empty).
+/// its labelled markers (not the model outputs it stores as points); then keeps only the markers labelled `keep` (all when empty).
 /// Fails when `keep` names none of the set's markers.
 pub fn fit(
     input: &Path,
@@ -50,6 +50,9 @@ pub fn fit(
     keep: &[String],
 ) -> Result<mocap_synth::FittedSet, String> {
     let trial = read_trial(input).map_err(|e| e.to_string())?;
+    // Model outputs stored as points (angles, joint centres, segment axes) are not markers.
+    let (trial, _) =
+        mocap_features::without_points(&trial, &mocap_features::model_output_points(&trial));
     let stem = input
         .file_stem()
         .and_then(|s| s.to_str())
