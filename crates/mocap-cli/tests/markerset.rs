@@ -127,4 +127,17 @@ fn the_model_outputs_of_a_real_static_are_not_markers() {
         names.contains(&"LASI") && names.contains(&"RTOE"),
         "{names:?}"
     );
+    // A malleolus is nearer the foot's capsule than the shank's; its landmark says shank.
+    for (marker, body) in [
+        ("LANK", "tibia_l"),
+        ("RANK", "tibia_r"),
+        ("LKNE", "femur_l"),
+    ] {
+        let at = xml.find(&format!("<Marker name=\"{marker}\">")).unwrap();
+        let frame = xml[at..].split("<socket_parent_frame>").nth(1).unwrap();
+        assert!(
+            frame.starts_with(&format!("/bodyset/{body}")),
+            "{marker}: {frame:.40}"
+        );
+    }
 }

@@ -398,7 +398,9 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
     for ((label, &p), &h) in labels.iter().zip(&local).zip(&hints) {
         let m = math::scale(math::sub(p, t), 1.0 / s);
         let (ci, d) = nearest(&caps, m, h, s);
-        let segment = caps[ci].segment;
+        // A label with a built-in landmark goes on its landmark's segment: the nearest
+        // capsule to a malleolus or an epicondyle may be the wrong side of the joint.
+        let segment = crate::landmarks::landmark(label).map_or(caps[ci].segment, |l| l.segment);
         let fr = &frames[segment];
         let rel = math::sub(m, fr.pos);
         // The rotation's transpose takes the model frame into the segment's.
