@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use mocap_features::{SplitSettings, SubjectSplit};
 use mocap_io::{read_trial, write_frames_checked, Format, Frames, Trial};
+use mocap_model::assign::rigid::StaticAgreement;
 use mocap_model::sidecar::{self, Sidecar};
 use mocap_model::{LabelSettings, Labeler, Labelled, ModelChoice, MultiLabelled, Template};
 use serde::Serialize;
@@ -406,7 +407,7 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
     let (mut wsum, mut csum) = (0.0, 0.0);
     let (mut unlabelled, mut linked, mut rigid, mut pieces) = (0, 0, 0, 0);
     let (mut windows, mut all_windows, mut refined_windows, mut blocks) = (0, 0, 0, 0);
-    let mut agreement: Option<mocap_model::assign::rigid::StaticAgreement> = None;
+    let mut agreement: Option<StaticAgreement> = None;
     for &(name, l) in parts {
         let (found, miss, w, c) = found_missing(l);
         if let Some(n) = name {
@@ -434,12 +435,7 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         all_windows += l.all_windows;
         refined_windows += l.refined_windows;
         blocks = blocks.max(l.blocks);
-        if let Some(g) = l.assignment.rigid.static_agreement {
-            let a = agreement.get_or_insert_with(Default::default);
-            a.pairs += g.pairs;
-            a.agreeing += g.agreeing;
-            a.used |= g.used;
-        }
+        StaticAgreement::add_to(l.assignment.rigid.static_agreement, &mut agreement);
     }
     Summary {
         input: String::new(),

@@ -129,6 +129,19 @@ pub struct StaticAgreement {
     pub used: bool,
 }
 
+impl StaticAgreement {
+    /// Adds `other` (of another block or subject) to `into`, which starts empty when
+    /// `None`: the pairs and agreeing pairs summed, used when either was.
+    pub fn add_to(other: Option<StaticAgreement>, into: &mut Option<StaticAgreement>) {
+        if let Some(g) = other {
+            let a = into.get_or_insert_with(Default::default);
+            a.pairs += g.pairs;
+            a.agreeing += g.agreeing;
+            a.used |= g.used;
+        }
+    }
+}
+
 /// The rigid partners of every label: the pairs rigid in the occupancy, with their
 /// median distances. With a `template` that agrees with the trial (its
 /// [`StaticAgreement`]), every pair it measured (two markers of one body: rigid by where
@@ -227,6 +240,11 @@ fn partners(
     }
     if let (Some(tp), true) = (template, use_static) {
         let base = t.tolerance + t.static_tolerance;
+        // Each pair's spread over the trial (0 where the trial has too few samples).
+        let mut spread = vec![0.0f64; nl * nl];
+        for &(a, b, _, s, _) in &pairs {
+            spread[a * nl + b] = s;
+        }
         for a in 0..nl {
             for b in a + 1..nl {
                 let Some(sd) = tp.distance_mm(a, b).filter(|d| *d as f64 <= t.max_distance) else {
@@ -234,11 +252,7 @@ fn partners(
                 };
                 // A pair whose distance the trial's labels show varying (skin sliding
                 // over a thigh in a deep squat) passes within 3 of its spreads more.
-                let spread = pairs
-                    .iter()
-                    .find(|p| p.0 == a && p.1 == b)
-                    .map_or(0.0, |p| p.3);
-                push(a, b, sd, (base + 3.0 * spread) as f32, true);
+                push(a, b, sd, (base + 3.0 * spread[a * nl + b]) as f32, true);
             }
         }
     }

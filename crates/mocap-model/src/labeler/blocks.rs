@@ -172,15 +172,10 @@ pub(super) fn label_in_blocks(
         merged.rigid.rejected.extend(map(&a.rigid.rejected));
         merged.rigid.relabelled.extend(map(&a.rigid.relabelled));
         merged.rigid.changed.extend(map(&a.rigid.changed));
-        if let Some(g) = a.rigid.static_agreement {
-            let m = merged
-                .rigid
-                .static_agreement
-                .get_or_insert_with(Default::default);
-            m.pairs += g.pairs;
-            m.agreeing += g.agreeing;
-            m.used |= g.used;
-        }
+        crate::assign::rigid::StaticAgreement::add_to(
+            a.rigid.static_agreement,
+            &mut merged.rigid.static_agreement,
+        );
         merged.rounds = merged.rounds.max(a.rounds);
         windows += run.windows;
         all_windows += run.all_windows;
