@@ -17,6 +17,7 @@
 
 use crate::assign::{Assignment, WindowRef};
 pub use crate::settings::AdaptiveSettings;
+use std::ops::Range;
 
 /// The sparse subset of `wins` (grouped by piece, in frame order within a piece, as the
 /// [`crate::Labeler`] makes them from [`mocap_features::labelling_windows`]), ascending: per piece its first and
@@ -57,11 +58,13 @@ pub fn sparse_windows(wins: &[WindowRef], spacing_frames: usize, min_frames: usi
     out
 }
 
-/// Per piece, the class all of its windows `which` (indices into `wins`, whose
-/// probabilities are rows of `probs`, `classes` wide) agree on, when they do: the most
-/// likely class of each, with a probability of at least [`AdaptiveSettings::sure`] and the
-/// runner-up at least [`AdaptiveSettings::margin`] below. `None` for a piece with no such
-/// agreement or no window in `which`. `n_pieces` is the number of pieces.
+/// Per piece, the class its windows `which` (indices into `wins`, whose probabilities are
+/// rows of `probs`, `classes` wide) agree on, when they do: the class of the largest mean
+/// probability over them, that mean at least [`AdaptiveSettings::sure`] and at least
+/// [`AdaptiveSettings::margin`] above every other class's, and at most
+/// [`AdaptiveSettings::dissent`] of the windows dissenting ([`dissenting`]). `None` for a
+/// piece with no such agreement or no window in `which`. `n_pieces` is the number of
+/// pieces. With `dissent` 0, every window has to be sure of the class on its own.
 pub fn sure_classes(
     wins: &[WindowRef],
     which: &[usize],
@@ -70,39 +73,126 @@ pub fn sure_classes(
     n_pieces: usize,
     s: &AdaptiveSettings,
 ) -> Vec<Option<usize>> {
-    // usize::MAX: no window yet; usize::MAX - 1: windows disagree or are unsure.
-    const NONE: usize = usize::MAX;
-    const MIXED: usize = usize::MAX - 1;
-    let mut class = vec![NONE; n_pieces];
+    let mut sums = vec![0f32; n_pieces * classes];
+    let mut count = vec![0usize; n_pieces];
     for &i in which {
         let p = wins[i].piece;
-        if p >= n_pieces || class[p] == MIXED {
+        if p >= n_pieces {
             continue;
         }
+        count[p] += 1;
         let row = &probs[i * classes..(i + 1) * classes];
-        let (mut best, mut second) = (f32::MIN, f32::MIN);
-        let mut arg = MIXED;
-        for (c, &v) in row.iter().enumerate() {
-            if v > best {
-                second = best;
-                best = v;
-                arg = c;
-            } else if v > second {
-                second = v;
+        for (acc, &v) in sums[p * classes..(p + 1) * classes].iter_mut().zip(row) {
+            *acc += v;
+        }
+    }
+    let mut class: Vec<Option<usize>> = (0..n_pieces)
+        .map(|p| {
+            let n = count[p];
+            if n == 0 {
+                return None;
+            }
+            let (c, best, second) = top_two(&sums[p * classes..(p + 1) * classes]);
+            let (best, second) = (best / n as f32, second.max(0.0) / n as f32);
+            (best >= s.sure && best - second >= s.margin).then_some(c)
+        })
+        .collect();
+    // The dissenting windows of each piece that has a class.
+    let mut against = vec![0usize; n_pieces];
+    for &i in which {
+        let p = wins[i].piece;
+        if let Some(Some(c)) = class.get(p) {
+            if dissenting(&probs[i * classes..(i + 1) * classes], *c, s) {
+                against[p] += 1;
             }
         }
-        let sure = best >= s.sure && best - second.max(0.0) >= s.margin;
-        class[p] = match class[p] {
-            _ if !sure => MIXED,
-            NONE => arg,
-            c if c == arg => c,
-            _ => MIXED,
-        };
+    }
+    for p in 0..n_pieces {
+        if against[p] as f64 > s.dissent * count[p] as f64 {
+            class[p] = None;
+        }
     }
     class
-        .into_iter()
-        .map(|c| (c < MIXED).then_some(c))
-        .collect()
+}
+
+/// Whether a window's probabilities `row` dissent from class `c`: `c` is not its most
+/// likely class with a probability of at least [`AdaptiveSettings::sure`] and the runner-up
+/// at least [`AdaptiveSettings::margin`] below.
+pub fn dissenting(row: &[f32], c: usize, s: &AdaptiveSettings) -> bool {
+    let (arg, best, second) = top_two(row);
+    !(arg == c && best >= s.sure && best - second.max(0.0) >= s.margin)
+}
+
+/// The index of the largest value of `row`, that value and the second largest.
+fn top_two(row: &[f32]) -> (usize, f32, f32) {
+    let (mut best, mut second) = (f32::MIN, f32::MIN);
+    let mut arg = usize::MAX;
+    for (c, &v) in row.iter().enumerate() {
+        if v > best {
+            second = best;
+            best = v;
+            arg = c;
+        } else if v > second {
+            second = v;
+        }
+    }
+    (arg, best, second)
+}
+
+/// The neighbourhoods of the dissenting windows among `sparse` (ascending, as
+/// [`sparse_windows`] gives them) of each piece that has a class in `sure`: for each sparse
+/// window that dissents from its piece's class ([`dissenting`]), the range of the piece's
+/// windows from just after the sparse window before it to just before the one after it
+/// (or from its piece's first window, to its last), itself included. Ascending by start.
+pub fn dissent_neighbourhoods(
+    wins: &[WindowRef],
+    sparse: &[usize],
+    sure: &[Option<usize>],
+    probs: &[f32],
+    classes: usize,
+    s: &AdaptiveSettings,
+) -> Vec<Range<usize>> {
+    let mut out = Vec::new();
+    for (k, &i) in sparse.iter().enumerate() {
+        let p = wins[i].piece;
+        let Some(Some(c)) = sure.get(p) else {
+            continue;
+        };
+        if !dissenting(&probs[i * classes..(i + 1) * classes], *c, s) {
+            continue;
+        }
+        let lo = match k.checked_sub(1).map(|j| sparse[j]) {
+            Some(prev) if wins[prev].piece == p => prev + 1,
+            _ => (0..i)
+                .rev()
+                .take_while(|&j| wins[j].piece == p)
+                .last()
+                .unwrap_or(i),
+        };
+        let hi = match sparse.get(k + 1) {
+            Some(&next) if wins[next].piece == p => next,
+            _ => {
+                (i..wins.len())
+                    .take_while(|&j| wins[j].piece == p)
+                    .last()
+                    .unwrap_or(i)
+                    + 1
+            }
+        };
+        out.push(lo..hi);
+    }
+    out
+}
+
+/// The windows of the `neighbourhoods` ([`dissent_neighbourhoods`]) not in `done`
+/// (ascending), ascending.
+pub fn windows_in(neighbourhoods: &[Range<usize>], done: &[usize]) -> Vec<usize> {
+    let mut out: Vec<usize> = Vec::new();
+    for r in neighbourhoods {
+        let from = out.last().map_or(r.start, |&last| r.start.max(last + 1));
+        out.extend((from..r.end).filter(|j| done.binary_search(j).is_err()));
+    }
+    out
 }
 
 /// Per piece, whether it is settled: its windows agreed on a class ([`sure_classes`])
@@ -202,6 +292,57 @@ mod tests {
         assert_eq!(sparse_windows(&w, 50, 200).len(), 5 + 3 + 1);
         // Ascending, no repeats.
         assert!(s.windows(2).all(|x| x[0] < x[1]));
+    }
+
+    #[test]
+    fn a_few_dissenting_windows_do_not_unsettle_a_piece_and_their_neighbours_run() {
+        // Two classes; piece 0 with 8 windows, one of which names the other class, piece
+        // 1 with 8 windows, three of which do.
+        let w = wins(&[(0, 8), (1, 8)]);
+        let sure_row = [0.95, 0.05];
+        let other_row = [0.02, 0.98];
+        let mut probs = Vec::new();
+        for k in 0..16 {
+            let dissent = k == 3 || (8..11).contains(&k);
+            probs.extend_from_slice(if dissent { &other_row } else { &sure_row });
+        }
+        let which: Vec<usize> = (0..16).collect();
+        let mut s = AdaptiveSettings::default();
+        // One in eight is within the default 0.15; three in eight is not.
+        assert_eq!(s.dissent, 0.15);
+        assert_eq!(
+            sure_classes(&w, &which, &probs, 2, 2, &s),
+            vec![Some(0), None]
+        );
+        // With no dissent allowed, every window has to be sure on its own.
+        s.dissent = 0.0;
+        assert_eq!(sure_classes(&w, &which, &probs, 2, 2, &s), vec![None, None]);
+        s.dissent = 0.5;
+        assert_eq!(
+            sure_classes(&w, &which, &probs, 2, 2, &s),
+            vec![Some(0), Some(0)]
+        );
+        // A class needs its mean to be sure, too: 0.55 against 0.45 is too close.
+        let even: Vec<f32> = (0..16).flat_map(|_| [0.55, 0.45]).collect();
+        assert_eq!(sure_classes(&w, &which, &even, 2, 2, &s), vec![None, None]);
+
+        // Sparse windows 0, 3, 5, 7 of piece 0 and 8, 15 of piece 1: window 3 dissents,
+        // so windows 1, 2 and 4 (between its sparse neighbours 0 and 5) run; piece 1 has
+        // no class, window 8 dissents from nothing.
+        let s = AdaptiveSettings::default();
+        let sparse = [0, 3, 5, 7, 8, 15];
+        let sure = vec![Some(0), None];
+        let near = dissent_neighbourhoods(&w, &sparse, &sure, &probs, 2, &s);
+        assert_eq!(near, vec![1..5]);
+        assert_eq!(windows_in(&near, &sparse), vec![1, 2, 4]);
+        // A dissenting first or last sparse window reaches to its piece's end.
+        let sure = [Some(1), Some(0)];
+        let near = dissent_neighbourhoods(&w, &[0, 5, 7, 8, 15], &sure, &probs, 2, &s);
+        assert_eq!(near, vec![0..5, 1..7, 6..8, 8..15]);
+        assert_eq!(
+            windows_in(&near, &[0, 5, 7, 8, 15]),
+            vec![1, 2, 3, 4, 6, 9, 10, 11, 12, 13, 14]
+        );
     }
 
     fn assignment(label: Vec<Option<usize>>) -> Assignment {

@@ -158,6 +158,11 @@ pub struct AdaptiveSettings {
     pub sure: f32,
     /// Least gap between that probability and the window's second most likely class.
     pub margin: f32,
+    /// Largest share of a piece's windows that may dissent from its class (not sure of
+    /// it on their own) with the piece still settled on it; the windows around each
+    /// dissenting sparse window run before the piece is judged again. 0: every window
+    /// has to be sure.
+    pub dissent: f64,
 }
 
 /// The two passes over still frames (models whose features have `facing`).
@@ -373,6 +378,7 @@ impl Default for AdaptiveSettings {
             min_duration_s: 1.0,
             sure: 0.6,
             margin: 0.2,
+            dissent: 0.15,
         }
     }
 }
@@ -527,6 +533,7 @@ impl LabelSettings {
         non_negative("adaptive.min_duration_s", a.min_duration_s)?;
         probability("adaptive.sure", a.sure as f64)?;
         probability("adaptive.margin", a.margin as f64)?;
+        probability("adaptive.dissent", a.dissent)?;
         at_least_one("still.first_pass_stride", self.still.first_pass_stride)?;
         let b = &self.blocks;
         need(

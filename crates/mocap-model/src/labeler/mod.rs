@@ -446,14 +446,20 @@ impl Labeler {
             resolved.adaptive_min_duration,
         );
         run.run(&sparse)?;
-        // The pieces whose sparse windows agree wait; the others get their other
-        // windows: now those of moving frames and one in `stride` of still ones (the
-        // evidence a full first pass gives the direction), the other still ones after it.
-        let waiting: Vec<bool> = run
-            .sure_classes(n_pieces)
-            .iter()
-            .map(Option::is_some)
-            .collect();
+        // A piece whose sparse windows agree but for a few gets the windows around those
+        // few, and is judged again, each neighbourhood on its own too.
+        let c = self.model.meta().architecture.classes;
+        let s = &self.settings.adaptive;
+        let mut sure = run.sure_classes(n_pieces);
+        let near = adaptive::dissent_neighbourhoods(&run.refs, &sparse, &sure, &run.probs, c, s);
+        if !near.is_empty() {
+            run.run(&adaptive::windows_in(&near, &run.done))?;
+            sure = run.sure_classes(n_pieces);
+        }
+        // The pieces whose windows agree wait; the others get their other windows: now
+        // those of moving frames and one in `stride` of still ones (the evidence a full
+        // first pass gives the direction), the other still ones after it.
+        let waiting: Vec<bool> = sure.iter().map(Option::is_some).collect();
         let rest = adaptive::unsettled_windows(&run.refs, &run.done, &waiting);
         let (now, later): (Vec<usize>, Vec<usize>) = match &first_pass {
             Some(fp) => rest.into_iter().partition(|i| fp.binary_search(i).is_ok()),
@@ -560,14 +566,8 @@ impl<'l> Passes<'l> {
     /// Per piece, the class its windows run so far agree on ([`adaptive::sure_classes`]).
     fn sure_classes(&self, n_pieces: usize) -> Vec<Option<usize>> {
         let c = self.labeler.model.meta().architecture.classes;
-        adaptive::sure_classes(
-            &self.refs,
-            &self.done,
-            &self.probs,
-            c,
-            n_pieces,
-            &self.labeler.settings.adaptive,
-        )
+        let s = &self.labeler.settings.adaptive;
+        adaptive::sure_classes(&self.refs, &self.done, &self.probs, c, n_pieces, s)
     }
 }
 
