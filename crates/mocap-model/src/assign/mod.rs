@@ -201,16 +201,18 @@ pub fn assign_tracks(
     }
     st.demoted.sort_unstable();
     st.demoted.dedup();
+    let mut means = vec![0f64; width];
     let evidence = (0..n)
         .map(|p| match st.label[p] {
             Some(l) => {
-                let mut rival = 0f64;
-                for c in (0..width).filter(|&c| c != l) {
-                    rival = rival.max(fa.segments.mean_prob(p, c, width));
-                }
+                fa.segments.mean_probs(p, width, &mut means);
+                let rival = (0..width)
+                    .filter(|&c| c != l)
+                    .map(|c| means[c])
+                    .fold(0f64, f64::max);
                 crate::calibration::Evidence {
                     vote: st.conf[p],
-                    mean_prob: fa.segments.mean_prob(p, l, width) as f32,
+                    mean_prob: means[l] as f32,
                     rival_prob: rival as f32,
                     contest: fa.segments.contest(p, l, width) as f32,
                     duration_s: 0.0,

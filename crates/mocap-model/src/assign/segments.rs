@@ -22,6 +22,8 @@ pub struct Segments {
     pub probs: Vec<f32>,
     /// Per piece, the segments it is visible in (ascending).
     pub of_piece: Vec<Vec<usize>>,
+    /// Per piece, its entry in each segment of `of_piece` (the same order).
+    pub entries_of_piece: Vec<Vec<usize>>,
 }
 
 impl Segments {
@@ -39,6 +41,7 @@ impl Segments {
         events.sort_unstable_by_key(|e| (e.0, e.1, e.2));
         let mut seg = Segments {
             of_piece: vec![Vec::new(); pieces.len()],
+            entries_of_piece: vec![Vec::new(); pieces.len()],
             ..Default::default()
         };
         let mut visible = vec![false; pieces.len()];
@@ -67,6 +70,7 @@ impl Segments {
             seg.last.push(end - 1);
             let a = seg.piece.len();
             for (p, _) in visible.iter().enumerate().filter(|(_, v)| **v) {
+                seg.entries_of_piece[p].push(seg.piece.len());
                 seg.piece.push(p);
                 cov.mean_over(p, frame, end, &mut cursor[p], &mut acc);
                 seg.probs.extend(acc.iter().map(|&v| v as f32));
@@ -92,27 +96,43 @@ impl Segments {
         self.last[s] + 1 - self.first[s]
     }
 
-    /// The entry of `piece` in segment `s`, if it is visible there.
-    fn entry(&self, s: usize, piece: usize) -> Option<usize> {
-        let (a, b) = self.range[s];
-        (a..b).find(|&e| self.piece[e] == piece)
+    /// `piece`'s segments and its entry in each.
+    pub fn entries(&self, piece: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.of_piece[piece]
+            .iter()
+            .copied()
+            .zip(self.entries_of_piece[piece].iter().copied())
     }
 
     /// Mean probability of class `class` for `piece` over its segments, weighted by their
     /// frames (0 when the piece has no segment). `width` is the classes per entry.
     pub fn mean_prob(&self, piece: usize, class: usize, width: usize) -> f64 {
         let (mut sum, mut frames) = (0f64, 0usize);
-        for &s in &self.of_piece[piece] {
-            if let Some(e) = self.entry(s, piece) {
-                let n = self.frames(s);
-                sum += self.probs[e * width + class] as f64 * n as f64;
-                frames += n;
-            }
+        for (s, e) in self.entries(piece) {
+            let n = self.frames(s);
+            sum += self.probs[e * width + class] as f64 * n as f64;
+            frames += n;
         }
         if frames > 0 {
             sum / frames as f64
         } else {
             0.0
+        }
+    }
+
+    /// [`Segments::mean_prob`] of every class at once, into `out` (`width` long).
+    pub fn mean_probs(&self, piece: usize, width: usize, out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let mut frames = 0usize;
+        for (s, e) in self.entries(piece) {
+            let n = self.frames(s);
+            for (acc, &v) in out.iter_mut().zip(&self.probs[e * width..(e + 1) * width]) {
+                *acc += v as f64 * n as f64;
+            }
+            frames += n;
+        }
+        if frames > 0 {
+            out.iter_mut().for_each(|v| *v /= frames as f64);
         }
     }
 
@@ -142,14 +162,12 @@ impl Segments {
     /// `map[c]`) in every segment it is visible in.
     pub fn mirror_piece(&mut self, piece: usize, map: &[usize], width: usize) {
         let mut row = vec![0f32; width];
-        for i in 0..self.of_piece[piece].len() {
-            let s = self.of_piece[piece][i];
-            if let Some(e) = self.entry(s, piece) {
-                let probs = &mut self.probs[e * width..(e + 1) * width];
-                row.copy_from_slice(probs);
-                for (c, &m) in map.iter().enumerate().take(width) {
-                    probs[c] = row[m];
-                }
+        for i in 0..self.entries_of_piece[piece].len() {
+            let e = self.entries_of_piece[piece][i];
+            let probs = &mut self.probs[e * width..(e + 1) * width];
+            row.copy_from_slice(probs);
+            for (c, &m) in map.iter().enumerate().take(width) {
+                probs[c] = row[m];
             }
         }
     }

@@ -18,11 +18,7 @@ fn vote(
     let mut tally: Vec<(Option<usize>, f64)> = Vec::new();
     for p in 0..n_pieces {
         tally.clear();
-        for &si in &s.of_piece[p] {
-            let (a, b) = s.range[si];
-            let Some(e) = (a..b).find(|&e| s.piece[e] == p) else {
-                continue;
-            };
+        for (si, e) in s.entries(p) {
             let ch = fa.choices[e];
             let w = ch.confidence as f64 * s.frames(si) as f64;
             match tally.iter_mut().find(|t| t.0 == ch.label) {
