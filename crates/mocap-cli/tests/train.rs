@@ -44,12 +44,20 @@ fn train_fits_the_calibration_of_the_model_it_writes() {
             "step=40",
             "--set",
             "threads=2",
+            "--set",
+            "hidden=32",
         ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o.stderr));
     let meta: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
+    // The network has the units asked for.
+    assert_eq!(
+        meta["architecture"]["hidden"], 32,
+        "{}",
+        meta["architecture"]
+    );
     let cal = &meta["calibration"];
     assert_eq!(cal["method"], "logistic", "{}", text(&o.stderr));
     assert_eq!(cal["weights"].as_array().unwrap().len(), 7);
@@ -158,6 +166,26 @@ fn train_init_fine_tunes_a_built_in_model() {
     assert!(!o.status.success());
     assert!(
         text(&o.stderr).contains("is not the marker set of --init"),
+        "{}",
+        text(&o.stderr)
+    );
+    // Fine-tuning keeps the network: other units are refused.
+    let o = bin()
+        .env("MOCAP_PYTHON", &py)
+        .args([
+            "train",
+            "--init",
+            "ior-lower",
+            "--set",
+            "hidden=64",
+            "--out",
+        ])
+        .arg(dir.path().join("refused"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(
+        text(&o.stderr).contains("fine-tuning keeps the model's network"),
         "{}",
         text(&o.stderr)
     );

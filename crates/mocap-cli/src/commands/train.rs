@@ -142,7 +142,7 @@ The own height and the direction of motion are in the features by default with t
 upright and local variants (--no-own-height, --no-facing leave them out); the relative and \
 absolute variants never have them.\n\n\
 Settings (--set KEY=VALUE, --settings FILE): tasks (the synthetic task mix), frames, rates, \
-step (of the training windows), own_step (of your --trials when fine-tuning), preset (fast, thesis), seed, threads (torch), epoch_windows (training windows per epoch, 0: all), calibration_trials.\n\nLast, the confidence calibration (OUT/data/calibration): calibration_trials held-out synthetic \
+step (of the training windows), own_step (of your --trials when fine-tuning), preset (fast, thesis), hidden (LSTM units per layer, 0: the preset's), seed, threads (torch), epoch_windows (training windows per epoch, 0: all), calibration_trials.\n\nLast, the confidence calibration (OUT/data/calibration): calibration_trials held-out synthetic \
 trials (seeds far from the training ones) are scored clean and with --occlude 5 --ghosts 3 \
 (`eval --pieces`) and `calibrate --into OUT` fits it, so that the model's confidences are \
 probabilities (README, \"Confidence\")."
@@ -254,6 +254,9 @@ struct TrainSettings {
     own_step: usize,
     /// Trainer preset.
     preset: Preset,
+    /// LSTM units per layer (0: the preset's, 128 for `fast`). Fewer label faster: the
+    /// network's cost grows with its square.
+    hidden: usize,
     /// Seed of the synthetic data and of training.
     seed: u64,
     /// Torch threads (0 = all cores).
@@ -276,6 +279,7 @@ impl Default for TrainSettings {
             step: 150,
             own_step: 4,
             preset: Preset::Fast,
+            hidden: 0,
             seed: 1,
             threads: 0,
             epoch_windows: EPOCH_WINDOWS,
@@ -466,6 +470,13 @@ pub fn run(args: Args) -> CmdResult {
             )
             .into());
         }
+        if settings.hidden > 0 && settings.hidden != i.architecture.hidden {
+            return Err(format!(
+                "hidden = {} is not the {} units of --init {}: fine-tuning keeps the model's network",
+                settings.hidden, i.architecture.hidden, i.name
+            )
+            .into());
+        }
     }
     let training = training_dir().ok_or(
         "the training package (training/mocap_train) was not found; run from the repository or set MOCAP_TRAINING_DIR",
@@ -584,6 +595,9 @@ pub fn run(args: Args) -> CmdResult {
     // Your own trials are few: they always train (never only validate).
     if let Some(t) = &args.trials {
         cmd.arg("--keep-in-train").arg(t);
+    }
+    if settings.hidden > 0 && init.is_none() {
+        cmd.args(["--hidden", &settings.hidden.to_string()]);
     }
     if let Some(i) = &init {
         let a = &i.architecture;

@@ -61,11 +61,16 @@ pub fn solve(
             weights.push(if k == r { wu } else { FORBIDDEN });
         }
     }
-    let m = match Matrix::from_vec(rows, cols, weights) {
-        Ok(m) => m,
-        Err(_) => unreachable!("rows * cols weights were pushed"),
+    let assigned = match distinct_row_maxima(&weights, rows, cols) {
+        Some(best) => best,
+        None => {
+            let m = match Matrix::from_vec(rows, cols, weights) {
+                Ok(m) => m,
+                Err(_) => unreachable!("rows * cols weights were pushed"),
+            };
+            kuhn_munkres(&m).1
+        }
     };
-    let (_, assigned) = kuhn_munkres(&m);
     for (r, &col) in assigned.iter().enumerate() {
         let row = &probs[r * classes..(r + 1) * classes];
         out.push(if col < n_labels {
@@ -84,5 +89,72 @@ pub fn solve(
                 confidence: p_unl.max(s.min_prob) as f32,
             }
         });
+    }
+}
+
+/// Each row's column of largest weight, when every row has one largest weight and no two
+/// rows share their column: that assignment is then the only one of the largest total
+/// (every other gives some row less than its largest and none more), so it is what
+/// `kuhn_munkres` returns, found in one pass. `None` otherwise.
+fn distinct_row_maxima(weights: &[i64], rows: usize, cols: usize) -> Option<Vec<usize>> {
+    let mut taken = vec![false; cols];
+    let mut best = Vec::with_capacity(rows);
+    for row in weights.chunks_exact(cols).take(rows) {
+        let (mut arg, mut top, mut tied) = (0, i64::MIN, false);
+        for (c, &w) in row.iter().enumerate() {
+            if w > top {
+                (arg, top, tied) = (c, w, false);
+            } else if w == top {
+                tied = true;
+            }
+        }
+        if tied || top == FORBIDDEN || std::mem::replace(&mut taken[arg], true) {
+            return None;
+        }
+        best.push(arg);
+    }
+    Some(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hungarian(weights: &[i64], rows: usize, cols: usize) -> Vec<usize> {
+        kuhn_munkres(&Matrix::from_vec(rows, cols, weights.to_vec()).unwrap()).1
+    }
+
+    #[test]
+    fn distinct_row_maxima_are_the_hungarian_optimum_and_conflicts_fall_back() {
+        // Rows' maxima in distinct columns: the shortcut gives the assignment.
+        let w = [9, 1, 0, 2, 8, 1, 0, 3, 7];
+        assert_eq!(distinct_row_maxima(&w, 3, 3), Some(vec![0, 1, 2]));
+        assert_eq!(hungarian(&w, 3, 3), vec![0, 1, 2]);
+        // Two rows want column 0: no shortcut (the optimum gives one of them column 1).
+        let w = [9, 1, 0, 8, 7, 0, 0, 3, 7];
+        assert_eq!(distinct_row_maxima(&w, 3, 3), None);
+        assert_eq!(hungarian(&w, 3, 3), vec![0, 1, 2]);
+        // A tie within a row: no shortcut.
+        let w = [5, 5, 0, 0, 1, 6];
+        assert_eq!(distinct_row_maxima(&w, 2, 3), None);
+        // Random matrices: wherever the shortcut answers, it is the Hungarian answer.
+        let mut x: u64 = 12345;
+        let mut answered = 0;
+        for _ in 0..500 {
+            let (rows, cols) = (4, 7);
+            let w: Vec<i64> = (0..rows * cols)
+                .map(|_| {
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((x >> 33) % 100) as i64
+                })
+                .collect();
+            if let Some(best) = distinct_row_maxima(&w, rows, cols) {
+                answered += 1;
+                assert_eq!(best, hungarian(&w, rows, cols));
+            }
+        }
+        assert!(answered > 50, "{answered}");
     }
 }
