@@ -2,29 +2,31 @@
 //! the body model, so that the generator can make training trials of a set it has no
 //! built-in landmarks for.
 //!
-//! The static trial is taken as a subject standing in the anatomical position (legs
-//! straight, arms down). [`fit_static`]:
+//! The static trial is taken as a subject standing straight, the arms anywhere from
+//! alongside the body to held out sideways. [`fit_static`]:
 //!
 //! 1. takes each labelled marker's median position over the trial (in metres);
-//! 2. finds the vertical (the axis along which the markers range most: a standing body is
-//!    taller than wide, pointing up) and the subject's left (from markers named on the left
+//! 2. finds the vertical (the axis along which the markers other than the arms' range
+//!    most: a standing body is taller than wide, pointing up) and the subject's left (from markers named on the left
 //!    and on the right: `L_ASIS`/`R_ASIS`, `LKNE`/`RKNE`, `Left...`/`Right...`), so the
 //!    forward direction;
 //! 3. places the generic body model (neutral pose) in that frame, its size and position
 //!    fitted so that the markers lie on the body's surface: every segment is a capsule
 //!    around its bone, and the sum of the squared distances of the markers to the surface
 //!    of the nearest capsule (of their own side, for a sided label) is made least;
-//! 4. gives each marker the segment of its nearest capsule and its offset in that
+//! 4. poses each arm as the static holds it (alongside the body to a T-pose:
+//!    [`fit_arms`]) and places the body again;
+//! 5. gives each marker the segment of its nearest capsule and its offset in that
 //!    segment's frame, in the generic model's size (the generator scales it per subject).
 //!
 //! A set fitted so places its markers where the lab put them, clusters and wands
 //! included; it knows nothing of how they slide on the skin (the generator's default skin
-//! motion applies) and it cannot fit arms held away from the body.
+//! motion applies), and it poses only the arms: the legs and trunk are taken as straight.
 
 use mocap_io::markerset::{MarkerDef, MarkerSet};
 use mocap_io::{is_generic_label, Trial};
 
-use crate::body::{seg, Body, Frame, Pose, N_SEG, SEGMENTS};
+use crate::body::{q, seg, Body, Frame, Pose, N_SEG, SEGMENTS};
 use crate::math::{self, V3};
 use crate::{Error, Result};
 
@@ -136,15 +138,94 @@ fn metres_per_unit(units: &str) -> f64 {
     }
 }
 
-/// The segment frames of the generic model in the neutral pose (x forward, y up, z
-/// right; pelvis origin at 0).
-fn neutral_frames() -> [Frame; N_SEG] {
+/// The segment frames of the generic model in `pose` (x forward, y up, z right; pelvis
+/// origin at 0).
+fn frames_of(pose: &Pose) -> [Frame; N_SEG] {
     let mut f = [Frame::default(); N_SEG];
-    Body::new([[1.0; 3]; N_SEG]).forward(&Pose::default(), &mut f);
+    Body::new([[1.0; 3]; N_SEG]).forward(pose, &mut f);
     f
 }
 
-/// The capsules of the generic model in the neutral pose `f` ([`neutral_frames`]).
+/// The arm coordinates [`fit_arms`] fits, per side: abduction (as OpenSim's `arm_add`,
+/// negative away from the body), flexion, elbow flexion.
+const ARM_COORDS: [[usize; 3]; 2] = [
+    [q::ARM_ADD_R, q::ARM_FLEX_R, q::ELBOW_R],
+    [q::ARM_ADD_L, q::ARM_FLEX_L, q::ELBOW_L],
+];
+
+/// Whether a marker of hint `h` is an arm marker of one side (right `1`, left `-1`).
+fn is_arm_marker(h: &Hint, side: i8) -> bool {
+    h.side == side && h.region.is_some_and(|r| r.contains(&seg::HUMERUS_R))
+}
+
+/// The pose of both arms that puts each side's arm markers (model frame, generic size;
+/// the subject `s` times the generic size) nearest the surfaces of their arm's capsules:
+/// statics hold the arms anywhere from alongside the body to a T-pose, and an offset
+/// measured on an arm held out in the hanging model's frame is 0.2-0.5 m wrong. A grid
+/// over abduction, then coordinate descent over abduction, flexion and elbow flexion,
+/// degrees. The rest of the body stays in the neutral pose.
+fn fit_arms(model_points: &[V3], hints: &[Hint], s: f64) -> Pose {
+    let mut pose = Pose::default();
+    for (k, side) in [(0usize, 1i8), (1, -1)] {
+        let arm: Vec<(V3, Hint)> = model_points
+            .iter()
+            .zip(hints)
+            .filter(|(_, h)| is_arm_marker(h, side))
+            .map(|(&p, &h)| (p, h))
+            .collect();
+        if arm.len() < 2 {
+            continue;
+        }
+        let coords = ARM_COORDS[k];
+        let cost = |angles: [f64; 3]| -> f64 {
+            let mut p = pose;
+            for (c, a) in coords.iter().zip(angles) {
+                p.0[*c] = a.to_radians();
+            }
+            let caps = capsules(&frames_of(&p));
+            arm.iter()
+                .map(|&(m, h)| nearest(&caps, m, h, s).1.powi(2))
+                .sum()
+        };
+        let mut best = [0.0, 0.0, 0.0];
+        let mut best_cost = cost(best);
+        for add in (-24..=4).map(|i| f64::from(i) * 5.0) {
+            let c = cost([add, 0.0, 0.0]);
+            if c < best_cost {
+                (best, best_cost) = ([add, 0.0, 0.0], c);
+            }
+        }
+        for step in [8.0, 4.0, 2.0, 1.0] {
+            loop {
+                let mut improved = false;
+                for i in 0..3 {
+                    for dir in [-1.0, 1.0] {
+                        let mut a = best;
+                        a[i] += dir * step;
+                        // Elbows flex 0-150 degrees; shoulders within the model's range.
+                        a[2] = a[2].clamp(0.0, 150.0);
+                        a[0] = a[0].clamp(-120.0, 20.0);
+                        a[1] = a[1].clamp(-60.0, 120.0);
+                        let c = cost(a);
+                        if c < best_cost - 1e-12 {
+                            (best, best_cost) = (a, c);
+                            improved = true;
+                        }
+                    }
+                }
+                if !improved {
+                    break;
+                }
+            }
+        }
+        for (c, a) in coords.iter().zip(best) {
+            pose.0[*c] = a.to_radians();
+        }
+    }
+    pose
+}
+
+/// The capsules of the generic model in the segment frames `f` ([`frames_of`]).
 fn capsules(f: &[Frame; N_SEG]) -> Vec<Capsule> {
     let o = |s: usize| f[s].pos;
     let at = |s: usize, p: V3| f[s].apply(p);
@@ -272,9 +353,18 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
             points.len()
         )));
     }
-    // The vertical: the axis along which the markers range most.
+    // The vertical: the axis along which the markers range most, leaving out the arms
+    // (a T-pose is as wide as it is tall) when enough others remain.
+    let arm = |l: &str| region_of_name(l).is_some_and(|r| r.contains(&seg::HUMERUS_R));
+    let body: Vec<V3> = points
+        .iter()
+        .zip(&labels)
+        .filter(|(_, l)| !arm(l))
+        .map(|(p, _)| *p)
+        .collect();
+    let upright = if body.len() >= 4 { &body } else { &points };
     let range = |a: usize| {
-        let (lo, hi) = points
+        let (lo, hi) = upright
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| {
                 (l.min(p[a]), h.max(p[a]))
@@ -321,8 +411,8 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
     // Lab point -> model frame (x forward, y up, z right), before scale and translation.
     let to_model = |p: V3| [math::dot(p, forward), math::dot(p, up), math::dot(p, right)];
     let local: Vec<V3> = points.iter().map(|&p| to_model(p)).collect();
-    let frames = neutral_frames();
-    let caps = capsules(&frames);
+    let mut frames = frames_of(&Pose::default());
+    let mut caps = capsules(&frames);
     // The feet stand on the floor: the lowest marker is 3 cm above the sole, whatever the
     // size. The fit: scale s and horizontal translation, model point = (lab - t) / s.
     let sole =
@@ -330,14 +420,14 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
     let n = local.len() as f64;
     let lowest = local.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
     let placed = |s: f64, t: V3| [t[0], lowest - 0.03 - s * sole, t[2]];
-    let cost = |s: f64, t: V3| -> f64 {
+    let cost = |caps: &[Capsule], s: f64, t: V3| -> f64 {
         let t = placed(s, t);
         local
             .iter()
             .zip(&hints)
             .map(|(&p, &h)| {
                 let m = math::scale(math::sub(p, t), 1.0 / s);
-                let d = nearest(&caps, m, h, s).1;
+                let d = nearest(caps, m, h, s).1;
                 d.clamp(-0.15, 0.15).powi(2)
             })
             .sum()
@@ -349,8 +439,8 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
         local.iter().map(|p| p[2]).sum::<f64>() / n,
     ];
     // The horizontal position at a size: coordinate descent on the cost.
-    let settle = |s: f64, mut t: V3| -> V3 {
-        let mut best = cost(s, t);
+    let settle = |caps: &[Capsule], s: f64, mut t: V3| -> V3 {
+        let mut best = cost(caps, s, t);
         for step in [0.04, 0.02, 0.01, 0.005, 0.002] {
             loop {
                 let mut improved = false;
@@ -358,7 +448,7 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
                     for dir in [-1.0, 1.0] {
                         let mut t2 = t;
                         t2[k] += dir * step;
-                        let c = cost(s, t2);
+                        let c = cost(caps, s, t2);
                         if c < best - 1e-12 {
                             (t, best) = (t2, c);
                             improved = true;
@@ -376,7 +466,7 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
     // distance does not tell the size well; the pelvis does. The generic pelvis markers
     // (ASIS, PSIS, iliac crests) are at the pelvis origin's height, so the markers found
     // on the pelvis at the generic size give the subject's floor-to-pelvis height.
-    t = settle(s, t);
+    t = settle(&caps, s, t);
     let pelvic: Vec<f64> = local
         .iter()
         .zip(&hints)
@@ -389,7 +479,18 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
     if !pelvic.is_empty() {
         let height = pelvic.iter().sum::<f64>() / pelvic.len() as f64 - (lowest - 0.03);
         s = (height / -sole).clamp(0.7, 1.3);
-        t = settle(s, t);
+        t = settle(&caps, s, t);
+    }
+    // The arms as the static holds them, then the position again with them.
+    let at_size: Vec<V3> = local
+        .iter()
+        .map(|&p| math::scale(math::sub(p, placed(s, t)), 1.0 / s))
+        .collect();
+    let arms = fit_arms(&at_size, &hints, s);
+    if arms != Pose::default() {
+        frames = frames_of(&arms);
+        caps = capsules(&frames);
+        t = settle(&caps, s, t);
     }
     // Each marker's segment and offset (generic size).
     let t = placed(s, t);
@@ -507,6 +608,79 @@ mod tests {
             same * 10 >= fitted.set.len() * 9,
             "{same} of {}",
             fitted.set.len()
+        );
+    }
+
+    /// Statics hold the arms anywhere from alongside the body to a T-pose (the generator
+    /// draws 2-82 degrees of abduction in half of them): the elbow, wrist and finger
+    /// markers get the same offsets in their segments whatever the arms' pose.
+    #[test]
+    fn arm_offsets_do_not_depend_on_how_far_the_static_holds_the_arms_out() {
+        let set = MarkerSet::load("plug-in-gait").unwrap();
+        let cfg = SynthConfig {
+            markerset: set,
+            tasks: vec![TaskWeight {
+                task: Task::Static,
+                weight: 1.0,
+            }],
+            frames: 50,
+            frames_max: None,
+            ..SynthConfig::default()
+        }
+        .clean();
+        let labels = ["RELB", "RWRA", "RWRB", "RFIN", "LELB", "LWRA", "LFIN"];
+        let mut offsets: Vec<Vec<V3>> = vec![Vec::new(); labels.len()];
+        let mut abductions = Vec::new();
+        for seed in 20..36 {
+            let trial = crate::generate(&cfg, seed).unwrap().trial;
+            // How far out the right arm is: the angle at the shoulder between the wrist
+            // and the hip (whichever axis the trial has up).
+            let at = |l: &str| {
+                let p = trial.labels.iter().position(|x| x == l).unwrap();
+                let v = trial.point(0, p).unwrap();
+                [v[0] as f64, v[1] as f64, v[2] as f64]
+            };
+            let (sh, wr, hip) = (at("RSHO"), at("RWRA"), at("RASI"));
+            let (a, b) = (math::sub(wr, sh), math::sub(hip, sh));
+            let cos = math::dot(a, b) / (math::norm(a) * math::norm(b));
+            abductions.push(cos.acos().to_degrees());
+            let fitted = fit_static(&trial, "s").unwrap();
+            for (k, l) in labels.iter().enumerate() {
+                let m = fitted.set.markers.iter().find(|m| m.label == *l).unwrap();
+                offsets[k].push(m.offset.unwrap());
+            }
+        }
+        assert!(
+            abductions.iter().any(|&a| a > 50.0) && abductions.iter().any(|&a| a < 20.0),
+            "{abductions:?}"
+        );
+        // Hanging-arm offsets used on arms held out were up to 0.65 m wrong (0.18 m on
+        // average); with the arms posed, at most 0.12 (0.036): the rest is the subjects'
+        // own proportions and forearm rotation, which the fit does not pose.
+        let (mut worst, mut sum, mut n) = (0f64, 0f64, 0usize);
+        for (k, l) in labels.iter().enumerate() {
+            let o = &offsets[k];
+            let med = |a: usize| {
+                let mut v: Vec<f64> = o.iter().map(|p| p[a]).collect();
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            };
+            let m = [med(0), med(1), med(2)];
+            for (p, a) in o.iter().zip(&abductions) {
+                let d = math::norm(math::sub(*p, m));
+                assert!(
+                    d < 0.15,
+                    "{l}: {d:.3} m from the median offset, arm out {a:.0} degrees"
+                );
+                worst = worst.max(d);
+                sum += d;
+                n += 1;
+            }
+        }
+        assert!(
+            sum / (n as f64) < 0.05,
+            "mean {:.3} m (worst {worst:.3})",
+            sum / n as f64
         );
     }
 

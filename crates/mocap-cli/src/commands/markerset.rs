@@ -12,8 +12,8 @@ use super::CmdResult;
 /// for `train --markerset` and `synth --markerset`.
 #[derive(clap::Args)]
 #[command(
-    after_help = "The subject must stand in the anatomical position (legs straight, arms down), \
-and the labels must name markers on both sides (L.../R..., Left.../Right...). The output is an \
+    after_help = "The subject must stand straight, the arms alongside the body or held out to a \
+T-pose (each arm's pose is fitted), and the labels must name markers on both sides (L.../R..., Left.../Right...). The output is an \
 OpenSim MarkerSet (.xml) or the project's JSON (.json), by extension.\n\nExamples:\n  \
 mocap-label markerset static.c3d -o my-set.xml\n  \
 mocap-label markerset static.c3d --like walk01.c3d -o my-dynamic-set.xml\n  \
