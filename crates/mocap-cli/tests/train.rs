@@ -150,43 +150,26 @@ fn train_init_fine_tunes_a_built_in_model() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o.stderr));
-    let o = bin()
-        .env("MOCAP_PYTHON", &py)
-        .args([
-            "train",
-            "--init",
-            "ior-lower",
-            "--markerset",
-            "plug-in-gait",
-            "--out",
-        ])
-        .arg(dir.path().join("refused"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(
-        text(&o.stderr).contains("is not the marker set of --init"),
-        "{}",
-        text(&o.stderr)
+    // A marker set other than the model's, and other units, are refused: fine-tuning
+    // keeps the model's classes and network.
+    let refused = |extra: [&str; 2], says: &str| {
+        let o = bin()
+            .env("MOCAP_PYTHON", &py)
+            .args(["train", "--init", "ior-lower"])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.path().join("refused"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        assert!(text(&o.stderr).contains(says), "{}", text(&o.stderr));
+    };
+    refused(
+        ["--markerset", "plug-in-gait"],
+        "is not the marker set of --init",
     );
-    // Fine-tuning keeps the network: other units are refused.
-    let o = bin()
-        .env("MOCAP_PYTHON", &py)
-        .args([
-            "train",
-            "--init",
-            "ior-lower",
-            "--set",
-            "hidden=64",
-            "--out",
-        ])
-        .arg(dir.path().join("refused"))
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(
-        text(&o.stderr).contains("fine-tuning keeps the model's network"),
-        "{}",
-        text(&o.stderr)
+    refused(
+        ["--set", "hidden=64"],
+        "fine-tuning keeps the model's network",
     );
 }

@@ -534,23 +534,27 @@ mod tests {
     use super::*;
     use crate::config::{SynthConfig, Task, TaskWeight};
 
+    /// Clean static trials of `frames` frames of the built-in Plug-in Gait set.
+    fn clean_pig_statics(frames: usize) -> SynthConfig {
+        SynthConfig {
+            markerset: MarkerSet::load("plug-in-gait").unwrap(),
+            tasks: vec![TaskWeight {
+                task: Task::Static,
+                weight: 1.0,
+            }],
+            frames,
+            frames_max: None,
+            ..SynthConfig::default()
+        }
+        .clean()
+    }
+
     /// A clean synthetic static trial of the built-in Plug-in Gait set (markers placed on
     /// their landmarks): the fit finds the subject's size and puts every marker on the
     /// segment of its landmark; a set fitted from it gives the same fit again.
     #[test]
     fn a_static_trial_gives_each_marker_its_segment() {
-        let set = MarkerSet::load("plug-in-gait").unwrap();
-        let cfg = SynthConfig {
-            markerset: set,
-            tasks: vec![TaskWeight {
-                task: Task::Static,
-                weight: 1.0,
-            }],
-            frames: 100,
-            frames_max: None,
-            ..SynthConfig::default()
-        }
-        .clean();
+        let cfg = clean_pig_statics(100);
         let s = crate::generate(&cfg, 11).unwrap();
         let fitted = fit_static(&s.trial, "pig-static").unwrap();
         let truth_scale = s.truth.subject.height / crate::body::GENERIC_HEIGHT;
@@ -616,18 +620,7 @@ mod tests {
     /// markers get the same offsets in their segments whatever the arms' pose.
     #[test]
     fn arm_offsets_do_not_depend_on_how_far_the_static_holds_the_arms_out() {
-        let set = MarkerSet::load("plug-in-gait").unwrap();
-        let cfg = SynthConfig {
-            markerset: set,
-            tasks: vec![TaskWeight {
-                task: Task::Static,
-                weight: 1.0,
-            }],
-            frames: 50,
-            frames_max: None,
-            ..SynthConfig::default()
-        }
-        .clean();
+        let cfg = clean_pig_statics(50);
         let labels = ["RELB", "RWRA", "RWRB", "RFIN", "LELB", "LWRA", "LFIN"];
         let mut offsets: Vec<Vec<V3>> = vec![Vec::new(); labels.len()];
         let mut abductions = Vec::new();
