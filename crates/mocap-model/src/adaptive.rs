@@ -4,14 +4,17 @@
 //! [`crate::Labeler`] first runs the network on a sparse subset, [`sparse_windows`]: each
 //! piece's first and last window and windows spread at most
 //! [`AdaptiveSettings::spacing_s`] seconds apart between them (a piece shorter than
-//! [`AdaptiveSettings::min_duration_s`] gets all its windows). A piece whose sparse windows
-//! agree ([`sure_classes`]) waits; every other piece gets all its windows, and the
-//! assignment runs on the union. A waiting piece is then **settled**
+//! [`AdaptiveSettings::min_duration_s`] gets all its windows). A piece's windows agree
+//! ([`sure_classes`]) when their mean is sure of one class and at most
+//! [`AdaptiveSettings::dissent`] of them dissent from it ([`dissenting`]); a dissenting
+//! sparse window first gets its neighbours ([`dissent_neighbourhoods`]) and the piece is
+//! judged again. A piece whose windows agree waits; every other piece gets all its
+//! windows, and the assignment runs on the union. A waiting piece is then **settled**
 //! ([`settled_pieces`]) when the label it was given is the class its windows agreed on
-//! (or "unlabelled" when it has none and the model has that class) with a probability of at least [`AdaptiveSettings::sure`], the runner-up
-//! is at least [`AdaptiveSettings::margin`] below, and no later check touched it (it lost
-//! a label to a duplicate, is a ghost, was linked across a gap or changed by the rigid
-//! check); the others get the rest of their windows and the assignment runs again.
+//! (or "unlabelled" when it has none and the model has that class) and no later check
+//! touched it (it lost a label to a duplicate, is a ghost, was linked across a gap or
+//! changed by the rigid check); the others get the rest of their windows and the
+//! assignment runs again.
 //! Settled pieces keep the evidence of their sparse windows: the assignment reads
 //! a frame no window covers from its piece's mean.
 

@@ -153,10 +153,12 @@ pub struct AdaptiveSettings {
     /// one's) get all their windows at once: their windows are few, and a short piece's
     /// label is the one most often contested.
     pub min_duration_s: f64,
-    /// Least probability of a piece's label in each of its sparse windows for the piece
-    /// to be settled.
+    /// Least mean probability of a piece's class over its windows run for the piece to be
+    /// settled on it, and least probability of the class in a window for the window not
+    /// to dissent.
     pub sure: f32,
-    /// Least gap between that probability and the window's second most likely class.
+    /// Least gap between that probability and the second most likely class's (of the
+    /// means, and of a window's).
     pub margin: f32,
     /// Largest share of a piece's windows that may dissent from its class (not sure of
     /// it on their own) with the piece still settled on it; the windows around each

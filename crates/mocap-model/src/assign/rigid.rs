@@ -116,7 +116,8 @@ fn sampled(first: usize, last: usize, n: usize) -> impl Iterator<Item = usize> {
     (first..=last).step_by(stride)
 }
 
-/// How well a static trial's distances agree with the trial's own (see [`partners`]).
+/// How well a static trial's distances agree with the trial's own, as the rigid check
+/// counts them when it has a static (see the module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct StaticAgreement {
     /// Pairs rigid in the trial (as its labels stand) that the static measured.
