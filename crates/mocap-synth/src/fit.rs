@@ -7,15 +7,15 @@
 //!
 //! 1. takes each labelled marker's median position over the trial (in metres);
 //! 2. finds the vertical (the axis along which the markers other than the arms' range
-//!    most: a standing body is taller than wide, pointing up) and the subject's left (from markers named on the left
-//!    and on the right: `L_ASIS`/`R_ASIS`, `LKNE`/`RKNE`, `Left...`/`Right...`), so the
-//!    forward direction;
+//!    most: a standing body is taller than wide, pointing up) and the subject's left
+//!    (from markers named on the left and on the right: `L_ASIS`/`R_ASIS`,
+//!    `LKNE`/`RKNE`, `Left...`/`Right...`), so the forward direction;
 //! 3. places the generic body model (neutral pose) in that frame, its size and position
 //!    fitted so that the markers lie on the body's surface: every segment is a capsule
 //!    around its bone, and the sum of the squared distances of the markers to the surface
 //!    of the nearest capsule (of their own side, for a sided label) is made least;
 //! 4. poses each arm as the static holds it (alongside the body to a T-pose:
-//!    [`fit_arms`]) and places the body again;
+//!    each arm's abduction, flexion and elbow flexion) and places the body again;
 //! 5. gives each marker the segment of its nearest capsule and its offset in that
 //!    segment's frame, in the generic model's size (the generator scales it per subject).
 //!
@@ -153,9 +153,9 @@ const ARM_COORDS: [[usize; 3]; 2] = [
     [q::ARM_ADD_L, q::ARM_FLEX_L, q::ELBOW_L],
 ];
 
-/// Whether a marker of hint `h` is an arm marker of one side (right `1`, left `-1`).
-fn is_arm_marker(h: &Hint, side: i8) -> bool {
-    h.side == side && h.region.is_some_and(|r| r.contains(&seg::HUMERUS_R))
+/// Whether a name's region ([`region_of_name`]) is an arm's.
+fn is_arm_region(region: Option<&[usize]>) -> bool {
+    region.is_some_and(|r| r.contains(&seg::HUMERUS_R))
 }
 
 /// The pose of both arms that puts each side's arm markers (model frame, generic size;
@@ -170,7 +170,7 @@ fn fit_arms(model_points: &[V3], hints: &[Hint], s: f64) -> Pose {
         let arm: Vec<(V3, Hint)> = model_points
             .iter()
             .zip(hints)
-            .filter(|(_, h)| is_arm_marker(h, side))
+            .filter(|(_, h)| h.side == side && is_arm_region(h.region))
             .map(|(&p, &h)| (p, h))
             .collect();
         if arm.len() < 2 {
@@ -195,34 +195,51 @@ fn fit_arms(model_points: &[V3], hints: &[Hint], s: f64) -> Pose {
                 (best, best_cost) = ([add, 0.0, 0.0], c);
             }
         }
-        for step in [8.0, 4.0, 2.0, 1.0] {
-            loop {
-                let mut improved = false;
-                for i in 0..3 {
-                    for dir in [-1.0, 1.0] {
-                        let mut a = best;
-                        a[i] += dir * step;
-                        // Elbows flex 0-150 degrees; shoulders within the model's range.
-                        a[2] = a[2].clamp(0.0, 150.0);
-                        a[0] = a[0].clamp(-120.0, 20.0);
-                        a[1] = a[1].clamp(-60.0, 120.0);
-                        let c = cost(a);
-                        if c < best_cost - 1e-12 {
-                            (best, best_cost) = (a, c);
-                            improved = true;
-                        }
-                    }
-                }
-                if !improved {
-                    break;
-                }
-            }
-        }
+        // Elbows flex 0-150 degrees; shoulders within the model's range.
+        let bounds = |a: &mut [f64; 3]| {
+            a[0] = a[0].clamp(-120.0, 20.0);
+            a[1] = a[1].clamp(-60.0, 120.0);
+            a[2] = a[2].clamp(0.0, 150.0);
+        };
+        let best = descend(best, &[0, 1, 2], &[8.0, 4.0, 2.0, 1.0], bounds, cost);
         for (c, a) in coords.iter().zip(best) {
             pose.0[*c] = a.to_radians();
         }
     }
     pose
+}
+
+/// Coordinate descent from `x`: for each step of `steps` in turn, moves one coordinate of
+/// `axes` by plus or minus the step (kept within `bounds`) while that lowers `cost`.
+fn descend<const N: usize>(
+    mut x: [f64; N],
+    axes: &[usize],
+    steps: &[f64],
+    bounds: impl Fn(&mut [f64; N]),
+    cost: impl Fn([f64; N]) -> f64,
+) -> [f64; N] {
+    let mut best = cost(x);
+    for &step in steps {
+        loop {
+            let mut improved = false;
+            for &k in axes {
+                for dir in [-1.0, 1.0] {
+                    let mut y = x;
+                    y[k] += dir * step;
+                    bounds(&mut y);
+                    let c = cost(y);
+                    if c < best - 1e-12 {
+                        (x, best) = (y, c);
+                        improved = true;
+                    }
+                }
+            }
+            if !improved {
+                break;
+            }
+        }
+    }
+    x
 }
 
 /// The capsules of the generic model in the segment frames `f` ([`frames_of`]).
@@ -355,11 +372,10 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
     }
     // The vertical: the axis along which the markers range most, leaving out the arms
     // (a T-pose is as wide as it is tall) when enough others remain.
-    let arm = |l: &str| region_of_name(l).is_some_and(|r| r.contains(&seg::HUMERUS_R));
     let body: Vec<V3> = points
         .iter()
         .zip(&labels)
-        .filter(|(_, l)| !arm(l))
+        .filter(|(_, l)| !is_arm_region(region_of_name(l)))
         .map(|(p, _)| *p)
         .collect();
     let upright = if body.len() >= 4 { &body } else { &points };
@@ -439,28 +455,9 @@ pub fn fit_static(trial: &Trial, name: &str) -> Result<FittedSet> {
         local.iter().map(|p| p[2]).sum::<f64>() / n,
     ];
     // The horizontal position at a size: coordinate descent on the cost.
-    let settle = |caps: &[Capsule], s: f64, mut t: V3| -> V3 {
-        let mut best = cost(caps, s, t);
-        for step in [0.04, 0.02, 0.01, 0.005, 0.002] {
-            loop {
-                let mut improved = false;
-                for k in [0, 2] {
-                    for dir in [-1.0, 1.0] {
-                        let mut t2 = t;
-                        t2[k] += dir * step;
-                        let c = cost(caps, s, t2);
-                        if c < best - 1e-12 {
-                            (t, best) = (t2, c);
-                            improved = true;
-                        }
-                    }
-                }
-                if !improved {
-                    break;
-                }
-            }
-        }
-        t
+    let settle = |caps: &[Capsule], s: f64, t: V3| -> V3 {
+        let steps = [0.04, 0.02, 0.01, 0.005, 0.002];
+        descend(t, &[0, 2], &steps, |_| {}, |t2| cost(caps, s, t2))
     };
     // The size: markers on clusters and wands stand far from the bones, so the surface
     // distance does not tell the size well; the pelvis does. The generic pelvis markers

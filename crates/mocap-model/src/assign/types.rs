@@ -129,8 +129,8 @@ pub struct Assignment {
     pub demoted: Vec<usize>,
     /// Re-solve rounds run.
     pub rounds: usize,
-    /// Pieces labelled by continuity (step 7, [`crate::assign::links`]), in the order they were linked
-    /// (both runs of the step).
+    /// Pieces labelled by continuity (step 7, [`crate::assign::links`]), in the order they
+    /// were linked (both runs of the step).
     pub linked: Vec<usize>,
     /// What the rigid check (step 8, [`rigid`]) changed.
     pub rigid: rigid::RigidChanges,

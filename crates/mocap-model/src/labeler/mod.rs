@@ -447,7 +447,7 @@ impl Labeler {
         );
         run.run(&sparse)?;
         // A piece whose sparse windows agree but for a few gets the windows around those
-        // few, and is judged again, each neighbourhood on its own too.
+        // few, and is judged again on all it has.
         let c = self.model.meta().architecture.classes;
         let s = &self.settings.adaptive;
         let mut sure = run.sure_classes(n_pieces);
