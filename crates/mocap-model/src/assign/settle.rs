@@ -106,6 +106,7 @@ pub(super) struct State {
     /// Rounds of re-solving run.
     pub(super) rounds: usize,
     buf: Vec<Choice>,
+    scratch: solve::Scratch,
 }
 
 impl State {
@@ -118,6 +119,7 @@ impl State {
             demoted: Vec::new(),
             rounds: 0,
             buf: Vec::new(),
+            scratch: solve::Scratch::default(),
         }
     }
 
@@ -141,6 +143,7 @@ impl State {
             classes.unlabelled_class,
             |r, l| banned[pieces[r]].contains(&l),
             s,
+            &mut self.scratch,
             &mut self.buf,
         );
         fa.choices[a..b].copy_from_slice(&self.buf);
