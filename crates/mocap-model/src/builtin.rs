@@ -41,19 +41,31 @@ pub fn names() -> Vec<&'static str> {
     REGISTRY.iter().map(|e| e.0).collect()
 }
 
+/// The description (`model.json`) of a built-in model, without decoding its weights.
+///
+/// # Errors
+/// [`ModelError::UnknownBuiltin`] for an unknown name; a metadata error if its
+/// `model.json` does not parse.
+pub fn meta(name: &str) -> Result<crate::meta::ModelMeta> {
+    crate::meta::ModelMeta::from_json(entry(name)?.1)
+}
+
+fn entry(name: &str) -> Result<&'static Entry> {
+    REGISTRY
+        .iter()
+        .find(|e| e.0 == name)
+        .ok_or_else(|| ModelError::UnknownBuiltin {
+            name: name.to_string(),
+            available: names().into_iter().map(String::from).collect(),
+        })
+}
+
 /// Loads a built-in model by name.
 ///
 /// # Errors
 /// [`ModelError::UnknownBuiltin`] (listing the available names) for an unknown name.
 pub fn load(name: &str) -> Result<Model> {
-    let (_, json, st) =
-        REGISTRY
-            .iter()
-            .find(|e| e.0 == name)
-            .ok_or_else(|| ModelError::UnknownBuiltin {
-                name: name.to_string(),
-                available: names().into_iter().map(String::from).collect(),
-            })?;
+    let (_, json, st) = entry(name)?;
     Model::from_bytes(json, st)
 }
 

@@ -6,7 +6,6 @@ use mocap_io::Trial;
 use crate::builtin;
 use crate::error::{ModelError, Result};
 use crate::labeler::{Labeler, Labelled};
-use crate::model::Model;
 use crate::settings::LabelSettings;
 
 /// The built-in model chosen for a trial, and why.
@@ -29,16 +28,16 @@ pub struct Choice {
 /// counts alone cannot tell Plug-in Gait's 39 from the CMU set's 41). `markerset`, when
 /// given, restricts the choice to models of that set.
 pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> {
-    let mut candidates: Vec<(String, MarkerSet, Model)> = Vec::new();
+    // The sets come from each model's description; weights are decoded only for a fit.
+    let mut candidates: Vec<(String, MarkerSet)> = Vec::new();
     for name in builtin::names() {
-        let model = builtin::load(name)?;
-        let set = model.meta().markerset.clone();
+        let set = builtin::meta(name)?.markerset;
         if let Some(want) = markerset {
             if !set.name.eq_ignore_ascii_case(want) && !name.eq_ignore_ascii_case(want) {
                 continue;
             }
         }
-        candidates.push((name.to_string(), set, model));
+        candidates.push((name.to_string(), set));
     }
     if candidates.is_empty() {
         return Err(ModelError::UnknownBuiltin {
@@ -48,7 +47,7 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     }
     // By labels.
     let mut best: Option<(f64, usize)> = None;
-    for (i, (_, set, _)) in candidates.iter().enumerate() {
+    for (i, (_, set)) in candidates.iter().enumerate() {
         let m = set.match_labels(&trial.labels);
         let frac = m.covered() as f64 / set.len().max(1) as f64;
         if frac >= 0.5 && best.is_none_or(|(s, _)| m.score() > s) {
@@ -56,7 +55,7 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
         }
     }
     if let Some((score, i)) = best {
-        let (name, set, _) = &candidates[i];
+        let (name, set) = &candidates[i];
         return Ok(Choice {
             name: name.clone(),
             reason: format!("its labels match the {} set (score {score:.2})", set.name),
@@ -64,7 +63,7 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     }
     // By fit.
     if candidates.len() == 1 {
-        let (name, set, _) = &candidates[0];
+        let (name, set) = &candidates[0];
         return Ok(Choice {
             name: name.clone(),
             reason: format!("the only built-in model of the {} set", set.name),
@@ -72,13 +71,14 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
     }
     let sample = fit_sample(trial);
     let mut scored: Vec<(f64, usize)> = Vec::with_capacity(candidates.len());
-    for (i, (_, _, model)) in candidates.iter().enumerate() {
+    for (i, (name, _)) in candidates.iter().enumerate() {
+        let model = builtin::load(name)?;
         let mut settings = LabelSettings::default();
         settings.still.refine = false;
         // The fit weighs labels by the network's own vote shares, which it was measured
         // with: each model's calibration maps them to probabilities in its own way.
         settings.calibrated = false;
-        let labeler = Labeler::new(model.clone(), settings)?;
+        let labeler = Labeler::new(model, settings)?;
         let labelled = labeler.label(&sample)?;
         scored.push((fit_score(&labelled, &sample), i));
     }
@@ -88,7 +88,7 @@ pub fn choose_builtin(trial: &Trial, markerset: Option<&str>) -> Result<Choice> 
         .iter()
         .map(|(s, j)| format!("{} {s:.2}", candidates[*j].0))
         .collect();
-    let (name, set, _) = &candidates[i];
+    let (name, set) = &candidates[i];
     let mut reason = format!(
         "no labels name a set; of the built-in models it explains a {:.1} s sample best with its {} markers (fit {best:.2}",
         sample.frames() as f64 / sample.rate.max(1e-9),
