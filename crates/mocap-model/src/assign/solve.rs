@@ -128,9 +128,11 @@ pub fn solve(
     sc.start.push(sc.cands.len());
     sc.root.clear();
     for r in 0..rows {
-        let root = match sc.cands.get(sc.start[r]) {
-            Some(&(l, _)) if sc.start[r] < sc.start[r + 1] => find(&mut sc.parent, l),
-            _ => usize::MAX,
+        let (first, end) = (sc.start[r], sc.start[r + 1]);
+        let root = if first < end {
+            find(&mut sc.parent, sc.cands[first].0)
+        } else {
+            usize::MAX
         };
         sc.root.push(root);
     }
@@ -140,58 +142,9 @@ pub fn solve(
     sc.solved.resize(n_labels, false);
     for r in 0..rows {
         let root = sc.root[r];
-        if root == usize::MAX || std::mem::replace(&mut sc.solved[root], true) {
-            // No candidate (unlabelled), or the component was solved at its first row.
-            continue;
-        }
-        sc.rows.clear();
-        sc.rows.extend((r..rows).filter(|&q| sc.root[q] == root));
-        if sc.rows.len() == 1 {
-            // One row: its best label if that beats staying unlabelled.
-            let (mut best, mut top) = (n_labels, sc.unlabelled[r]);
-            for &(l, wl) in &sc.cands[sc.start[r]..sc.start[r + 1]] {
-                if wl > top || (wl == top && best == n_labels) {
-                    (best, top) = (l, wl);
-                }
-            }
-            sc.col[r] = best;
-            continue;
-        }
-        sc.labels.clear();
-        for &q in &sc.rows {
-            sc.labels
-                .extend(sc.cands[sc.start[q]..sc.start[q + 1]].iter().map(|c| c.0));
-        }
-        sc.labels.sort_unstable();
-        sc.labels.dedup();
-        let (n, k) = (sc.rows.len(), sc.labels.len());
-        let cols = k + n;
-        sc.weights.clear();
-        sc.weights.resize(n * cols, FORBIDDEN);
-        for (i, &q) in sc.rows.iter().enumerate() {
-            for &(l, wl) in &sc.cands[sc.start[q]..sc.start[q + 1]] {
-                if let Ok(j) = sc.labels.binary_search(&l) {
-                    sc.weights[i * cols + j] = wl;
-                }
-            }
-            sc.weights[i * cols + k + i] = sc.unlabelled[q];
-        }
-        let assigned = match distinct_row_maxima(&sc.weights, n, cols) {
-            Some(best) => best,
-            None => {
-                let m = match Matrix::from_vec(n, cols, sc.weights.clone()) {
-                    Ok(m) => m,
-                    Err(_) => unreachable!("rows * cols weights were written"),
-                };
-                kuhn_munkres(&m).1
-            }
-        };
-        for (i, &q) in sc.rows.iter().enumerate() {
-            sc.col[q] = if assigned[i] < k {
-                sc.labels[assigned[i]]
-            } else {
-                n_labels
-            };
+        // No candidate (unlabelled), or the group was solved at its first row.
+        if root != usize::MAX && !std::mem::replace(&mut sc.solved[root], true) {
+            sc.solve_group(r, n_labels);
         }
     }
     for (r, &c) in sc.col.iter().enumerate() {
@@ -207,6 +160,64 @@ pub fn solve(
                 confidence: p_unlabelled(row) as f32,
             }
         });
+    }
+}
+
+impl Scratch {
+    /// Solves the group of rows linked to row `first` (its first row) through shared
+    /// candidate labels, writing each row's column into `col`.
+    fn solve_group(&mut self, first: usize, n_labels: usize) {
+        let root = self.root[first];
+        self.rows.clear();
+        self.rows
+            .extend((first..self.root.len()).filter(|&q| self.root[q] == root));
+        let cands = |q: usize| &self.cands[self.start[q]..self.start[q + 1]];
+        if let [r] = self.rows[..] {
+            // One row: its best label if that beats staying unlabelled.
+            let (mut best, mut top) = (n_labels, self.unlabelled[r]);
+            for &(l, wl) in cands(r) {
+                if wl > top || (wl == top && best == n_labels) {
+                    (best, top) = (l, wl);
+                }
+            }
+            self.col[r] = best;
+            return;
+        }
+        self.labels.clear();
+        for &q in &self.rows {
+            self.labels.extend(cands(q).iter().map(|c| c.0));
+        }
+        self.labels.sort_unstable();
+        self.labels.dedup();
+        let (n, k) = (self.rows.len(), self.labels.len());
+        let cols = k + n;
+        self.weights.clear();
+        self.weights.resize(n * cols, FORBIDDEN);
+        for (i, &q) in self.rows.iter().enumerate() {
+            for &(l, wl) in cands(q) {
+                if let Ok(j) = self.labels.binary_search(&l) {
+                    self.weights[i * cols + j] = wl;
+                }
+            }
+            self.weights[i * cols + k + i] = self.unlabelled[q];
+        }
+        let assigned = match distinct_row_maxima(&self.weights, n, cols) {
+            Some(best) => best,
+            None => {
+                let m = match Matrix::from_vec(n, cols, self.weights.clone()) {
+                    Ok(m) => m,
+                    Err(_) => unreachable!("rows * cols weights were written"),
+                };
+                kuhn_munkres(&m).1
+            }
+        };
+        for (i, &q) in self.rows.iter().enumerate() {
+            self.col[q] = if assigned[i] < k {
+                self.labels[assigned[i]]
+            } else {
+                n_labels
+            };
+        }
     }
 }
 
