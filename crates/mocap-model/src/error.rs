@@ -57,6 +57,13 @@ pub enum ModelError {
     Features(mocap_features::Error),
     /// A trial could not be read (the message names the file).
     Trial(mocap_io::Error),
+    /// Labels asked for (`label --markers`) that the model does not have.
+    UnknownLabels {
+        /// The labels asked for that are not the model's.
+        unknown: Vec<String>,
+        /// The model's labels.
+        available: Vec<String>,
+    },
 }
 
 impl std::fmt::Display for ModelError {
@@ -98,6 +105,12 @@ impl std::fmt::Display for ModelError {
             ModelError::Settings(e) => write!(f, "{e}"),
             ModelError::Features(e) => write!(f, "features: {e}"),
             ModelError::Trial(e) => write!(f, "{e}"),
+            ModelError::UnknownLabels { unknown, available } => write!(
+                f,
+                "the model has no label {} (its labels: {})",
+                unknown.join(", "),
+                available.join(" ")
+            ),
         }
     }
 }

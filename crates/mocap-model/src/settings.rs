@@ -59,6 +59,31 @@ pub struct LabelSettings {
     pub extras: ExtrasSettings,
     /// Long trials labelled block by block (memory bounded by a block).
     pub blocks: BlockSettings,
+    /// The body regions a trial wears (docs/ALGORITHM.md, stage 17).
+    pub regions: RegionSettings,
+}
+
+/// Labels of body regions the trial does not wear are taken away: after the assignment, a
+/// region (head, trunk, an arm, the pelvis, a leg; at least two labels of the model) whose
+/// labels were given to fewer than `min_share` of them is absent, and the assignment runs
+/// again without its labels (a lower-body protocol is never given head or arm labels).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RegionSettings {
+    /// On by default.
+    pub enabled: bool,
+    /// Least share of a region's labels the first assignment gives for the region to be
+    /// worn (default 0.5).
+    pub min_share: f64,
+}
+
+impl Default for RegionSettings {
+    fn default() -> Self {
+        RegionSettings {
+            enabled: true,
+            min_share: 0.5,
+        }
+    }
 }
 
 /// A trial longer than a block and its two margins is labelled in blocks of frames, each
@@ -328,6 +353,7 @@ impl Default for LabelSettings {
             rigid: RigidSettings::default(),
             extras: ExtrasSettings::default(),
             blocks: BlockSettings::default(),
+            regions: RegionSettings::default(),
         }
     }
 }
@@ -537,6 +563,7 @@ impl LabelSettings {
         probability("adaptive.margin", a.margin as f64)?;
         probability("adaptive.dissent", a.dissent)?;
         at_least_one("still.first_pass_stride", self.still.first_pass_stride)?;
+        probability("regions.min_share", self.regions.min_share)?;
         let b = &self.blocks;
         need(
             b.frames == 0 || b.frames >= 100,

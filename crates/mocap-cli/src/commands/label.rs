@@ -63,6 +63,12 @@ pub struct LabelOptions {
     /// subject per capture.
     #[arg(long = "static", value_name = "STATIC")]
     pub static_trial: Option<PathBuf>,
+    /// The markers the trial wears, of the model's set, comma-separated
+    /// (`--markers LASI,RASI,LPSI,RPSI,...`): no other label is given (a lower-body
+    /// protocol, a subset of the set). Without it, the head and arm labels of a trial that
+    /// does not wear them are found and left out (`regions.*` settings).
+    #[arg(long, value_delimiter = ',', value_name = "LABELS")]
+    pub markers: Vec<String>,
     #[command(flatten)]
     pub tuning: SettingsArgs,
 }
@@ -107,6 +113,13 @@ impl LabelOptions {
 }
 
 impl LabelOptions {
+    /// `labeler` giving only the labels of `--markers` ([`Labeler::with_labels`]) and with
+    /// the distances of `--static` ([`LabelOptions::with_static`]).
+    pub fn configure(&self, labeler: Labeler) -> Result<Labeler, Box<dyn std::error::Error>> {
+        let labeler = labeler.with_labels(&self.markers)?;
+        self.with_static(labeler)
+    }
+
     /// `labeler` with the distances of `--static` ([`Labeler::with_static`]), when given:
     /// from the static's own labels, or, when fewer than three of them name the model's
     /// markers, from the labels `labeler` gives it.
@@ -188,8 +201,16 @@ pub struct Summary {
     pub output: String,
     /// Labels found, in marker-set order.
     pub labels: Vec<String>,
-    /// Marker-set labels not found.
+    /// Marker-set labels not found (of those the trial may take).
     pub missing: Vec<String>,
+    /// Marker-set labels the trial was not given: left out by `--markers`, or of a body
+    /// region it does not wear.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub not_worn: Vec<String>,
+    /// The body regions found absent (`head`, `left arm`, `right arm`), whose labels are
+    /// in `not_worn`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub absent_regions: Vec<String>,
     /// Unlabelled pieces.
     pub unlabelled: usize,
     /// Pieces labelled by continuity across a gap (`links.max_gap_s`), not by the network.
@@ -281,7 +302,7 @@ fn labeler_for<'c>(
     if !cache.iter().any(|(k, _)| *k == choice.key) {
         let model = choice.load()?;
         let settings = opts.settings_for(&model)?;
-        let labeler = opts.with_static(Labeler::new(model, settings)?)?;
+        let labeler = opts.configure(Labeler::new(model, settings)?)?;
         cache.push((choice.key.clone(), labeler));
     }
     let labeler = &cache
@@ -374,14 +395,14 @@ fn frames(p: &mocap_model::PieceLabel) -> f64 {
     (p.last + 1).saturating_sub(p.first) as f64
 }
 
-/// The labels `l` found and those it did not, in marker-set order, and its mean
-/// confidence over labelled frames.
+/// The labels `l` found and those it did not (of those it could take), in marker-set
+/// order, and its mean confidence over labelled frames.
 fn found_missing(l: &Labelled) -> (Vec<String>, Vec<String>, f64, f64) {
     let (mut found, mut missing) = (Vec::new(), Vec::new());
     for (i, s) in l.labels.iter().enumerate() {
         if l.pieces.iter().any(|p| p.label == Some(i)) {
             found.push(s.clone());
-        } else {
+        } else if l.excluded.binary_search(&i).is_err() {
             missing.push(s.clone());
         }
     }
@@ -404,6 +425,7 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         }
     };
     let (mut labels, mut missing, mut subjects) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut not_worn, mut absent_regions) = (Vec::new(), Vec::<String>::new());
     let (mut wsum, mut csum) = (0.0, 0.0);
     let (mut unlabelled, mut linked, mut rigid, mut pieces) = (0, 0, 0, 0);
     let (mut windows, mut all_windows, mut refined_windows, mut blocks) = (0, 0, 0, 0);
@@ -420,6 +442,14 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         }
         labels.extend(prefixed(name, found));
         missing.extend(prefixed(name, miss));
+        let excluded = l.excluded.iter().map(|&c| l.labels[c].clone()).collect();
+        not_worn.extend(prefixed(name, excluded));
+        let regions = l.absent_regions.to_vec();
+        for r in prefixed(name, regions) {
+            if !absent_regions.contains(&r) {
+                absent_regions.push(r);
+            }
+        }
         wsum += w;
         csum += c;
         unlabelled += l.pieces.iter().filter(|p| p.label.is_none()).count();
@@ -442,6 +472,8 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         output: String::new(),
         labels,
         missing,
+        not_worn,
+        absent_regions,
         unlabelled,
         linked,
         rigid,
@@ -521,6 +553,18 @@ pub fn print_summary(s: &Summary) {
             format!(" ({})", s.missing.join(" "))
         }
     );
+    if !s.not_worn.is_empty() {
+        outln!(
+            "  not worn    {} label(s) not given{}: {}",
+            s.not_worn.len(),
+            if s.absent_regions.is_empty() {
+                " (--markers)".to_string()
+            } else {
+                format!(" (absent: {})", s.absent_regions.join(", "))
+            },
+            s.not_worn.join(" ")
+        );
+    }
     outln!(
         "  pieces      {} ({} unlabelled, {} linked across gaps, {} changed by the rigid check), {} of {} windows{}{}",
         s.pieces,

@@ -137,6 +137,7 @@ pub(super) fn label_in_blocks(
     };
     let mut merged = Assignment::default();
     let (mut windows, mut all_windows, mut refined) = (0, 0, 0);
+    let mut absent_regions: Vec<String> = Vec::new();
     let mut ghosts = Vec::new();
     for b in plan {
         let sub = markers.select_frames(b.start, b.end);
@@ -180,6 +181,11 @@ pub(super) fn label_in_blocks(
         windows += run.windows;
         all_windows += run.all_windows;
         refined += run.refined_windows;
+        for r in &run.absent_regions {
+            if !absent_regions.contains(r) {
+                absent_regions.push(r.clone());
+            }
+        }
         add_timings(&mut timings, &run.timings);
     }
     let t1 = std::time::Instant::now();
@@ -219,6 +225,7 @@ pub(super) fn label_in_blocks(
         refined_windows: refined,
         timings,
         blocks: plan.len(),
+        absent_regions,
     })
 }
 

@@ -65,6 +65,13 @@ pub struct Labelled {
     pub timings: Timings,
     /// Blocks the trial was labelled in ([`crate::settings::BlockSettings`]; 1 = at once).
     pub blocks: usize,
+    /// The body regions the trial was found not to wear, whose labels were not given
+    /// (`head`, `trunk`, `left arm`, ...; [`crate::settings::RegionSettings`]). In a trial
+    /// labelled in blocks, those of any block.
+    pub absent_regions: Vec<String>,
+    /// The labels (classes, ascending) the trial was not given the chance to take: those
+    /// [`crate::Labeler::with_labels`] leaves out and those of [`Labelled::absent_regions`].
+    pub excluded: Vec<usize>,
     pub(crate) ghost_policy: GhostPolicy,
     /// The input's markers, where piece `i` is read in column `column[i]`; the input's
     /// model outputs (angles, forces, segment frames stored as points: not labelled,

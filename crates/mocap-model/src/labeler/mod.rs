@@ -22,6 +22,7 @@ mod confidence;
 mod extras;
 mod labelled;
 mod network;
+mod regions;
 mod schedule;
 mod subjects;
 
@@ -39,6 +40,11 @@ pub struct Labeler {
     /// The subject's static distances, millimetres, and the static's name
     /// ([`Labeler::with_static`]).
     template: Option<(Template, String)>,
+    /// Per marker class, whether a trial may take it ([`Labeler::with_labels`]; `None`:
+    /// every label).
+    only: Option<Vec<bool>>,
+    /// The model's labels by body region ([`regions`]).
+    regions: Vec<regions::BodyRegion>,
 }
 
 impl Labeler {
@@ -75,13 +81,51 @@ impl Labeler {
         } else {
             None
         };
+        let regions = regions::body_regions(&meta.classes[..meta.n_markers()]);
         Ok(Labeler {
             model,
             settings,
             cfg,
             pool,
             template: None,
+            only: None,
+            regions,
         })
+    }
+
+    /// This labeler giving only the labels `labels` (`label --markers`: the markers the
+    /// trial wears, of the model's set; matched like trial labels, case and `Subject:`
+    /// prefix ignored): the others are never given. An empty list allows every label.
+    /// Fails, naming them, when some are not labels of the model.
+    pub fn with_labels<S: AsRef<str>>(mut self, labels: &[S]) -> Result<Labeler> {
+        if labels.is_empty() {
+            self.only = None;
+            return Ok(self);
+        }
+        let meta = self.model.meta();
+        let set = &meta.markerset;
+        let mut allowed = vec![false; meta.n_markers()];
+        let mut unknown = Vec::new();
+        for l in labels {
+            let l = l.as_ref().trim();
+            match set.markers.iter().position(|m| m.matches(l)) {
+                Some(c) => allowed[c] = true,
+                None => unknown.push(l.to_string()),
+            }
+        }
+        if !unknown.is_empty() {
+            return Err(ModelError::UnknownLabels {
+                unknown,
+                available: meta.classes[..meta.n_markers()].to_vec(),
+            });
+        }
+        self.only = Some(allowed);
+        Ok(self)
+    }
+
+    /// The labels a trial may take ([`Labeler::with_labels`]), `None` when every label.
+    pub fn allowed_labels(&self) -> Option<&[bool]> {
+        self.only.as_deref()
     }
 
     /// This labeler with the subject's own distances from a static trial
@@ -207,6 +251,7 @@ impl Labeler {
             refined_windows,
             timings,
             blocks,
+            absent_regions,
         } = run;
         let meta = self.model.meta();
         // Piece i lives in column `column[i]` of the markers; `source` is the input point.
@@ -239,6 +284,17 @@ impl Labeler {
             }
         }
         let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();
+        let mut excluded: Vec<usize> = (0..labels.len())
+            .filter(|&c| self.only.as_ref().is_some_and(|a| !a[c]))
+            .chain(
+                self.regions
+                    .iter()
+                    .filter(|r| absent_regions.iter().any(|a| a == r.name))
+                    .flat_map(|r| r.classes.iter().copied()),
+            )
+            .collect();
+        excluded.sort_unstable();
+        excluded.dedup();
         let out_pieces = pieces
             .iter()
             .enumerate()
@@ -260,6 +316,8 @@ impl Labeler {
             refined_windows,
             timings,
             blocks,
+            absent_regions,
+            excluded,
             ghost_policy: self.settings.assign.ghost_policy,
             parts,
             column,
@@ -384,6 +442,39 @@ impl Labeler {
             }
         }
 
+        // Labels of the body regions the trial does not wear are taken away.
+        let mut absent_regions = Vec::new();
+        if self.settings.regions.enabled {
+            let n = meta.n_markers();
+            let found = regions::absent_regions(
+                &self.regions,
+                &assignment,
+                n,
+                self.settings.regions.min_share,
+            );
+            let mut given = vec![false; n];
+            for &l in assignment.label.iter().flatten() {
+                given[l] = true;
+            }
+            let allowed = run.allowed.get_or_insert_with(|| vec![true; n]);
+            let mut changed = false;
+            for r in found {
+                // A region the caller did not allow anyway is not reported.
+                if r.classes.iter().all(|&c| !allowed[c]) {
+                    continue;
+                }
+                absent_regions.push(r.name.to_string());
+                for &c in &r.classes {
+                    changed |= given[c];
+                    allowed[c] = false;
+                }
+            }
+            if changed {
+                drop(assignment);
+                assignment = run.solve(&solver);
+            }
+        }
+
         // A trial crowded with markers outside the set: the labels again without them
         // among the neighbours.
         if self.settings.extras.enabled && meta.unlabelled_class {
@@ -397,6 +488,7 @@ impl Labeler {
             refined_windows: refined,
             timings: run.timings,
             blocks: 1,
+            absent_regions,
         })
     }
 
@@ -483,6 +575,8 @@ struct MarkerRun {
     refined_windows: usize,
     timings: Timings,
     blocks: usize,
+    /// The body regions found absent ([`regions`]), by name.
+    absent_regions: Vec<String>,
 }
 
 /// The assignment's inputs that stay the same over a trial's passes.
@@ -507,6 +601,8 @@ struct Passes<'l> {
     /// The windows run so far, ascending.
     done: Vec<usize>,
     timings: Timings,
+    /// Per marker class, whether the assignment may give it (`None`: every class).
+    allowed: Option<Vec<bool>>,
 }
 
 impl<'l> Passes<'l> {
@@ -528,6 +624,7 @@ impl<'l> Passes<'l> {
             extractor: FeatureExtractor::new(&labeler.cfg).split_runs(true),
             done: Vec::new(),
             timings,
+            allowed: labeler.only.clone(),
         }
     }
 
@@ -549,7 +646,10 @@ impl<'l> Passes<'l> {
     fn solve(&mut self, s: &Solver) -> Assignment {
         let ta = Instant::now();
         let c = self.labeler.model.meta().architecture.classes;
-        let (refs, rows) = subset(&self.done, &self.refs, &self.probs, c);
+        let (refs, mut rows) = subset(&self.done, &self.refs, &self.probs, c);
+        if let Some(allowed) = &self.allowed {
+            regions::mask_rows(&mut rows, c, allowed);
+        }
         let a = assign::assign_tracks(
             s.tracks,
             &refs,
