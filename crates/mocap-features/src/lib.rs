@@ -98,7 +98,10 @@ pub use export::{export, ExportOptions, ExportSummary, FileSource, MemorySource,
 pub use features::{compute_array, FeatureExtractor, ScaleAccumulator};
 pub use pieces::{find_pieces, split_pieces, split_pieces_with_gap, Piece};
 pub use preprocess::{prepare, Prepared};
-pub use reorder::{marker_points, model_output_points, reorder, without_points, Reordered};
+pub use reorder::{
+    copied_points, marker_points, model_output_points, named_model_outputs, reorder,
+    without_points, Reordered, COPY_TOLERANCE_M,
+};
 pub use subjects::{split_subjects, SplitSettings, SubjectPoints, SubjectSplit};
 pub use windows::{labelling_windows, windows, Window};
 

@@ -166,13 +166,89 @@ pub fn marker_points(trial: &Trial) -> Vec<usize> {
 }
 
 /// Indices of the points of `trial` that are not markers but model outputs stored as
-/// points, which neither training nor labelling should see:
+/// points, which neither training nor labelling should see, ascending:
 /// - labels listed in the C3D parameters POINT:ANGLES, FORCES, MOMENTS, POWERS,
 ///   SCALARS, REACTIONS (and any other group POINT:TYPE_GROUPS names);
 /// - Vicon Plug-in Gait virtual points: `CentreOfMass*`, and the segment frames, i.e.
 ///   four labels `XXXO`, `XXXA`, `XXXL`, `XXXP` sharing a three-letter prefix (HEDO,
-///   HEDA, HEDL, HEDP; PELO, ...), all four present.
+///   HEDA, HEDL, HEDP; PELO, ...), all four present;
+/// - copies of another point ([`copied_points`]): virtual points that repeat a marker
+///   (Motion Analysis's `VRAN` of `RANK`), a trajectory exported twice.
 pub fn model_output_points(trial: &Trial) -> Vec<usize> {
+    let mut out = named_model_outputs(trial);
+    out.extend(copied_points(trial, &out));
+    out.sort_unstable();
+    out
+}
+
+/// Largest difference of any coordinate, metres, between two points' samples for them to
+/// be one trajectory stored twice (two markers, balls of 10 mm or more, never come
+/// within this of each other).
+pub const COPY_TOLERANCE_M: f64 = 1e-5;
+
+/// The points of `trial` (other than those in `skip`) that copy another point: on every
+/// frame where both have a sample (samples stored at (0, 0, 0), a coded gap, do not
+/// count) they are within [`COPY_TOLERANCE_M`], and both have samples on at least ten
+/// frames and on nine in ten of the copy's. Of the two, the copy is the one with a
+/// generic label (`*12`, empty) when the other has a name, else the later one. Cost: one
+/// frame compared per pair of points, the whole trajectory only for a pair that matches
+/// there.
+pub fn copied_points(trial: &Trial, skip: &[usize]) -> Vec<usize> {
+    let (nf, np) = (trial.frames(), trial.n_points());
+    let tol = COPY_TOLERANCE_M / crate::preprocess::unit_scale(&trial.units);
+    let sample = |f: usize, p: usize| -> Option<[f32; 3]> {
+        trial.point(f, p).filter(|v| v.iter().any(|&c| c != 0.0))
+    };
+    let close =
+        |a: [f32; 3], b: [f32; 3]| (0..3).all(|k| ((a[k] as f64) - (b[k] as f64)).abs() <= tol);
+    let candidates: Vec<usize> = (0..np).filter(|p| !skip.contains(p)).collect();
+    // Each point's first frame with a sample and its count of samples.
+    let first: Vec<Option<usize>> = (0..np)
+        .map(|p| (0..nf).find(|&f| sample(f, p).is_some()))
+        .collect();
+    let count: Vec<usize> = (0..np)
+        .map(|p| match first[p] {
+            Some(f0) => (f0..nf).filter(|&f| sample(f, p).is_some()).count(),
+            None => 0,
+        })
+        .collect();
+    let generic = |p: usize| mocap_io::is_generic_label(&trial.labels[p]);
+    let mut copy = vec![false; np];
+    for (i, &a) in candidates.iter().enumerate() {
+        for &b in &candidates[i + 1..] {
+            if copy[a] || copy[b] || count[a] < 10 || count[b] < 10 {
+                continue;
+            }
+            // The copy: the generic one of a named pair, else the later.
+            let (orig, dup) = if generic(b) || !generic(a) {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            let Some(f0) = first[dup] else { continue };
+            match (sample(f0, orig), sample(f0, dup)) {
+                (Some(x), Some(y)) if close(x, y) => {}
+                _ => continue,
+            }
+            let mut both = 0usize;
+            let same = (0..nf).all(|f| match (sample(f, orig), sample(f, dup)) {
+                (Some(x), Some(y)) => {
+                    both += 1;
+                    close(x, y)
+                }
+                _ => true,
+            });
+            if same && both >= 10 && both * 10 >= count[dup] * 9 {
+                copy[dup] = true;
+            }
+        }
+    }
+    (0..np).filter(|&p| copy[p]).collect()
+}
+
+/// The model outputs `trial` names as such (the first two kinds of
+/// [`model_output_points`]).
+pub fn named_model_outputs(trial: &Trial) -> Vec<usize> {
     let mut groups: Vec<String> = [
         "ANGLES",
         "FORCES",
@@ -241,6 +317,57 @@ pub fn without_points(trial: &Trial, drop: &[usize]) -> (Trial, Vec<usize>) {
 mod model_output_tests {
     use super::*;
     use mocap_io::params::Parameter;
+
+    /// A trial of 40 frames whose points follow `path(p, f)` (None: no sample).
+    fn trial_of(labels: &[&str], path: impl Fn(usize, usize) -> Option<[f32; 3]>) -> Trial {
+        let mut t = Trial::new(40, labels.len(), 100.0);
+        t.labels = labels.iter().map(|s| s.to_string()).collect();
+        for f in 0..40 {
+            for p in 0..labels.len() {
+                if let Some(v) = path(p, f) {
+                    for (k, c) in v.into_iter().enumerate() {
+                        t.points[[f, p, k]] = c;
+                    }
+                }
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn finds_copies_of_points() {
+        let walk = |x: f32, f: usize| [x + 10.0 * f as f32, 200.0, 900.0];
+        let t = trial_of(
+            &["RANK", "*7", "LANK", "VLAN", "RHEE", "RTOE", "A", "B"],
+            |p, f| match p {
+                0 => Some(walk(0.0, f)),
+                // An unlabelled copy of RANK, seen on its frames 5.. only.
+                1 => (f >= 5).then(|| walk(0.0, f)),
+                2 => Some(walk(300.0, f)),
+                // A named virtual copy of LANK (the later point is the copy).
+                3 => Some(walk(300.0, f)),
+                // 1 mm away from RANK all along: another marker, not a copy.
+                4 => Some({
+                    let mut v = walk(0.0, f);
+                    v[2] += 1.0;
+                    v
+                }),
+                // Equal to RANK on its first 20 frames, then apart: not a copy.
+                5 => Some(if f < 20 { walk(0.0, f) } else { walk(50.0, f) }),
+                // Two points whose samples are all coded gaps (0, 0, 0): not copies.
+                _ => Some([0.0; 3]),
+            },
+        );
+        assert_eq!(copied_points(&t, &[]), vec![1, 3]);
+        assert_eq!(model_output_points(&t), vec![1, 3]);
+        // A point set aside already is not compared.
+        assert_eq!(copied_points(&t, &[1]), vec![3]);
+        // In metres the tolerance is the same length.
+        let mut m = t.clone();
+        m.units = "m".into();
+        m.points.mapv_inplace(|v| v / 1000.0);
+        assert_eq!(copied_points(&m, &[]), vec![1, 3]);
+    }
 
     #[test]
     fn finds_model_outputs() {
