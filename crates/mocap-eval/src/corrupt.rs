@@ -253,19 +253,22 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
     runs.shuffle(&mut rng);
 
     // Every piece becomes a point of the case, or shares one with others of its subject
-    // (`pack_gap`); the arrays are made once (pushing point by point would copy the
-    // trial once per piece).
+    // and kind (`pack_gap`): a set marker's pieces with set markers' pieces, ghosts' and
+    // extraneous points' with their own kind, so that no point of the case runs from a
+    // subject's marker to a bystander's or a prop's, as no tracker's does. The arrays are
+    // made once (pushing point by point would copy the trial once per piece).
     let prefixes: Vec<Option<&str>> = truth
         .labels
         .iter()
         .map(|l| mocap_io::label_prefix(l))
         .collect();
-    let mut groups: Vec<Option<&str>> = Vec::new();
+    let mut groups: Vec<(Option<&str>, bool)> = Vec::new();
     let spans: Vec<(usize, usize, Option<usize>)> = runs
         .iter()
         .map(|r| {
             let p = r.source.or(r.ghost_of.map(|g| g.0));
-            let prefix = p.and_then(|p| prefixes[p]);
+            let marker = r.source.is_some_and(|s| classes[s].is_some());
+            let prefix = (p.and_then(|p| prefixes[p]), marker);
             let g = match groups.iter().position(|x| *x == prefix) {
                 Some(g) => g,
                 None => {

@@ -19,6 +19,12 @@
 //! frames), and each spans at least [`SplitSettings::min_height_m`] vertically (an arm
 //! held out is not a person). People who touch (a dance hold, a hand-off) are found as one subject: give the
 //! count then.
+//!
+//! A cluster found that way with far fewer markers than the largest (fewer than
+//! [`SplitSettings::min_share`] of its visible markers, median over the sampled frames)
+//! is a bystander, not a subject: an experimenter or a passer-by wearing a few markers.
+//! Its points are set apart ([`SubjectSplit::apart`]): they are not labelled, and they
+//! are not among the subject's markers, whose body frame they would turn.
 
 use mocap_io::Trial;
 
@@ -45,6 +51,10 @@ pub struct SplitSettings {
     pub min_height_m: f64,
     /// Frames the search samples, spread evenly over the trial.
     pub sample_frames: usize,
+    /// Least share of the largest subject's visible markers (median over the sampled
+    /// frames) a found subject must have to be labelled as one; a smaller one is a
+    /// bystander, set apart. Not applied when the count is given.
+    pub min_share: f64,
 }
 
 impl Default for SplitSettings {
@@ -56,6 +66,7 @@ impl Default for SplitSettings {
             min_markers: 8,
             min_height_m: 0.6,
             sample_frames: 48,
+            min_share: 0.5,
         }
     }
 }
@@ -73,8 +84,12 @@ pub struct SubjectPoints {
 /// The subjects of a capture, in the order of their first points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SubjectSplit {
-    /// One entry per subject (one for a single-subject capture, holding every point given).
+    /// One entry per subject (one for a single-subject capture, holding every point given
+    /// but those set apart).
     pub subjects: Vec<SubjectPoints>,
+    /// The points of bystanders (see the module documentation), ascending: no subject's,
+    /// left unlabelled. Empty in most captures.
+    pub apart: Vec<usize>,
 }
 
 /// Splits the points `points` of `trial` (its markers: leave out model outputs) into the
@@ -86,6 +101,7 @@ pub fn split_subjects(trial: &Trial, points: &[usize], settings: &SplitSettings)
             points: points.to_vec(),
             name: None,
         }],
+        apart: Vec::new(),
     };
     let cloud = Cloud::new(trial, points);
     let samples = cloud.sample_frames(settings.sample_frames.max(1));
@@ -124,10 +140,22 @@ pub fn split_subjects(trial: &Trial, points: &[usize], settings: &SplitSettings)
     for (i, &p) in points.iter().enumerate() {
         subjects[group[i]].points.push(p);
     }
+    // Bystanders: found subjects with far fewer markers than the largest.
+    let mut apart = Vec::new();
+    if settings.count == 0 {
+        let sizes = cloud.visible_per_group(&samples, &group, k);
+        let largest = sizes.iter().copied().max().unwrap_or(0) as f64;
+        for (g, s) in subjects.iter_mut().enumerate() {
+            if (sizes[g] as f64) < settings.min_share * largest {
+                apart.append(&mut s.points);
+            }
+        }
+        apart.sort_unstable();
+    }
     subjects.retain(|s| !s.points.is_empty());
     subjects.sort_by_key(|s| s.points[0]);
     name_subjects(trial, &mut subjects);
-    SubjectSplit { subjects }
+    SubjectSplit { subjects, apart }
 }
 
 /// Names each subject by the label prefix most of its points carry, when every subject
@@ -353,6 +381,29 @@ impl<'a> Cloud<'a> {
             && gap.is_finite()
             && gap >= settings.min_gap_m
             && height >= settings.min_height_m
+    }
+
+    /// Per group of `group` (each point's group, `k` groups), the median over the sampled
+    /// frames of its visible points.
+    fn visible_per_group(
+        &self,
+        samples: &[(usize, FramePoints)],
+        group: &[usize],
+        k: usize,
+    ) -> Vec<usize> {
+        let mut counts: Vec<Vec<usize>> = vec![Vec::with_capacity(samples.len()); k];
+        for (_, pts) in samples {
+            let mut n = vec![0usize; k];
+            for &(i, _) in pts {
+                if let Some(&g) = group.get(i) {
+                    n[g.min(k - 1)] += 1;
+                }
+            }
+            for (c, v) in counts.iter_mut().zip(n) {
+                c.push(v);
+            }
+        }
+        counts.iter_mut().map(|c| median_usize(c)).collect()
     }
 
     /// Each point's subject: the cluster it falls in over most of its frames, clusters
@@ -594,6 +645,46 @@ mod tests {
             assert_eq!(sub.points.len(), 12);
             assert_eq!(sub.name, None);
         }
+    }
+
+    #[test]
+    fn a_bystander_with_far_fewer_markers_is_set_apart() {
+        // A subject of 24 markers (a crowd person's 12 and the same 80 mm beside them)
+        // and a person of 9 markers 2.5 m away: 9 < 0.5 x 24.
+        let body = crowd(1, 0.0, 200);
+        let other = crowd(1, 0.0, 200);
+        let mut t = Trial::new(200, 24 + 9, 100.0);
+        t.units = "mm".into();
+        for p in 0..24 {
+            for f in 0..200 {
+                let v = body.point(f, p % 12).unwrap();
+                let dy = if p < 12 { 0.0 } else { 80.0 };
+                t.set_point(f, p, Some([v[0], v[1] + dy, v[2]]));
+            }
+        }
+        for k in 0..9 {
+            for f in 0..200 {
+                let v = other.point(f, k).unwrap();
+                t.set_point(f, 24 + k, Some([v[0], v[1] + 2500.0, v[2]]));
+            }
+        }
+        t.parameters = body.parameters.clone();
+        let s = split_subjects(&t, &all(&t), &SplitSettings::default());
+        assert_eq!(s.subjects.len(), 1);
+        assert_eq!(s.subjects[0].points, (0..24).collect::<Vec<_>>());
+        assert_eq!(s.apart, (24..33).collect::<Vec<_>>());
+        // Two people of like size stay two subjects, and a given count sets none apart.
+        let two = crowd(2, 2000.0, 200);
+        assert!(split_subjects(&two, &all(&two), &SplitSettings::default())
+            .apart
+            .is_empty());
+        let given = SplitSettings {
+            count: 2,
+            ..SplitSettings::default()
+        };
+        let s = split_subjects(&t, &all(&t), &given);
+        assert_eq!(s.subjects.len(), 2);
+        assert!(s.apart.is_empty());
     }
 
     #[test]

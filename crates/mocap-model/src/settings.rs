@@ -61,6 +61,26 @@ pub struct LabelSettings {
     pub blocks: BlockSettings,
     /// The body regions a trial wears (docs/ALGORITHM.md, stage 17).
     pub regions: RegionSettings,
+    /// Several subjects in one capture (docs/ALGORITHM.md, stage 15).
+    pub subjects: SubjectSettings,
+}
+
+/// Subjects of a capture of several, after each is labelled.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SubjectSettings {
+    /// A subject given fewer distinct labels than this share of the best-labelled
+    /// subject's is a bystander: its labels are dropped and its points left unlabelled
+    /// (default 0.5).
+    pub min_label_share: f64,
+}
+
+impl Default for SubjectSettings {
+    fn default() -> Self {
+        SubjectSettings {
+            min_label_share: 0.5,
+        }
+    }
 }
 
 /// Labels of body regions the trial does not wear are taken away: after the assignment, a
@@ -354,6 +374,7 @@ impl Default for LabelSettings {
             extras: ExtrasSettings::default(),
             blocks: BlockSettings::default(),
             regions: RegionSettings::default(),
+            subjects: SubjectSettings::default(),
         }
     }
 }
@@ -564,6 +585,7 @@ impl LabelSettings {
         probability("adaptive.dissent", a.dissent)?;
         at_least_one("still.first_pass_stride", self.still.first_pass_stride)?;
         probability("regions.min_share", self.regions.min_share)?;
+        probability("subjects.min_label_share", self.subjects.min_label_share)?;
         let b = &self.blocks;
         need(
             b.frames == 0 || b.frames >= 100,

@@ -40,6 +40,7 @@ fn two_subjects_merge_into_one_prefixed_trial() {
                 name: Some("Ben".into()),
             },
         ],
+        apart: Vec::new(),
     };
     let m = labeler.label_subjects(&two, &split).unwrap();
     assert_eq!(m.subjects[0].name, "Subject1");
@@ -80,4 +81,68 @@ fn two_subjects_merge_into_one_prefixed_trial() {
             }
         );
     }
+}
+
+/// A real walk beside a bystander's six markers (six of its points played 3 m away): split
+/// into two subjects by hand, the bystander is given too few labels, so its labels are
+/// dropped and its points written back unlabelled; the walk keeps its labels without a
+/// subject prefix, and nothing is lost.
+#[test]
+fn a_bystander_given_few_labels_is_set_apart() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/samples/nexgen-walk.c3d");
+    let walk = mocap_io::read_trial(&path).unwrap();
+    let model = mocap_model::Model::builtin("plug-in-gait").unwrap();
+    let labeler = Labeler::new(model, LabelSettings::default().with_threads(1)).unwrap();
+    let n = walk.n_points();
+    let extra = 6;
+    let mut t = Trial::new(walk.frames(), n + extra, walk.rate);
+    t.units = walk.units.clone();
+    for p in 0..n {
+        t.copy_point(p, &walk, p);
+        t.labels[p] = format!("*{p}");
+    }
+    for k in 0..extra {
+        let src = k * 5;
+        for f in 0..walk.frames() {
+            if let Some(v) = walk.point(f, src) {
+                t.set_point(f, n + k, Some([v[0], v[1] + 3000.0, v[2]]));
+            }
+        }
+        t.labels[n + k] = format!("*{}", n + k);
+    }
+    let split = SubjectSplit {
+        subjects: vec![
+            SubjectPoints {
+                points: (0..n).collect(),
+                name: None,
+            },
+            SubjectPoints {
+                points: (n..n + extra).collect(),
+                name: None,
+            },
+        ],
+        apart: Vec::new(),
+    };
+    let m = labeler.label_subjects(&t, &split).unwrap();
+    assert_eq!(m.subjects.len(), 1, "the bystander is not a subject");
+    assert_eq!(
+        m.apart_points(),
+        (n..n + extra).collect::<Vec<_>>().as_slice()
+    );
+    let out = m.to_trial();
+    assert_eq!(
+        out.n_points(),
+        m.subjects[0].labelled.to_trial().n_points() + extra
+    );
+    let named: Vec<&String> = out.labels.iter().filter(|l| !l.starts_with('*')).collect();
+    assert!(named.len() >= 30, "{named:?}");
+    assert!(
+        named.iter().all(|l| !l.contains(':')),
+        "no prefix: {named:?}"
+    );
+    // The bystander's samples are written back as they were.
+    let last = out.n_points() - 1;
+    assert_eq!(out.point(100, last), t.point(100, n + extra - 1));
+    assert!(out.parameters.strings("SUBJECTS", "NAMES").is_empty());
 }

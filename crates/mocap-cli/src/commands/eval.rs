@@ -188,6 +188,50 @@ impl Scored {
     }
 }
 
+impl Scored {
+    /// Adds the pieces of the points `apart` (set apart as a bystander's) as left
+    /// unlabelled. With `subjects = Some(n)`, true classes are those of subjects x
+    /// markers, as in [`Scored::add`].
+    fn add_apart(
+        &mut self,
+        apart: &[usize],
+        case: &EvalCase,
+        subjects: Option<usize>,
+        subject_of: impl Fn(&PieceTruth) -> Option<usize>,
+    ) {
+        for &p in apart {
+            for &i in case.points.get(p).map(Vec::as_slice).unwrap_or_default() {
+                let tr = &case.truth[i];
+                let class = match subjects {
+                    Some(n) => tr.class.and_then(|c| subject_of(tr).map(|k| k * n + c)),
+                    None => tr.class,
+                };
+                self.truth.push(PieceTruth {
+                    class,
+                    source: tr.source,
+                    first: tr.first,
+                    last: tr.last,
+                });
+                self.pred.push(Prediction {
+                    class: None,
+                    confidence: 0.0,
+                });
+                self.lines.push((
+                    mocap_model::PieceLabel {
+                        source: p,
+                        first: tr.first,
+                        last: tr.last,
+                        label: None,
+                        name: None,
+                        confidence: 0.0,
+                    },
+                    mocap_model::calibration::Evidence::default(),
+                ));
+            }
+        }
+    }
+}
+
 fn task_of(path: &std::path::Path) -> Option<String> {
     let stem = path.file_stem()?.to_str()?;
     let side = path.with_file_name(format!("{stem}.truth.json"));
@@ -257,13 +301,19 @@ pub fn run(args: Args) -> CmdResult {
             let case = prepare(&trial, set, &corruption);
             // A capture of several subjects (their labels carry different prefixes) is
             // scored in the space subjects x markers: each predicted subject stands for
-            // the true subject most of its labelled frames come from.
+            // the true subject most of its labelled frames come from. The capture is split
+            // as `label` splits it: when the split finds more subjects than the truth has,
+            // or a bystander's points, it is labelled subject by subject too, and the
+            // points set apart are scored as left unlabelled.
             let names = subject_names(&trial);
             let several = names.len() > 1 && args.common.subjects != 1;
-            let scored = if several {
-                let split = args.common.split(&case.trial);
+            let split = (args.common.subjects != 1).then(|| args.common.split(&case.trial));
+            let apart_or_more = split
+                .as_ref()
+                .is_some_and(|s| s.subjects.len() > 1 || !s.apart.is_empty());
+            let scored = if let (true, Some(split)) = (several || apart_or_more, &split) {
                 args.common.check_static_subjects(split.subjects.len())?;
-                let multi = lab.label_subjects(&case.trial, &split)?;
+                let multi = lab.label_subjects(&case.trial, split)?;
                 let subject_of = |t: &PieceTruth| {
                     t.source.and_then(|p| trial.labels.get(p)).and_then(|l| {
                         names
@@ -271,21 +321,28 @@ pub fn run(args: Args) -> CmdResult {
                             .position(|n| Some(n.as_str()) == mocap_io::label_prefix(l))
                     })
                 };
-                let mut groups = Vec::new();
+                let mut scored = Scored::default();
                 for s in &multi.subjects {
+                    if !several {
+                        // One true subject: every label given stands for it.
+                        scored.add(&s.labelled, None, &case, |_| None);
+                        continue;
+                    }
                     let mut votes = vec![0usize; names.len()];
                     for p in s.labelled.pieces.iter().filter(|p| p.label.is_some()) {
                         if let Some(k) = case.truth_at(p.source, p.first).and_then(subject_of) {
                             votes[k] += p.last + 1 - p.first;
                         }
                     }
-                    let best = (0..names.len()).max_by_key(|&k| votes[k]).unwrap_or(0);
-                    groups.push(best);
-                }
-                let mut scored = Scored::default();
-                for (s, &g) in multi.subjects.iter().zip(&groups) {
+                    let g = (0..names.len()).max_by_key(|&k| votes[k]).unwrap_or(0);
                     scored.add(&s.labelled, Some((g, set.len())), &case, |t| subject_of(t));
                 }
+                scored.add_apart(
+                    multi.apart_points(),
+                    &case,
+                    several.then_some(set.len()),
+                    |t| subject_of(t),
+                );
                 scored
             } else {
                 let labelled = lab.label(&case.trial)?;

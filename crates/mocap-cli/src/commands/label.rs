@@ -92,6 +92,7 @@ impl LabelOptions {
                     points: markers,
                     name: None,
                 }],
+                apart: Vec::new(),
             };
         }
         mocap_features::split_subjects(trial, &markers, &self.split_settings())
@@ -99,7 +100,8 @@ impl LabelOptions {
 
     /// The label settings these options give for `model`: the settings its model.json
     /// carries (the defaults when none), then `--settings` and `--set`, then
-    /// `--min-confidence` and `--threads`.
+    /// `--min-confidence` and `--threads`; with `--subjects N` (N >= 2) no subject is taken
+    /// for a bystander by its labels.
     pub fn settings_for(&self, model: &mocap_model::Model) -> Result<LabelSettings, SettingsError> {
         let mut s = self.tuning.apply(model.meta().label_settings())?;
         if let Some(t) = self.threads {
@@ -107,6 +109,10 @@ impl LabelOptions {
         }
         if let Some(p) = self.min_confidence {
             s.min_confidence = p;
+        }
+        if self.subjects >= 2 {
+            // The count is given: every subject found is one, however few its labels.
+            s.subjects.min_label_share = 0.0;
         }
         Ok(s)
     }
@@ -327,7 +333,7 @@ pub fn label_trial(
     let t_total = Instant::now();
     let split = opts.split(&trial);
     opts.check_static_subjects(split.subjects.len())?;
-    if split.subjects.len() > 1 {
+    if split.subjects.len() > 1 || !split.apart.is_empty() {
         return label_subjects(input, &trial, &split, read_ms, output, opts, cache, t_total);
     }
     let (labeler, chosen) = labeler_for(&trial, opts, cache)?;
@@ -348,7 +354,8 @@ pub fn label_trial(
     Ok(s)
 }
 
-/// [`label_trial`] of a capture of several subjects.
+/// [`label_trial`] of a capture of several subjects, or of one beside a bystander's few
+/// markers (set apart, written back unlabelled).
 #[allow(clippy::too_many_arguments)]
 fn label_subjects(
     input: &Path,
@@ -377,16 +384,24 @@ fn label_subjects(
     mocap_io::atomic_write(&side_path, serde_json::to_string_pretty(&side)?.as_bytes())
         .map_err(|e| e.in_file(&side_path))?;
     let write_ms = tw.elapsed().as_secs_f64() * 1e3;
+    let one = multi.subjects.len() == 1;
     let parts: Vec<(Option<&str>, &Labelled)> = multi
         .subjects
         .iter()
-        .map(|s| (Some(s.name.as_str()), &s.labelled))
+        .map(|s| ((!one).then_some(s.name.as_str()), &s.labelled))
         .collect();
-    let mut s = summarise(
-        &parts,
-        labeler,
-        format!("{chosen}; {} subjects", parts.len()),
-    );
+    let mut why = if one {
+        chosen
+    } else {
+        format!("{chosen}; {} subjects", parts.len())
+    };
+    if !multi.apart_points().is_empty() {
+        why.push_str(&format!(
+            "; {} points of a bystander set apart, unlabelled",
+            multi.apart_points().len()
+        ));
+    }
+    let mut s = summarise(&parts, labeler, why);
     s.finish(input, output, &multi.timings(), read_ms, write_ms, t_total);
     Ok(s)
 }

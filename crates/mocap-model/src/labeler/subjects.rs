@@ -29,6 +29,11 @@ pub struct SubjectLabelled {
 pub struct MultiLabelled {
     /// The subjects, in the split's order.
     pub subjects: Vec<SubjectLabelled>,
+    /// The input's points set apart (bystanders: [`SubjectSplit::apart`] and the subjects
+    /// given too few labels), ascending.
+    apart_points: Vec<usize>,
+    /// Those points' samples, in that order.
+    apart: Trial,
     /// The input's model outputs (in input order) and every field that is not a point.
     rest: Trial,
 }
@@ -46,9 +51,14 @@ impl Labeler {
     }
 
     /// Labels each subject of `split` (a split of `trial`'s markers, without its
-    /// [`Labeler::model_outputs`]) as a trial of its own and merges the results. Every
-    /// subject gets a name and so a label prefix; a split of one subject gives one
-    /// subject too (named as the trial names it, else `Subject1`).
+    /// [`Labeler::model_outputs`]) as a trial of its own and merges the results; the
+    /// points the split set apart stay unlabelled. A subject given fewer distinct labels
+    /// than [`crate::settings::SubjectSettings::min_label_share`] of the best-labelled
+    /// subject's is a bystander too (a passer-by's few markers that the split could not
+    /// tell from a small marker set): its labels are dropped and its points set apart.
+    /// With several subjects left every subject gets a name and so a label prefix; a
+    /// single subject left (named as the trial names it, else `Subject1`) keeps the
+    /// prefix the input's labels share, as [`Labeler::label`] writes them.
     pub fn label_subjects(&self, trial: &Trial, split: &SubjectSplit) -> Result<MultiLabelled> {
         let mut subjects = Vec::with_capacity(split.subjects.len());
         for (k, s) in split.subjects.iter().enumerate() {
@@ -62,18 +72,57 @@ impl Labeler {
                 .name
                 .clone()
                 .unwrap_or_else(|| format!("Subject{}", k + 1));
-            labelled.parts.prefix = Some(format!("{name}:"));
             subjects.push(SubjectLabelled {
                 name,
                 points: s.points.clone(),
                 labelled,
             });
         }
-        let taken: Vec<usize> = split
-            .subjects
+        // Bystanders by their labels.
+        let given = |l: &Labelled| {
+            let mut seen = vec![false; l.labels.len()];
+            for c in l.pieces.iter().filter_map(|p| p.label) {
+                seen[c] = true;
+            }
+            seen.iter().filter(|&&x| x).count()
+        };
+        let best = subjects
+            .iter()
+            .map(|s| given(&s.labelled))
+            .max()
+            .unwrap_or(0);
+        let share = self.settings.subjects.min_label_share;
+        let mut apart_points = split.apart.clone();
+        if subjects.len() > 1 {
+            let (keep, drop): (Vec<SubjectLabelled>, Vec<SubjectLabelled>) = subjects
+                .into_iter()
+                .partition(|s| given(&s.labelled) as f64 >= share * best as f64);
+            subjects = keep;
+            for s in drop {
+                apart_points.extend(s.points);
+            }
+            apart_points.sort_unstable();
+        }
+        let several = subjects.len() > 1;
+        for (s, given_name) in subjects.iter_mut().map(|s| {
+            let named = split
+                .subjects
+                .iter()
+                .find(|x| x.points == s.points)
+                .is_some_and(|x| x.name.is_some());
+            (s, named)
+        }) {
+            if several || given_name {
+                s.labelled.parts.prefix = Some(format!("{}:", s.name));
+            }
+        }
+        let taken: Vec<usize> = subjects
             .iter()
             .flat_map(|s| s.points.iter().copied())
+            .chain(apart_points.iter().copied())
             .collect();
+        let mut apart = trial.select_points(&apart_points);
+        apart.first_frame = trial.first_frame;
         let outputs: Vec<usize> = (0..trial.n_points())
             .filter(|p| !taken.contains(p))
             .collect();
@@ -83,11 +132,21 @@ impl Labeler {
         rest.events = trial.events.clone();
         rest.parameters = trial.parameters.clone();
         rest.extra = trial.extra.clone();
-        Ok(MultiLabelled { subjects, rest })
+        Ok(MultiLabelled {
+            subjects,
+            apart_points,
+            apart,
+            rest,
+        })
     }
 }
 
 impl MultiLabelled {
+    /// The input's points set apart as bystanders' (unlabelled), ascending.
+    pub fn apart_points(&self) -> &[usize] {
+        &self.apart_points
+    }
+
     /// The stage timings summed over the subjects.
     pub fn timings(&self) -> Timings {
         let mut t = Timings::default();
@@ -104,8 +163,8 @@ impl MultiLabelled {
 
     /// The labelled trial: each subject's labelled trial in turn ([`Labelled::to_trial`],
     /// labels with the subject's prefix), its unlabelled pieces numbered `*1`, `*2`, ...
-    /// across subjects, then the input's points that were no subject's (model outputs)
-    /// unchanged. Rate, units, first frame, analog data, events, parameters and format
+    /// across subjects, then the points set apart (their samples unchanged, a generic
+    /// label numbered on), then the input's model outputs unchanged. Rate, units, first frame, analog data, events, parameters and format
     /// extras are the input's; the `SUBJECTS` group (`USED`, `NAMES`, `LABEL_PREFIXES`,
     /// `USES_PREFIXES`) names the subjects.
     ///
@@ -118,7 +177,9 @@ impl MultiLabelled {
             .map(|s| s.labelled.to_trial())
             .collect();
         let rest = &self.rest;
-        let n = parts.iter().map(Trial::n_points).sum::<usize>() + rest.n_points();
+        let apart = &self.apart;
+        let n =
+            parts.iter().map(Trial::n_points).sum::<usize>() + apart.n_points() + rest.n_points();
         let mut out = Trial::new(rest.frames(), n, rest.rate);
         out.units = rest.units.clone();
         out.first_frame = rest.first_frame;
@@ -137,12 +198,22 @@ impl MultiLabelled {
                 k += 1;
             }
         }
+        for p in 0..apart.n_points() {
+            out.copy_point(k, apart, p);
+            if mocap_io::is_generic_label(&apart.labels[p]) {
+                unlabelled += 1;
+                out.labels[k] = format!("*{unlabelled}");
+            }
+            k += 1;
+        }
         for p in 0..rest.n_points() {
             out.copy_point(k, rest, p);
             k += 1;
         }
-        let names: Vec<String> = self.subjects.iter().map(|s| s.name.clone()).collect();
-        out.parameters.set_subjects(&names);
+        if self.subjects.len() > 1 {
+            let names: Vec<String> = self.subjects.iter().map(|s| s.name.clone()).collect();
+            out.parameters.set_subjects(&names);
+        }
         out
     }
 
@@ -160,7 +231,9 @@ impl MultiLabelled {
             let one = Sidecar::of_labelled(&s.labelled, input, model, rate, frames);
             for mut p in one.points {
                 p.index = points.len();
-                p.label = p.label.map(|l| format!("{}:{l}", s.name));
+                if self.subjects.len() > 1 {
+                    p.label = p.label.map(|l| format!("{}:{l}", s.name));
+                }
                 points.push(p);
             }
         }
