@@ -164,31 +164,39 @@ impl Scored {
             let Some(tr) = case.truth_at(p.source, p.first) else {
                 continue;
             };
-            let (class, label) = match subject {
-                Some((g, n)) => (
-                    tr.class.and_then(|c| subject_of(tr).map(|k| k * n + c)),
-                    p.label.map(|c| g * n + c),
-                ),
-                None => (tr.class, p.label),
+            let class = true_class(tr, subject.map(|s| s.1), &subject_of);
+            let label = match subject {
+                Some((g, n)) => p.label.map(|c| g * n + c),
+                None => p.label,
             };
-            self.truth.push(PieceTruth {
-                class,
-                source: tr.source,
-                first: p.first,
-                last: p.last,
-            });
-            self.pred.push(Prediction {
-                class: label,
-                confidence: p.confidence,
-            });
             let mut q = p.clone();
             q.label = label;
-            self.lines.push((q, labelled.assignment.evidence[i]));
+            self.push(class, tr.source, q, labelled.assignment.evidence[i]);
         }
     }
-}
 
-impl Scored {
+    /// Adds one scored piece: its true class and source, and its prediction (`line`,
+    /// label in the scored class space) with its evidence.
+    fn push(
+        &mut self,
+        class: Option<usize>,
+        source: Option<usize>,
+        line: mocap_model::PieceLabel,
+        evidence: mocap_model::calibration::Evidence,
+    ) {
+        self.truth.push(PieceTruth {
+            class,
+            source,
+            first: line.first,
+            last: line.last,
+        });
+        self.pred.push(Prediction {
+            class: line.label,
+            confidence: line.confidence,
+        });
+        self.lines.push((line, evidence));
+    }
+
     /// Adds the pieces of the points `apart` (set apart as a bystander's) as left
     /// unlabelled. With `subjects = Some(n)`, true classes are those of subjects x
     /// markers, as in [`Scored::add`].
@@ -202,33 +210,31 @@ impl Scored {
         for &p in apart {
             for &i in case.points.get(p).map(Vec::as_slice).unwrap_or_default() {
                 let tr = &case.truth[i];
-                let class = match subjects {
-                    Some(n) => tr.class.and_then(|c| subject_of(tr).map(|k| k * n + c)),
-                    None => tr.class,
-                };
-                self.truth.push(PieceTruth {
-                    class,
-                    source: tr.source,
+                let line = mocap_model::PieceLabel {
+                    source: p,
                     first: tr.first,
                     last: tr.last,
-                });
-                self.pred.push(Prediction {
-                    class: None,
+                    label: None,
+                    name: None,
                     confidence: 0.0,
-                });
-                self.lines.push((
-                    mocap_model::PieceLabel {
-                        source: p,
-                        first: tr.first,
-                        last: tr.last,
-                        label: None,
-                        name: None,
-                        confidence: 0.0,
-                    },
-                    mocap_model::calibration::Evidence::default(),
-                ));
+                };
+                let class = true_class(tr, subjects, &subject_of);
+                self.push(class, tr.source, line, Default::default());
             }
         }
+    }
+}
+
+/// A piece's true class in the scored space: its class, or with `subjects = Some(n)` (a
+/// truth of several subjects) `k n + class` for the piece's subject `k`.
+fn true_class(
+    tr: &PieceTruth,
+    subjects: Option<usize>,
+    subject_of: &impl Fn(&PieceTruth) -> Option<usize>,
+) -> Option<usize> {
+    match subjects {
+        Some(n) => tr.class.and_then(|c| subject_of(tr).map(|k| k * n + c)),
+        None => tr.class,
     }
 }
 

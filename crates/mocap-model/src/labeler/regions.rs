@@ -29,19 +29,21 @@ pub(crate) struct BodyRegion {
     pub removable: bool,
 }
 
+/// The body regions' names, in the order [`body_regions`] gives them.
+pub(crate) const NAMES: [&str; 7] = [
+    "head",
+    "trunk",
+    "left arm",
+    "right arm",
+    "pelvis",
+    "left leg",
+    "right leg",
+];
+
 /// The body regions of `labels` (the model's marker labels in class order), in the order
 /// head, trunk, left arm, right arm, pelvis, left leg, right leg; regions none of the
 /// labels is on are left out.
 pub(crate) fn body_regions(labels: &[String]) -> Vec<BodyRegion> {
-    const NAMES: [&str; 7] = [
-        "head",
-        "trunk",
-        "left arm",
-        "right arm",
-        "pelvis",
-        "left leg",
-        "right leg",
-    ];
     let mut groups: Vec<Vec<usize>> = vec![Vec::new(); NAMES.len()];
     for (c, label) in labels.iter().enumerate() {
         let bare = mocap_io::bare_label(label);
@@ -135,18 +137,7 @@ mod tests {
         let l: Vec<String> = set.labels().iter().map(|s| s.to_string()).collect();
         let r = body_regions(&l);
         let names: Vec<&str> = r.iter().map(|r| r.name).collect();
-        assert_eq!(
-            names,
-            [
-                "head",
-                "trunk",
-                "left arm",
-                "right arm",
-                "pelvis",
-                "left leg",
-                "right leg"
-            ]
-        );
+        assert_eq!(names, NAMES);
         let count: Vec<usize> = r.iter().map(|r| r.classes.len()).collect();
         // The shoulders (acromion) are on the trunk.
         assert_eq!(count, [4, 7, 6, 6, 4, 6, 6]);
