@@ -8,10 +8,10 @@
 //! - [`Rng`]: a small deterministic generator (SplitMix64), so that generated inputs are
 //!   the same on every run for a seed.
 //! - [`moving_trial`]: a generated labelled trial of markers moving together, with gaps.
-//! - With the `model` feature: [`random_model`] and [`random_model_for`] (random
-//!   weights), [`random_input`]
-//!   (network input), [`problem`] (a synthetic labelling problem with known answers) and
-//!   [`label_accuracy`] (the share of a labelled trial's marker-frames a run named right).
+//! - With the `model` feature: `random_model` and `random_model_for` (random
+//!   weights), `random_input`
+//!   (network input), `problem` (a synthetic labelling problem with known answers) and
+//!   `label_accuracy` (the share of a labelled trial's marker-frames a run named right).
 //!
 //! Everything here is deterministic for a given seed.
 #![forbid(unsafe_code)]

@@ -27,7 +27,7 @@ mocap-label label gait.tdf --model my-model/ --min-confidence 0.5 --threads 1"
 pub struct Args {
     /// Input trial (.c3d, .tdf; .trc also works).
     pub input: PathBuf,
-    /// Output trial (default: <stem>.labelled.c3d, or .tdf for a TDF input, next to the input).
+    /// Output trial (default: `<stem>.labelled.c3d`, or `.tdf` for a TDF input, next to the input).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     #[command(flatten)]

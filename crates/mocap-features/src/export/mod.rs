@@ -1,16 +1,16 @@
 //! Training-set export (docs/FORMATS.md): windows of labelled trials as safetensors
 //! shards plus `manifest.json`.
 //!
-//! Two passes over the trials ([`source`]), each trial read, reordered and prepared one
-//! at a time ([`load`]):
-//! 1. Scales (only when `cfg.scales` is `None`, [`scales`]): features without scaling
+//! Two passes over the trials (`source`), each trial read, reordered and prepared one
+//! at a time (`load`):
+//! 1. Scales (only when `cfg.scales` is `None`, `scales`): features without scaling
 //!    for at most `ExportOptions::scale_sample` windows per trial (evenly spread over its
 //!    windows), accumulated by [`ScaleAccumulator`](crate::ScaleAccumulator) (thesis
 //!    5.3.4: means of absolute relative coordinates, speeds and accelerations).
 //! 2. Features with those scales, written into a shard buffer of
 //!    `ExportOptions::shard_size` windows that is flushed to
-//!    `windows-NNNNN.safetensors` whenever it fills ([`shards`]); then the
-//!    [`manifest`].
+//!    `windows-NNNNN.safetensors` whenever it fills (`shards`); then the
+//!    `manifest`.
 //!
 //! Memory is bounded by one prepared trial plus one shard buffer (20,000 windows x 10 x
 //! 62 f32 = 50 MB by default), whatever the number of windows.

@@ -26,23 +26,23 @@
 //!
 //! Missing samples: a sample is missing when its residual word is negative or a
 //! coordinate is not finite (the specification's rule, and the one ezc3d and py-c3d
-//! follow); it is NaN in [`Trial::points`] with residual -1. Two kinds of samples that
+//! follow); it is NaN in [`Trial::points`](crate::Trial::points) with residual -1. Two kinds of samples that
 //! files store as data but that mean a gap are kept exactly as stored, so that a
 //! conversion writes them back unchanged: samples at (0, 0, 0) (some writers mark gaps
 //! that way), and float residual words from 32,768 to 65,535 (the word -1 stored
 //! unsigned, 65535.0, as Vicon exports do; camera mask bit 7 set). Labelling, evaluation,
 //! training export and the dataset analysis treat both as gaps
-//! ([`Trial::hide_coded_gaps`]); their count is [`C3dInfo::coded_gaps`].
+//! ([`Trial::hide_coded_gaps`](crate::Trial::hide_coded_gaps)); their count is [`C3dInfo::coded_gaps`].
 //!
 //! # Writing
 //! [`to_bytes`] writes Intel float files by default ([`WriteOptions`] selects DEC or MIPS
-//! and integer storage). It starts from [`Trial::parameters`] and updates only what the
+//! and integer storage). It starts from [`Trial::parameters`](crate::Trial::parameters) and updates only what the
 //! trial's data determine: POINT:USED, LABELS(2...), DESCRIPTIONS(2...), UNITS, RATE,
 //! FRAMES, SCALE, DATA_START; ANALOG:USED, LABELS, DESCRIPTIONS, SCALE, OFFSET, UNITS,
 //! GEN_SCALE, RATE, FORMAT (always written, even with no channels; float files store the
 //! scaled values with SCALE 1, OFFSET 0, GEN_SCALE 1 so that values survive exactly);
 //! TRIAL:ACTUAL_START_FIELD/END_FIELD when the last frame exceeds 65,535 (or when present);
-//! and the EVENT group only when [`Trial::events`] differ from what the parameters
+//! and the EVENT group only when [`Trial::events`](crate::Trial::events) differ from what the parameters
 //! already say. Every other group and parameter is written back unchanged, in order. The
 //! parameter section starts with the bytes 0x01 0x50 that strict readers demand.
 
@@ -156,7 +156,7 @@ pub struct C3dInfo {
     /// Frame count the file's header/parameters claimed (before clipping to the data).
     pub frames_claimed: usize,
     /// Number of samples kept as stored that code a gap by value (at (0,0,0), or a float
-    /// residual word with its sign bit set); see [`Trial::is_coded_gap`].
+    /// residual word with its sign bit set); see [`Trial::is_coded_gap`](crate::Trial::is_coded_gap).
     pub coded_gaps: usize,
     /// What the reader derived, clipped or ignored (missing parameters, lying counts).
     pub warnings: Vec<String>,
