@@ -414,8 +414,9 @@ fn frames(p: &mocap_model::PieceLabel) -> f64 {
 /// order, and its mean confidence over labelled frames.
 fn found_missing(l: &Labelled) -> (Vec<String>, Vec<String>, f64, f64) {
     let (mut found, mut missing) = (Vec::new(), Vec::new());
+    let given = l.labels_given();
     for (i, s) in l.labels.iter().enumerate() {
-        if l.pieces.iter().any(|p| p.label == Some(i)) {
+        if given[i] {
             found.push(s.clone());
         } else if l.excluded.binary_search(&i).is_err() {
             missing.push(s.clone());

@@ -138,6 +138,7 @@ pub(super) fn label_in_blocks(
     let mut merged = Assignment::default();
     let (mut windows, mut all_windows, mut refined) = (0, 0, 0);
     let mut absent_regions: Vec<String> = Vec::new();
+    let mut excluded: Vec<usize> = Vec::new();
     let mut ghosts = Vec::new();
     for b in plan {
         let sub = markers.select_frames(b.start, b.end);
@@ -186,6 +187,7 @@ pub(super) fn label_in_blocks(
                 absent_regions.push(r.clone());
             }
         }
+        excluded.extend_from_slice(&run.excluded);
         add_timings(&mut timings, &run.timings);
     }
     let t1 = std::time::Instant::now();
@@ -226,6 +228,11 @@ pub(super) fn label_in_blocks(
         timings,
         blocks: plan.len(),
         absent_regions,
+        excluded: {
+            excluded.sort_unstable();
+            excluded.dedup();
+            excluded
+        },
     })
 }
 

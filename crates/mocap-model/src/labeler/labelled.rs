@@ -81,6 +81,17 @@ pub struct Labelled {
 }
 
 impl Labelled {
+    /// Per label (class), whether some piece was given it.
+    pub fn labels_given(&self) -> Vec<bool> {
+        let mut given = vec![false; self.labels.len()];
+        for c in self.pieces.iter().filter_map(|p| p.label) {
+            if let Some(g) = given.get_mut(c) {
+                *g = true;
+            }
+        }
+        given
+    }
+
     /// The labelled trial: one point per label that received a piece (marker-set order,
     /// its pieces joined; samples, residuals and camera masks from the pieces; with the
     /// subject prefix the input's labels share, [`mocap_io::subject_prefix`]), then one

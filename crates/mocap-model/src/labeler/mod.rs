@@ -123,11 +123,6 @@ impl Labeler {
         Ok(self)
     }
 
-    /// The labels a trial may take ([`Labeler::with_labels`]), `None` when every label.
-    pub fn allowed_labels(&self) -> Option<&[bool]> {
-        self.only.as_deref()
-    }
-
     /// This labeler with the subject's own distances from a static trial
     /// ([`Template::from_trial`] of the model's marker set): the rigid check holds the
     /// pairs the static measured to them (`label --static`). Fails when the template is
@@ -252,6 +247,7 @@ impl Labeler {
             timings,
             blocks,
             absent_regions,
+            excluded,
         } = run;
         let meta = self.model.meta();
         // Piece i lives in column `column[i]` of the markers; `source` is the input point.
@@ -284,17 +280,6 @@ impl Labeler {
             }
         }
         let labels: Vec<String> = meta.classes[..meta.n_markers()].to_vec();
-        let mut excluded: Vec<usize> = (0..labels.len())
-            .filter(|&c| self.only.as_ref().is_some_and(|a| !a[c]))
-            .chain(
-                self.regions
-                    .iter()
-                    .filter(|r| absent_regions.iter().any(|a| a == r.name))
-                    .flat_map(|r| r.classes.iter().copied()),
-            )
-            .collect();
-        excluded.sort_unstable();
-        excluded.dedup();
         let out_pieces = pieces
             .iter()
             .enumerate()
@@ -446,16 +431,9 @@ impl Labeler {
         let mut absent_regions = Vec::new();
         if self.settings.regions.enabled {
             let n = meta.n_markers();
-            let found = regions::absent_regions(
-                &self.regions,
-                &assignment,
-                n,
-                self.settings.regions.min_share,
-            );
-            let mut given = vec![false; n];
-            for &l in assignment.label.iter().flatten() {
-                given[l] = true;
-            }
+            let given = regions::given_labels(&assignment, n);
+            let found =
+                regions::absent_regions(&self.regions, &given, self.settings.regions.min_share);
             let allowed = run.allowed.get_or_insert_with(|| vec![true; n]);
             let mut changed = false;
             for r in found {
@@ -486,9 +464,14 @@ impl Labeler {
             windows: run.done.len(),
             all_windows: run.wins.len(),
             refined_windows: refined,
-            timings: run.timings,
             blocks: 1,
             absent_regions,
+            excluded: run
+                .allowed
+                .as_ref()
+                .map(|a| (0..a.len()).filter(|&c| !a[c]).collect())
+                .unwrap_or_default(),
+            timings: run.timings,
         })
     }
 
@@ -577,6 +560,8 @@ struct MarkerRun {
     blocks: usize,
     /// The body regions found absent ([`regions`]), by name.
     absent_regions: Vec<String>,
+    /// The classes the assignment could not give (`--markers`, absent regions), ascending.
+    excluded: Vec<usize>,
 }
 
 /// The assignment's inputs that stay the same over a trial's passes.

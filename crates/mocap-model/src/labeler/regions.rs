@@ -75,33 +75,35 @@ pub(crate) fn body_regions(labels: &[String]) -> Vec<BodyRegion> {
         .collect()
 }
 
-/// The regions of `regions` the trial lacks by `assignment`: the removable ones of at
-/// least two labels whose labels were given to fewer than `min_share` of them (by any
-/// piece). When no region keeps a label, none is absent.
-pub(crate) fn absent_regions<'r>(
-    regions: &'r [BodyRegion],
-    assignment: &Assignment,
-    n_labels: usize,
-    min_share: f64,
-) -> Vec<&'r BodyRegion> {
+/// Per class of `n_labels`, whether `assignment` gives it to a piece.
+pub(crate) fn given_labels(assignment: &Assignment, n_labels: usize) -> Vec<bool> {
     let mut given = vec![false; n_labels];
     for l in assignment.label.iter().flatten() {
         if let Some(g) = given.get_mut(*l) {
             *g = true;
         }
     }
-    let absent: Vec<&BodyRegion> = regions
+    given
+}
+
+/// The regions of `regions` a trial lacks when `given` (per class, [`given_labels`]) are
+/// the labels its assignment gave: the removable ones of at least two labels of which
+/// fewer than `min_share` were given. When no label was given, none is absent.
+pub(crate) fn absent_regions<'r>(
+    regions: &'r [BodyRegion],
+    given: &[bool],
+    min_share: f64,
+) -> Vec<&'r BodyRegion> {
+    if given.iter().all(|g| !g) {
+        return Vec::new();
+    }
+    regions
         .iter()
         .filter(|r| {
             let n = r.classes.iter().filter(|&&c| given[c]).count();
             r.removable && r.classes.len() >= 2 && (n as f64) < min_share * r.classes.len() as f64
         })
-        .collect();
-    if given.iter().all(|g| !g) {
-        Vec::new()
-    } else {
-        absent
-    }
+        .collect()
 }
 
 /// Moves the probability of every class `allowed` refuses to the unlabelled class (index
@@ -164,15 +166,15 @@ mod tests {
             label: vec![Some(0), Some(4), Some(5), Some(6), Some(7), Some(8), None],
             ..Default::default()
         };
-        let absent = absent_regions(&r, &a, l.len(), 0.5);
+        let absent = absent_regions(&r, &given_labels(&a, l.len()), 0.5);
         assert_eq!(absent.len(), 1, "the trunk is never absent");
         assert_eq!(absent[0].name, "head");
         // Two of four is half: present.
         a.label.push(Some(1));
-        assert!(absent_regions(&r, &a, l.len(), 0.5).is_empty());
+        assert!(absent_regions(&r, &given_labels(&a, l.len()), 0.5).is_empty());
         // Nothing given: no region is absent.
         a.label = vec![None];
-        assert!(absent_regions(&r, &a, l.len(), 0.5).is_empty());
+        assert!(absent_regions(&r, &given_labels(&a, l.len()), 0.5).is_empty());
     }
 
     #[test]

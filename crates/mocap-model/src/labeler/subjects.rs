@@ -60,7 +60,8 @@ impl Labeler {
     /// single subject left (named as the trial names it, else `Subject1`) keeps the
     /// prefix the input's labels share, as [`Labeler::label`] writes them.
     pub fn label_subjects(&self, trial: &Trial, split: &SubjectSplit) -> Result<MultiLabelled> {
-        let mut subjects = Vec::with_capacity(split.subjects.len());
+        // Each subject labelled, and whether the trial named it.
+        let mut subjects: Vec<(SubjectLabelled, bool)> = Vec::with_capacity(split.subjects.len());
         for (k, s) in split.subjects.iter().enumerate() {
             let mut sub = trial.select_points(&s.points);
             sub.first_frame = trial.first_frame;
@@ -72,50 +73,42 @@ impl Labeler {
                 .name
                 .clone()
                 .unwrap_or_else(|| format!("Subject{}", k + 1));
-            subjects.push(SubjectLabelled {
+            let subject = SubjectLabelled {
                 name,
                 points: s.points.clone(),
                 labelled,
-            });
+            };
+            subjects.push((subject, s.name.is_some()));
         }
         // Bystanders by their labels.
-        let given = |l: &Labelled| {
-            let mut seen = vec![false; l.labels.len()];
-            for c in l.pieces.iter().filter_map(|p| p.label) {
-                seen[c] = true;
-            }
-            seen.iter().filter(|&&x| x).count()
-        };
+        let given = |l: &Labelled| l.labels_given().iter().filter(|&&g| g).count();
         let best = subjects
             .iter()
-            .map(|s| given(&s.labelled))
+            .map(|s| given(&s.0.labelled))
             .max()
             .unwrap_or(0);
         let share = self.settings.subjects.min_label_share;
         let mut apart_points = split.apart.clone();
         if subjects.len() > 1 {
-            let (keep, drop): (Vec<SubjectLabelled>, Vec<SubjectLabelled>) = subjects
+            let (keep, drop): (Vec<_>, Vec<_>) = subjects
                 .into_iter()
-                .partition(|s| given(&s.labelled) as f64 >= share * best as f64);
+                .partition(|s| given(&s.0.labelled) as f64 >= share * best as f64);
             subjects = keep;
-            for s in drop {
+            for (s, _) in drop {
                 apart_points.extend(s.points);
             }
             apart_points.sort_unstable();
         }
         let several = subjects.len() > 1;
-        for (s, given_name) in subjects.iter_mut().map(|s| {
-            let named = split
-                .subjects
-                .iter()
-                .find(|x| x.points == s.points)
-                .is_some_and(|x| x.name.is_some());
-            (s, named)
-        }) {
-            if several || given_name {
-                s.labelled.parts.prefix = Some(format!("{}:", s.name));
-            }
-        }
+        let subjects: Vec<SubjectLabelled> = subjects
+            .into_iter()
+            .map(|(mut s, named)| {
+                if several || named {
+                    s.labelled.parts.prefix = Some(format!("{}:", s.name));
+                }
+                s
+            })
+            .collect();
         let taken: Vec<usize> = subjects
             .iter()
             .flat_map(|s| s.points.iter().copied())
