@@ -15,11 +15,14 @@
 //!   heading; a trial that never moves (treadmill, static trial) uses the first
 //!   horizontal lab axis (X for Z-up and Y-up labs, Y for X-up) as forward.
 //! - Left = up x forward; body coordinates of a vector d are (d.forward, d.left, d.up).
-//! - Floor: the median over frames of each frame's low height (the up coordinate of the
-//!   visible point at the 10 % quantile, the lowest when fewer than ten are visible), so
-//!   a few points below the floor (a stray reconstruction, a lab-origin marker) or a
-//!   flight phase do not move it. It is the level of the foot markers, not the floor
-//!   plane itself, and is used by [`crate::config::FeatureConfig::own_height`].
+//! - Floor: each frame's low height is the up coordinate of the visible point at the 10 %
+//!   quantile (the lowest when fewer than ten are visible); the floor under a frame is
+//!   the median of the low heights over the [`crate::config::FeatureConfig::floor_window_s`]
+//!   centred on it (over the whole trial when that is 0), so a few points below the
+//!   floor (a stray reconstruction, a lab-origin marker) or a flight phase do not move
+//!   it, and a subject walking down stairs or a ramp keeps the floor under their feet.
+//!   It is the level of the foot markers, not the floor plane itself, and is used by
+//!   [`crate::config::FeatureConfig::own_height`].
 //! - Motion: per frame, the unit direction of the same ±0.5 s mean horizontal velocity
 //!   where its speed is at least [`FACING_MIN_SPEED`] m/s, else the zero vector (not
 //!   filled from other frames). It is where a walking or running subject faces, and
@@ -40,9 +43,13 @@ pub struct BodyFrame {
     pub forward: Vec<[f64; 3]>,
     /// Whether any frame had enough motion to define the heading.
     pub moving: bool,
-    /// Floor level along the up vector, metres (see the module docs); 0 when no frame
-    /// has a visible point.
+    /// Floor level along the up vector over the whole trial, metres (the median of every
+    /// frame's low height, module docs); 0 when no frame has a visible point.
     pub floor: f64,
+    /// Floor level under each frame along the up vector, metres (module docs): the
+    /// median of the low heights over `floor_window_s` centred on the frame, or
+    /// [`BodyFrame::floor`] on every frame when that window is 0.
+    pub floors: Vec<f64>,
     /// Per frame, the unit horizontal direction of the cloud's motion where its speed is
     /// at least [`FACING_MIN_SPEED`], else `[0, 0, 0]` (module docs).
     pub motion: Vec<[f64; 3]>,
@@ -188,15 +195,28 @@ impl BodyFrame {
                 out
             })
             .collect();
-        let floor = floor_level(pts, up_axis, up_sign);
+        // Without a valid rate the window has no length in frames: one level.
+        let half_frames = if rate.is_finite() && rate > 0.0 {
+            (0.5 * cfg.floor_window_s * rate).round()
+        } else {
+            0.0
+        };
+        let (floor, floors) = floor_levels(pts, up_axis, up_sign, half_frames as usize);
         BodyFrame {
             up_axis,
             up_sign,
             forward,
             moving,
             floor,
+            floors,
             motion,
         }
+    }
+
+    /// The floor level under frame `f` ([`BodyFrame::floors`]; the trial's level outside
+    /// the trial).
+    pub fn floor_at(&self, f: usize) -> f64 {
+        self.floors.get(f).copied().unwrap_or(self.floor)
     }
 
     /// Whether frame `f` has no direction of motion (zero [`BodyFrame::motion`]; false
@@ -269,13 +289,19 @@ impl BodyFrame {
     }
 }
 
-/// Floor level (module docs): median over frames of the 10 % quantile of the visible
-/// points' heights along `up_sign` x axis `up_axis`.
-fn floor_level(pts: &Array3<f64>, up_axis: usize, up_sign: f64) -> f64 {
+/// Most low heights a frame's floor is the median of: a longer window is sampled evenly,
+/// so the cost per frame stays bounded at high rates.
+const FLOOR_SAMPLES: usize = 64;
+
+/// Floor levels (module docs): the median over frames of the 10 % quantile of the
+/// visible points' heights along `up_sign` x axis `up_axis`, and per frame the median of
+/// those heights over the frames within `half` of it (every frame gets the trial's level
+/// when `half` is 0 or no frame within `half` has a visible point).
+fn floor_levels(pts: &Array3<f64>, up_axis: usize, up_sign: f64, half: usize) -> (f64, Vec<f64>) {
     let (nf, np) = (pts.shape()[0], pts.shape()[1]);
     let mut col: Vec<f64> = Vec::with_capacity(np);
-    let mut lows: Vec<f64> = Vec::with_capacity(nf);
-    for f in 0..nf {
+    let mut lows: Vec<Option<f64>> = vec![None; nf];
+    for (f, low) in lows.iter_mut().enumerate() {
         col.clear();
         col.extend(
             (0..np)
@@ -286,14 +312,29 @@ fn floor_level(pts: &Array3<f64>, up_axis: usize, up_sign: f64) -> f64 {
             continue;
         }
         let k = col.len() / 10;
-        let (_, low, _) = col.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
-        lows.push(*low);
+        let (_, l, _) = col.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+        *low = Some(*l);
     }
-    if lows.is_empty() {
-        0.0
-    } else {
-        median(&mut lows)
+    let mut all: Vec<f64> = lows.iter().flatten().copied().collect();
+    let floor = if all.is_empty() { 0.0 } else { median(&mut all) };
+    if half == 0 {
+        return (floor, vec![floor; nf]);
     }
+    let stride = ((2 * half + 1) / FLOOR_SAMPLES).max(1);
+    let mut window: Vec<f64> = Vec::with_capacity(FLOOR_SAMPLES + 2);
+    let floors = (0..nf)
+        .map(|f| {
+            window.clear();
+            let (a, b) = (f.saturating_sub(half), (f + half).min(nf.saturating_sub(1)));
+            window.extend((a..=b).step_by(stride).filter_map(|g| lows[g]));
+            if window.is_empty() {
+                floor
+            } else {
+                median(&mut window)
+            }
+        })
+        .collect();
+    (floor, floors)
 }
 
 /// The median of `v` (mean of the middle two for an even length); reorders `v`.
@@ -385,6 +426,68 @@ mod tests {
         }
         let b = BodyFrame::detect(&a, 100.0, &body_cfg());
         assert_eq!((b.up_axis, b.up_sign), (2, 1.0));
+    }
+
+    /// A 12-point body standing on a floor that steps down 0.17 m every 0.5 s (stairs),
+    /// its feet at the floor and the rest 0.3-1.7 m above them.
+    fn on_stairs(rate: f64, frames: usize) -> Array3<f64> {
+        let mut a = Array3::from_elem((frames, 12, 3), f64::NAN);
+        for f in 0..frames {
+            let t = f as f64 / rate;
+            let floor = 1.0 - 0.17 * (t / 0.5).floor().min(5.0);
+            for p in 0..12 {
+                a[[f, p, 0]] = 0.6 * t + 0.01 * p as f64;
+                a[[f, p, 1]] = 0.05 * (p % 3) as f64;
+                a[[f, p, 2]] = floor + if p < 2 { 0.0 } else { 0.3 + 0.14 * p as f64 };
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn floor_follows_stairs_within_its_window() {
+        let cfg = body_cfg();
+        let a = on_stairs(100.0, 600);
+        let b = BodyFrame::detect(&a, 100.0, &cfg);
+        assert_eq!(b.floors.len(), 600);
+        // Well inside the flight the window's median lies within two risers of the feet;
+        // after it (from 3 s, window of 4 s reaching back to 1 s) the floor has come down.
+        for f in [150usize, 250] {
+            let feet = a[[f, 0, 2]];
+            assert!((b.floor_at(f) - feet).abs() <= 0.34 + 1e-9, "frame {f}");
+        }
+        assert!((b.floor_at(599) - 0.15).abs() < 0.2);
+        assert!(b.floor_at(0) > b.floor_at(599) + 0.5);
+        // One level for the trial with a window of 0.
+        let flat = BodyFrame::detect(
+            &a,
+            100.0,
+            &FeatureConfig {
+                floor_window_s: 0.0,
+                ..body_cfg()
+            },
+        );
+        assert!(flat.floors.iter().all(|&f| f == flat.floor));
+        // Without a rate the window has no length: one level too.
+        let norate = BodyFrame::detect(&a, f64::NAN, &cfg);
+        assert!(norate.floors.iter().all(|&f| f == norate.floor));
+    }
+
+    /// On a level floor the floor under every frame is the trial's, even through flight
+    /// phases shorter than half the window (a run, a jump).
+    #[test]
+    fn flight_phases_do_not_lift_the_floor() {
+        let mut a = walker(2, [1.0, 0.0]);
+        for f in 0..a.shape()[0] {
+            // 0.3 s flights every second, 0.2 m up.
+            if (f % 100) < 30 {
+                for p in 0..3 {
+                    a[[f, p, 2]] += 0.2;
+                }
+            }
+        }
+        let b = BodyFrame::detect(&a, 100.0, &body_cfg());
+        assert!(b.floors.iter().all(|&f| (f - 0.1).abs() < 1e-12), "{:?}", &b.floors[..5]);
     }
 
     #[test]

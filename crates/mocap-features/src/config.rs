@@ -228,6 +228,12 @@ pub struct FeatureConfig {
     /// arm (both are chains of markers); the height can. `mocap-label windows
     /// --own-height`. False in older models.
     pub own_height: bool,
+    /// Length of the window, in seconds, centred on each frame, over which the floor
+    /// level of [`FeatureConfig::own_height`] is the median of the frames' low heights
+    /// ([`crate::body::BodyFrame::floors`]): a subject going down stairs or a ramp keeps
+    /// the floor under their feet. 0 takes one level for the whole trial (models written
+    /// before 2026-12-24 were trained with it; on a level floor the two agree).
+    pub floor_window_s: f64,
     /// With a variant of the body frame: the own block gets two values after the height,
     /// the mean over the window of the direction the subject faces
     /// ([`crate::body::BodyFrame::mean_motion`]) along the window's forward and left
@@ -258,6 +264,7 @@ impl Default for FeatureConfig {
             heading_min_speed: 0.2,
             exclude_model_outputs: true,
             own_height: false,
+            floor_window_s: 4.0,
             facing: false,
         }
     }
@@ -318,6 +325,12 @@ impl FeatureConfig {
                 return bad(format!("filter cut-off {} Hz", self.filter.cutoff_hz));
             }
         }
+        if !(self.floor_window_s.is_finite() && (0.0..=3600.0).contains(&self.floor_window_s)) {
+            return bad(format!(
+                "floor_window_s = {} (seconds, 0 for one floor level per trial, at most 3600)",
+                self.floor_window_s
+            ));
+        }
         for (on, name) in [(self.own_height, "own_height"), (self.facing, "facing")] {
             if on && !self.variant.uses_body_frame() {
                 return bad(format!(
@@ -373,6 +386,7 @@ struct StoredFeatureConfig {
     /// Old form of [`Variant::Local`]: `"variant": "body"` with this true.
     local_heading: bool,
     own_height: bool,
+    floor_window_s: f64,
     facing: bool,
 }
 
@@ -395,6 +409,7 @@ impl Default for StoredFeatureConfig {
             exclude_model_outputs: d.exclude_model_outputs,
             local_heading: false,
             own_height: d.own_height,
+            floor_window_s: d.floor_window_s,
             facing: d.facing,
         }
     }
@@ -438,6 +453,7 @@ impl TryFrom<StoredFeatureConfig> for FeatureConfig {
             heading_min_speed,
             exclude_model_outputs: s.exclude_model_outputs,
             own_height: s.own_height,
+            floor_window_s: s.floor_window_s,
             facing: s.facing,
         })
     }

@@ -52,7 +52,7 @@ pub struct FeatureExtractor {
     vis: Vec<bool>,
     speed: Vec<f64>,
     acc: Vec<f64>,
-    /// Floor level of the trial being computed (body frame), metres.
+    /// Floor level under the current window (body frame, at its middle frame), metres.
     floor: f64,
     /// Mean motion direction of the current window (body frame), when it has one.
     motion: Option<[f64; 3]>,
@@ -144,7 +144,6 @@ impl FeatureExtractor {
             }
             (_, b) => b.as_ref(),
         };
-        self.floor = body.map_or(0.0, |b| b.floor);
         let rate = if self.cfg.rate_scaled && prepared.rate.is_finite() && prepared.rate > 0.0 {
             prepared.rate
         } else {
@@ -162,6 +161,7 @@ impl FeatureExtractor {
                 )));
             }
             let axes = body.map(|bf| bf.axes(a, b));
+            self.floor = body.map_or(0.0, |bf| bf.floor_at(a + (b - a) / 2));
             self.motion = body
                 .filter(|_| self.cfg.facing)
                 .map(|bf| bf.mean_motion(a, b));

@@ -28,6 +28,10 @@ pub enum Task {
     Pirouette,
     /// Running back and forth.
     Run,
+    /// Walking down a flight of stairs, turning on the landing and walking back up (or
+    /// up first): 3-6 risers of 14-19 cm, so the floor under the feet changes by up to a
+    /// metre. Not in [`TASKS`]: named in a mix (`--tasks gait,stairs`).
+    Stairs,
     /// Standing with the arms moving through their range: punching, reaching, waving,
     /// overhead, with the trunk turning (`side`: which arm leads; `both` moves both).
     /// Not in [`TASKS`]: named in a mix (`--tasks gait,arms`).
@@ -61,7 +65,8 @@ pub const FLOOR_TASKS: [Task; 5] = [
 ];
 
 /// The parametric tasks a trial is drawn from when no mix is given, in command-line
-/// order ([`Task::Arms`], [`FLOOR_TASKS`] and [`Task::Replay`] only by name).
+/// order ([`Task::Arms`], [`Task::Stairs`], [`FLOOR_TASKS`] and [`Task::Replay`] only by
+/// name).
 pub const TASKS: [Task; 10] = [
     Task::Static,
     Task::Gait,
@@ -89,6 +94,7 @@ impl Task {
             Task::Axel => "axel",
             Task::Pirouette => "pirouette",
             Task::Run => "run",
+            Task::Stairs => "stairs",
             Task::Arms => "arms",
             Task::Kneel => "kneel",
             Task::Floor => "floor",
@@ -105,7 +111,7 @@ impl Task {
         TASKS
             .iter()
             .copied()
-            .chain([Task::Arms])
+            .chain([Task::Arms, Task::Stairs])
             .chain(FLOOR_TASKS)
             .chain([Task::Replay])
             .find(|t| t.name() == s || (s == "hip_rotation" && *t == Task::HipRotation))

@@ -154,11 +154,12 @@ impl Motion {
             Task::Axel => uniform(rng, [3.5, 5.0]),
             Task::Pirouette => uniform(rng, [5.0, 8.0]),
             Task::Arms => 1.0,
+            Task::Stairs => 1.0,
             Task::Replay => 1.0,
             Task::Kneel | Task::Floor | Task::Lunge | Task::SitStand | Task::Rom => 1.0,
         };
         let offset = match task {
-            Task::Gait | Task::Run | Task::Static | Task::Arms | Task::Rom => {
+            Task::Gait | Task::Run | Task::Stairs | Task::Static | Task::Arms | Task::Rom => {
                 rng.random_range(0.0..10.0)
             }
             // A short trial starts anywhere in the sequence of key poses (about 10-30 s).
@@ -222,6 +223,7 @@ impl Motion {
             Task::Axel => self.axel(t, pose),
             Task::Pirouette => self.pirouette(t, pose),
             Task::Arms => self.arms(t, pose),
+            Task::Stairs => self.stairs(t, pose),
             Task::Kneel => self.kneel(t, pose),
             Task::Floor => self.floor(t, pose),
             Task::Lunge => self.lunge(t, pose),
@@ -368,6 +370,77 @@ impl Motion {
             p[q::LIFT] = (0.03 + 0.04 * v[8]) * s.max(0.0) * s.max(0.0) * a;
         }
         self.breath(t, pose);
+    }
+
+    /// Walking down a flight of stairs (or up: `v[11]`), turning on the landing, and back
+    /// the other way: the walking gait of [`Motion::locomotion`] with each foot's floor at
+    /// the stair it last landed on (it moves to the next during the swing), the swing leg
+    /// lifted to clear the nosing, and the stance knee bent while the lead foot reaches
+    /// down. Risers of 14-19 cm, 3-6 steps, one flat step before the first.
+    fn stairs(&self, t: f64, pose: &mut Pose) {
+        let v = &self.v;
+        self.locomotion(t, pose, false);
+        let riser = 0.14 + 0.05 * v[9];
+        let steps = 3.0 + (4.0 * v[10]).floor().min(3.0);
+        let down_first = v[11] < 0.5;
+        // The locomotion's timing (its v[0..3], speed): strides per second, straight part.
+        let freq = (0.85 + 0.15 * v[0]) * self.speed;
+        let walk = 2.5 + 2.0 * v[1];
+        let cycle = walk + 2.0 + 1.0 * v[2];
+        let n = (t / cycle).floor();
+        let start = n * cycle;
+        let down = ((n as i64) % 2 == 0) == down_first;
+        let top = steps * riser;
+        // A foot's floor after the step (heel strike of either foot, every half stride)
+        // numbered `j` from the trial start: the flat before the flight, then one stair per
+        // step, then the landing. Strikes after the straight part stay on the landing.
+        let level_after = |j: f64| -> f64 {
+            let first = (start * 2.0 * freq).ceil();
+            let last = ((start + walk) * 2.0 * freq).floor();
+            let i = (j.min(last) - first).clamp(-1.0, steps); // -1: before this cycle's walk
+            let climbed = i.max(0.0) * riser;
+            if down {
+                top - climbed
+            } else {
+                climbed
+            }
+        };
+        let p = &mut pose.0;
+        let scale = riser / 0.17;
+        for (foot, base, half) in [(q::FLOOR_R, 0usize, 0.0), (q::FLOOR_L, q::LEG_L, 0.5)] {
+            // This foot's strikes are the steps j = 2k + 2 half (k whole strides).
+            let k = (t * freq - half).floor();
+            let j = 2.0 * k + 2.0 * half;
+            let phase = t * freq - half - k; // 0 at this foot's strike, toe-off at 0.6
+            let now = level_after(j);
+            let next = level_after(j + 2.0);
+            let swing = ((phase - 0.6) / 0.4).clamp(0.0, 1.0);
+            // Going up, the foot is lifted before it is over the next stair; going down,
+            // it reaches the lower stair by the end of the swing.
+            let moved = if down {
+                smooth((swing - 0.2) / 0.8)
+            } else {
+                smooth((swing - 0.3) / 0.5)
+            };
+            p[foot] = now + (next - now) * moved;
+            let change = (next - now).abs() > 1e-9;
+            if change {
+                let lift = (PI * swing).sin() * if down { 0.5 } else { 1.0 } * scale;
+                p[q::HIP_FLEX_R + base] += d(30.0) * lift;
+                p[q::KNEE_R + base] -= d(45.0) * lift;
+                p[q::ANKLE_R + base] += d(15.0) * lift;
+            }
+            // Going down, the other (stance) leg bends while this foot reaches down, and
+            // the ankle keeps its foot flat.
+            let other = if base == 0 { q::LEG_L } else { 0 };
+            if down && change {
+                let bend =
+                    smooth((swing - 0.3) / 0.5) * (1.0 - smooth((swing - 0.85) / 0.15)) * scale;
+                p[q::KNEE_R + other] -= d(35.0) * bend;
+                p[q::HIP_FLEX_R + other] += d(15.0) * bend;
+                p[q::ANKLE_R + other] += d(20.0) * bend;
+            }
+        }
     }
 
     fn legs(&self) -> (bool, bool) {

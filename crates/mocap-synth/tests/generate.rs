@@ -687,6 +687,34 @@ fn arms_task_moves_the_hands_not_the_feet() {
     assert!(!TASKS.contains(&Task::Arms));
 }
 
+/// Stairs: the heels come down (or up) a flight of at least three risers, one riser per
+/// step: the lowest heel's height changes by 0.4-1.2 m over the trial, never in a jump
+/// of more than a riser and a half per 0.1 s, and the head keeps its height above the
+/// feet (the subject walks upright).
+#[test]
+fn stairs_task_changes_the_floor_under_the_feet() {
+    let mut c = cfg(Task::Stairs, 1500).clean();
+    c.vertical = Vertical::Z;
+    for seed in [3u64, 8] {
+        let t = generate(&c, seed).unwrap().trial;
+        let (lh, rh, head) = (idx(&t, "LHEE"), idx(&t, "RHEE"), idx(&t, "LFHD"));
+        let low: Vec<f32> = (0..t.frames())
+            .map(|f| t.point(f, lh).unwrap()[2].min(t.point(f, rh).unwrap()[2]))
+            .collect();
+        let (lo, hi) = low
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(lo, hi), x| (lo.min(*x), hi.max(*x)));
+        assert!((400.0..1300.0).contains(&(hi - lo)), "seed {seed}: {lo}-{hi}");
+        for f in 10..t.frames() {
+            assert!((low[f] - low[f - 10]).abs() < 290.0, "seed {seed} frame {f}");
+            let above = t.point(f, head).unwrap()[2] - low[f];
+            assert!((1300.0..2100.0).contains(&above), "seed {seed} frame {f}: {above}");
+        }
+    }
+    assert_eq!(Task::from_name("stairs"), Some(Task::Stairs));
+    assert!(!TASKS.contains(&Task::Stairs));
+}
+
 /// The markers of the set (not ghosts or extras) visible at frame `f`, with their heights
 /// (Z up, mm).
 fn set_heights(t: &Trial, n_set: usize, f: usize) -> Vec<(usize, f32)> {

@@ -25,7 +25,7 @@ them.\n\nExamples:\n  \
     mocap-label synth --task gait --set layout=both --set side=left --set occlusion.enabled=false -o w.c3d\n  \
     mocap-label synth --markerset model.osim --task replay --mot normal.mot -o replay.c3d\n\
     Tasks: static, gait, hip-rotation, squat, drop, step, jump, axel, pirouette, run (the default mix); \
-arms, and the floor and transition tasks kneel, floor (down to lying prone, a roll to supine, sitting \
+arms, stairs (down a flight, turn, back up), and the floor and transition tasks kneel, floor (down to lying prone, a roll to supine, sitting \
 up, getting up), lunge, sit-stand, rom (every joint through its range, the body in any orientation), \
 only when named; replay (needs --mot)."
 )]
