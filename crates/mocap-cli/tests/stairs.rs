@@ -14,7 +14,9 @@ fn a_trial_on_stairs_is_labelled_as_a_level_walk() {
     let trial = dir.path().join("stairs.c3d");
     let o = bin()
         .args(["synth", "--markerset", "plug-in-gait", "--tasks", "stairs"])
-        .args(["--frames", "1500", "--rate", "100", "--seed", "880008", "-o"])
+        .args([
+            "--frames", "1500", "--rate", "100", "--seed", "880008", "-o",
+        ])
         .arg(&trial)
         .output()
         .unwrap();

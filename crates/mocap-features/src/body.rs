@@ -316,7 +316,11 @@ fn floor_levels(pts: &Array3<f64>, up_axis: usize, up_sign: f64, half: usize) ->
         *low = Some(*l);
     }
     let mut all: Vec<f64> = lows.iter().flatten().copied().collect();
-    let floor = if all.is_empty() { 0.0 } else { median(&mut all) };
+    let floor = if all.is_empty() {
+        0.0
+    } else {
+        median(&mut all)
+    };
     if half == 0 {
         return (floor, vec![floor; nf]);
     }
@@ -487,7 +491,11 @@ mod tests {
             }
         }
         let b = BodyFrame::detect(&a, 100.0, &body_cfg());
-        assert!(b.floors.iter().all(|&f| (f - 0.1).abs() < 1e-12), "{:?}", &b.floors[..5]);
+        assert!(
+            b.floors.iter().all(|&f| (f - 0.1).abs() < 1e-12),
+            "{:?}",
+            &b.floors[..5]
+        );
     }
 
     #[test]

@@ -704,11 +704,20 @@ fn stairs_task_changes_the_floor_under_the_feet() {
         let (lo, hi) = low
             .iter()
             .fold((f32::MAX, f32::MIN), |(lo, hi), x| (lo.min(*x), hi.max(*x)));
-        assert!((400.0..1300.0).contains(&(hi - lo)), "seed {seed}: {lo}-{hi}");
+        assert!(
+            (400.0..1300.0).contains(&(hi - lo)),
+            "seed {seed}: {lo}-{hi}"
+        );
         for f in 10..t.frames() {
-            assert!((low[f] - low[f - 10]).abs() < 290.0, "seed {seed} frame {f}");
+            assert!(
+                (low[f] - low[f - 10]).abs() < 290.0,
+                "seed {seed} frame {f}"
+            );
             let above = t.point(f, head).unwrap()[2] - low[f];
-            assert!((1300.0..2100.0).contains(&above), "seed {seed} frame {f}: {above}");
+            assert!(
+                (1300.0..2100.0).contains(&above),
+                "seed {seed} frame {f}: {above}"
+            );
         }
     }
     assert_eq!(Task::from_name("stairs"), Some(Task::Stairs));
