@@ -17,10 +17,12 @@
 //! - Left = up x forward; body coordinates of a vector d are (d.forward, d.left, d.up).
 //! - Floor: each frame's low height is the up coordinate of the visible point at the 10 %
 //!   quantile (the lowest when fewer than ten are visible); the floor under a frame is
-//!   the median of the low heights over the [`crate::config::FeatureConfig::floor_window_s`]
-//!   centred on it (over the whole trial when that is 0), so a few points below the
-//!   floor (a stray reconstruction, a lab-origin marker) or a flight phase do not move
-//!   it, and a subject walking down stairs or a ramp keeps the floor under their feet.
+//!   the median of the low heights over the whole trial, unless their median over the
+//!   [`crate::config::FeatureConfig::floor_window_s`] centred on the frame differs from it
+//!   by at least [`crate::config::FeatureConfig::floor_min_change_m`] (a stair's riser):
+//!   then that median. So a few points below the floor (a stray reconstruction, a
+//!   lab-origin marker), a flight phase or a body rolling on the floor do not move it,
+//!   and a subject walking down stairs or a ramp keeps the floor under their feet.
 //!   It is the level of the foot markers, not the floor plane itself, and is used by
 //!   [`crate::config::FeatureConfig::own_height`].
 //! - Motion: per frame, the unit direction of the same ±0.5 s mean horizontal velocity
@@ -47,8 +49,9 @@ pub struct BodyFrame {
     /// frame's low height, module docs); 0 when no frame has a visible point.
     pub floor: f64,
     /// Floor level under each frame along the up vector, metres (module docs): the
-    /// median of the low heights over `floor_window_s` centred on the frame, or
-    /// [`BodyFrame::floor`] on every frame when that window is 0.
+    /// median of the low heights over `floor_window_s` centred on the frame where that
+    /// is at least `floor_min_change_m` from [`BodyFrame::floor`], else that level (on
+    /// every frame when the window is 0).
     pub floors: Vec<f64>,
     /// Per frame, the unit horizontal direction of the cloud's motion where its speed is
     /// at least [`FACING_MIN_SPEED`], else `[0, 0, 0]` (module docs).
@@ -201,7 +204,13 @@ impl BodyFrame {
         } else {
             0.0
         };
-        let (floor, floors) = floor_levels(pts, up_axis, up_sign, half_frames as usize);
+        let (floor, floors) = floor_levels(
+            pts,
+            up_axis,
+            up_sign,
+            half_frames as usize,
+            cfg.floor_min_change_m,
+        );
         BodyFrame {
             up_axis,
             up_sign,
@@ -295,9 +304,16 @@ const FLOOR_SAMPLES: usize = 64;
 
 /// Floor levels (module docs): the median over frames of the 10 % quantile of the
 /// visible points' heights along `up_sign` x axis `up_axis`, and per frame the median of
-/// those heights over the frames within `half` of it (every frame gets the trial's level
-/// when `half` is 0 or no frame within `half` has a visible point).
-fn floor_levels(pts: &Array3<f64>, up_axis: usize, up_sign: f64, half: usize) -> (f64, Vec<f64>) {
+/// those heights over the frames within `half` of it where it differs from the trial's
+/// level by at least `min_change` metres, else the trial's level (every frame gets the
+/// trial's level when `half` is 0 or no frame within `half` has a visible point).
+fn floor_levels(
+    pts: &Array3<f64>,
+    up_axis: usize,
+    up_sign: f64,
+    half: usize,
+    min_change: f64,
+) -> (f64, Vec<f64>) {
     let (nf, np) = (pts.shape()[0], pts.shape()[1]);
     let mut col: Vec<f64> = Vec::with_capacity(np);
     let mut lows: Vec<Option<f64>> = vec![None; nf];
@@ -332,9 +348,13 @@ fn floor_levels(pts: &Array3<f64>, up_axis: usize, up_sign: f64, half: usize) ->
             let (a, b) = (f.saturating_sub(half), (f + half).min(nf.saturating_sub(1)));
             window.extend((a..=b).step_by(stride).filter_map(|g| lows[g]));
             if window.is_empty() {
-                floor
+                return floor;
+            }
+            let level = median(&mut window);
+            if (level - floor).abs() >= min_change {
+                level
             } else {
-                median(&mut window)
+                floor
             }
         })
         .collect();
@@ -496,6 +516,38 @@ mod tests {
             "{:?}",
             &b.floors[..5]
         );
+    }
+
+    /// Low heights 5 cm up for 3 s (hands on the floor, a roll: the body's own motion,
+    /// under `floor_min_change_m`) leave the trial's level on every frame.
+    #[test]
+    fn small_changes_of_the_low_height_keep_the_trial_level() {
+        let mut a = walker(2, [1.0, 0.0]);
+        let mut long = Array3::from_elem((600, 3, 3), f64::NAN);
+        for f in 0..600 {
+            for p in 0..3 {
+                for c in 0..3 {
+                    long[[f, p, c]] = a[[f % 200, p, c]];
+                }
+                if (150..450).contains(&f) {
+                    long[[f, p, 2]] += 0.05;
+                }
+            }
+        }
+        a = long;
+        let b = BodyFrame::detect(&a, 100.0, &body_cfg());
+        assert!(
+            b.floors.iter().all(|&f| f == b.floor),
+            "{:?}",
+            &b.floors[290..300]
+        );
+        // With no dead band the window's median follows them.
+        let cfg = FeatureConfig {
+            floor_min_change_m: 0.0,
+            ..body_cfg()
+        };
+        let b = BodyFrame::detect(&a, 100.0, &cfg);
+        assert!((b.floor_at(300) - 0.15).abs() < 1e-12);
     }
 
     #[test]

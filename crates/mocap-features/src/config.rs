@@ -231,9 +231,15 @@ pub struct FeatureConfig {
     /// Length of the window, in seconds, centred on each frame, over which the floor
     /// level of [`FeatureConfig::own_height`] is the median of the frames' low heights
     /// ([`crate::body::BodyFrame::floors`]): a subject going down stairs or a ramp keeps
-    /// the floor under their feet. 0 takes one level for the whole trial (models written
-    /// before 2026-12-24 were trained with it; on a level floor the two agree).
+    /// the floor under their feet. 0 takes one level for the whole trial (the built-in
+    /// models were trained with it; on a level floor the two agree). Files without the
+    /// key read 4 s.
     pub floor_window_s: f64,
+    /// Least difference, in metres, between the floor under a frame (the median over
+    /// [`FeatureConfig::floor_window_s`]) and the trial's level for the frame to take
+    /// its own: smaller differences are the body's own motion (a crouch, a flip, a roll
+    /// on the floor), not a floor of another height. Less than a stair's riser.
+    pub floor_min_change_m: f64,
     /// With a variant of the body frame: the own block gets two values after the height,
     /// the mean over the window of the direction the subject faces
     /// ([`crate::body::BodyFrame::mean_motion`]) along the window's forward and left
@@ -265,6 +271,7 @@ impl Default for FeatureConfig {
             exclude_model_outputs: true,
             own_height: false,
             floor_window_s: 4.0,
+            floor_min_change_m: 0.1,
             facing: false,
         }
     }
@@ -331,6 +338,12 @@ impl FeatureConfig {
                 self.floor_window_s
             ));
         }
+        if !(self.floor_min_change_m.is_finite() && self.floor_min_change_m >= 0.0) {
+            return bad(format!(
+                "floor_min_change_m = {} (metres, at least 0)",
+                self.floor_min_change_m
+            ));
+        }
         for (on, name) in [(self.own_height, "own_height"), (self.facing, "facing")] {
             if on && !self.variant.uses_body_frame() {
                 return bad(format!(
@@ -387,6 +400,7 @@ struct StoredFeatureConfig {
     local_heading: bool,
     own_height: bool,
     floor_window_s: f64,
+    floor_min_change_m: f64,
     facing: bool,
 }
 
@@ -410,6 +424,7 @@ impl Default for StoredFeatureConfig {
             local_heading: false,
             own_height: d.own_height,
             floor_window_s: d.floor_window_s,
+            floor_min_change_m: d.floor_min_change_m,
             facing: d.facing,
         }
     }
@@ -454,6 +469,7 @@ impl TryFrom<StoredFeatureConfig> for FeatureConfig {
             exclude_model_outputs: s.exclude_model_outputs,
             own_height: s.own_height,
             floor_window_s: s.floor_window_s,
+            floor_min_change_m: s.floor_min_change_m,
             facing: s.facing,
         })
     }

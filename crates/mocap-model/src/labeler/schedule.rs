@@ -119,6 +119,7 @@ mod tests {
                 forward: vec![[1.0, 0.0, 0.0]; 3],
                 moving: true,
                 floor: 0.0,
+                floors: vec![0.0; 3],
                 motion: vec![[1.0, 0.0, 0.0]; 3],
             }),
             None
