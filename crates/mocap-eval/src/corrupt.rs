@@ -27,6 +27,10 @@ pub struct Corruption {
     /// case's memory then growing with frames x pieces.
     #[serde(default)]
     pub pack_gap: usize,
+    /// Markers outside the set added on the body: each fixed to three of the truth's set
+    /// markers that move as one segment ([`crate::extras`]), seen wherever they are.
+    #[serde(default)]
+    pub extras: usize,
 }
 
 impl Default for Corruption {
@@ -37,6 +41,7 @@ impl Default for Corruption {
             noise_mm: 0.0,
             seed: 0,
             pack_gap: 0,
+            extras: 0,
         }
     }
 }
@@ -194,6 +199,8 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
         first: usize,
         last: usize,
         ghost_of: Option<(usize, [f64; 3])>,
+        /// An added marker outside the set: its index in `added`.
+        added: Option<usize>,
     }
     let mut runs: Vec<Run> = Vec::new();
     for p in 0..np {
@@ -212,6 +219,7 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
                 first,
                 last: f - 1,
                 ghost_of: None,
+                added: None,
             });
         }
     }
@@ -246,8 +254,37 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
                 first: start,
                 last,
                 ghost_of: Some((p, dir)),
+                added: None,
             });
             made += 1;
+        }
+    }
+    // Markers outside the set, rigid with segments of the truth (after the occlusions:
+    // one is seen where its segment's three markers are).
+    let added = if c.extras > 0 {
+        let set_points: Vec<usize> = (0..np).filter(|&p| classes[p].is_some()).collect();
+        crate::extras::add(truth, &vis, &set_points, c.extras, mm, &mut rng)
+    } else {
+        Vec::new()
+    };
+    for (k, e) in added.iter().enumerate() {
+        let mut f = 0;
+        while f < nf {
+            if e[f].is_none() {
+                f += 1;
+                continue;
+            }
+            let first = f;
+            while f < nf && e[f].is_some() {
+                f += 1;
+            }
+            runs.push(Run {
+                source: None,
+                first,
+                last: f - 1,
+                ghost_of: None,
+                added: Some(k),
+            });
         }
     }
     runs.shuffle(&mut rng);
@@ -291,12 +328,23 @@ pub fn prepare(truth: &Trial, set: &MarkerSet, c: &Corruption) -> EvalCase {
     for (r, &i) in runs.iter().zip(&at) {
         points[i].push(truth_out.len());
         for f in r.first..=r.last {
-            let (p, off, jitter) = match (r.source, r.ghost_of) {
-                (Some(p), _) => (p, [0.0; 3], c.noise_mm * mm),
-                (None, Some((p, off))) => (p, off, (1.0f64).max(c.noise_mm) * mm),
-                (None, None) => continue,
+            let (v, off, jitter) = match (r.source, r.ghost_of, r.added) {
+                (Some(p), _, _) => (truth.point(f, p), [0.0; 3], c.noise_mm * mm),
+                (None, Some((p, off)), _) => {
+                    (truth.point(f, p), off, (1.0f64).max(c.noise_mm) * mm)
+                }
+                (None, None, Some(k)) => (
+                    added[k]
+                        .get(f)
+                        .copied()
+                        .flatten()
+                        .map(|x| [x[0] as f32, x[1] as f32, x[2] as f32]),
+                    [0.0; 3],
+                    c.noise_mm * mm,
+                ),
+                (None, None, None) => continue,
             };
-            let Some(v) = truth.point(f, p) else { continue };
+            let Some(v) = v else { continue };
             let mut sample = [0.0f32; 3];
             for k in 0..3 {
                 let noise = if jitter > 0.0 {

@@ -2,7 +2,8 @@
 //!
 //! Given a labelled ("truth") trial and a marker set, [`prepare`] builds what a tracker
 //! would have produced: every trajectory split at its gaps into pieces, labels removed,
-//! pieces shuffled, optionally with extra occlusions, ghost markers and noise (all seeded).
+//! pieces shuffled, optionally with extra occlusions, ghost markers, markers outside the
+//! set on the body ([`extras`]) and noise (all seeded).
 //! The caller labels that unlabelled trial with any labeller and gives back one label
 //! (or none) and a confidence per piece; [`score`] compares them with the truth on every
 //! marker-frame and returns [`Scores`] (accuracy, precision, recall, macro F1, ghost
@@ -14,6 +15,7 @@
 #![deny(missing_docs)]
 
 mod corrupt;
+pub mod extras;
 mod score;
 
 pub use corrupt::{prepare, Corruption, EvalCase, PieceTruth};

@@ -13,8 +13,8 @@ use super::label::LabelOptions;
 use super::CmdResult;
 
 /// Evaluate a model on labelled trials: strip the labels, split every trajectory at its
-/// gaps, shuffle the pieces, optionally add occlusions, ghosts and noise (seeded), label,
-/// and score every true marker-frame.
+/// gaps, shuffle the pieces, optionally add occlusions, ghosts, markers outside the set and
+/// noise (seeded), label, and score every true marker-frame.
 #[derive(clap::Args)]
 #[command(
     after_help = "Truth labels outside the model's marker set count as extraneous (like ghosts). \
@@ -24,7 +24,8 @@ figures: per-label accuracy, confused pairs, a reliability diagram and the per-t
 JSON keys: accuracy, precision, recall, f1_macro, ghost_rejection, ece, reliability, per_label, confused, \
 counts, per_task, per_file, model, markerset, settings.\n\nExamples:\n  mocap-label eval --truth data/pig/*.c3d --json\n  \
 mocap-label eval --truth synth/ --model plug-in-gait --occlude 5 --ghosts 3 --seed 1\n  \
-mocap-label eval --truth synth/ --occlude 2 --ghosts 1 --seed 1 --html eval.html"
+mocap-label eval --truth synth/ --occlude 2 --ghosts 1 --seed 1 --html eval.html\n  \
+mocap-label eval --truth lab/ --extras 20 --seed 1   (a protocol with 20 markers outside the set)"
 )]
 pub struct Args {
     /// Labelled trials (files or folders).
@@ -38,6 +39,12 @@ pub struct Args {
     /// Added ghost markers: mean number present at any frame.
     #[arg(long, default_value_t = 0.0)]
     ghosts: f64,
+    /// Added markers outside the set, per trial: each worn on a segment of the trial
+    /// (fixed to three of its markers that keep their distances: a foot, the pelvis, the
+    /// head), 1-4 cm off their plane, seen where they are; scored as extraneous. Labs add
+    /// such markers (clusters, foot models, medial markers).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    extras: usize,
     /// Added Gaussian noise, standard deviation in mm.
     #[arg(long, default_value_t = 0.0)]
     noise: f64,
@@ -303,6 +310,7 @@ pub fn run(args: Args) -> CmdResult {
                 // Pieces share points, more missing frames apart than the gap fill
                 // bridges: the case's memory grows with frames x markers, not pieces.
                 pack_gap: lab.model().meta().features.max_gap + 1,
+                extras: args.extras,
             };
             let case = prepare(&trial, set, &corruption);
             // A capture of several subjects (their labels carry different prefixes) is
@@ -452,6 +460,7 @@ pub fn run(args: Args) -> CmdResult {
             noise_mm: args.noise,
             seed: args.seed,
             pack_gap: lab.model().meta().features.max_gap + 1,
+            extras: args.extras,
         },
         network,
         scores,

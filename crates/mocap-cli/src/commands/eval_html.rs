@@ -406,6 +406,7 @@ mod tests {
                 noise_mm: 0.5,
                 seed: 7,
                 pack_gap: 4,
+                extras: 0,
             },
             scores,
         }

@@ -1,0 +1,49 @@
+//! `eval --extras N`: markers outside the set, each fixed to a segment of the truth trial,
+//! are added to the case and scored as extraneous; the set's markers are scored as before.
+
+mod common;
+
+use common::{bin, text};
+
+fn eval(trial: &std::path::Path, extra: &[&str]) -> serde_json::Value {
+    let o = bin()
+        .arg("eval")
+        .arg("--truth")
+        .arg(trial)
+        .args(["--model", "plug-in-gait", "--seed", "3", "--json"])
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn added_markers_outside_the_set_are_extraneous_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let trial = dir.path().join("walk.c3d");
+    // A clean walk: every marker seen on every frame, no extraneous point of its own.
+    let o = bin()
+        .args(["synth", "--markerset", "plug-in-gait", "--task", "gait"])
+        .args([
+            "--frames", "400", "--rate", "100", "--seed", "12", "--clean", "-o",
+        ])
+        .arg(&trial)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let plain = eval(&trial, &[]);
+    let dressed = eval(&trial, &["--extras", "8"]);
+    let count = |v: &serde_json::Value, k: &str| v["counts"][k].as_u64().unwrap();
+    assert_eq!(count(&plain, "extraneous_frames"), 0);
+    // Eight markers seen where their segment's three markers are: all 400 frames.
+    assert_eq!(count(&dressed, "extraneous_frames"), 8 * 400);
+    assert_eq!(
+        count(&dressed, "true_marker_frames"),
+        count(&plain, "true_marker_frames")
+    );
+    assert_eq!(dressed["settings"]["extras"].as_u64(), Some(8));
+    // The same seed gives the same case.
+    let again = eval(&trial, &["--extras", "8"]);
+    assert_eq!(dressed["accuracy"], again["accuracy"]);
+}
