@@ -47,3 +47,37 @@ fn added_markers_outside_the_set_are_extraneous_frames() {
     let again = eval(&trial, &["--extras", "8"]);
     assert_eq!(dressed["accuracy"], again["accuracy"]);
 }
+
+/// The pass without the sure extras (`extras.enabled`) is undone when its labels are
+/// less sure than before it (`extras.keep_if_surer`, the default): on this walk wearing
+/// eight added markers the pass, kept, loses a marker's labels (0.846 -> 0.821 at seed
+/// 3); undone, the labels are those without the pass.
+#[test]
+fn a_pass_that_makes_the_labels_less_sure_is_undone() {
+    let dir = tempfile::tempdir().unwrap();
+    let trial = dir.path().join("walk.c3d");
+    let o = bin()
+        .args(["synth", "--markerset", "plug-in-gait", "--task", "gait"])
+        .args([
+            "--frames", "400", "--rate", "100", "--seed", "14", "--clean", "-o",
+        ])
+        .arg(&trial)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let acc = |extra: &[&str]| {
+        let mut args = vec!["--extras", "8"];
+        args.extend_from_slice(extra);
+        eval(&trial, &args)["accuracy"].as_f64().unwrap()
+    };
+    let without = acc(&[]);
+    let undone = acc(&["--set", "extras.enabled=true"]);
+    let kept = acc(&[
+        "--set",
+        "extras.enabled=true",
+        "--set",
+        "extras.keep_if_surer=false",
+    ]);
+    assert_eq!(undone, without);
+    assert!(kept < without, "kept {kept}, without {without}");
+}

@@ -137,13 +137,18 @@ pub struct ExtrasSettings {
     /// unlabelled class over its windows is at least this (default 0.5).
     pub min_prob: f64,
     /// The pass runs when the pieces set aside hold at least this share of the frames
-    /// of the labelled pieces (default 0.15: a trial with a few ghosts is left as it is).
+    /// of the labelled pieces (default 0.05: a trial with a few ghosts is left as it is;
+    /// five markers added on a trial of 39 hold about 0.1).
     pub min_share: f64,
     /// Set-aside pieces shorter than this are not counted nor set aside, s (default 0.5).
     pub min_duration_s: f64,
     /// Most passes: each sets aside the pieces the last one left unlabelled and sure, and
     /// runs only when it sets aside more than the last (default 1).
     pub passes: usize,
+    /// Keep a pass only when its labels carry more evidence (vote share x frames,
+    /// summed over the labelled pieces) than the labels before it; else undo it
+    /// (default true).
+    pub keep_if_surer: bool,
 }
 
 /// How the network runs.
@@ -393,9 +398,10 @@ impl Default for ExtrasSettings {
         ExtrasSettings {
             enabled: false,
             min_prob: 0.5,
-            min_share: 0.15,
+            min_share: 0.05,
             min_duration_s: 0.5,
             passes: 1,
+            keep_if_surer: true,
         }
     }
 }

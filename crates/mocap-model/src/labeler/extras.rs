@@ -52,20 +52,42 @@ pub(super) fn passes(
         if aside == hidden {
             break;
         }
+        let kept = s
+            .keep_if_surer
+            .then(|| (run.prepared.clone(), run.probs.clone()));
         hide(&mut run.prepared, &aside, column, &spans);
-        hidden = aside;
         let again: Vec<usize> = run
             .done
             .iter()
             .copied()
-            .filter(|&i| !hidden.get(run.refs[i].piece).copied().unwrap_or(true))
+            .filter(|&i| !aside.get(run.refs[i].piece).copied().unwrap_or(true))
             .collect();
         run.run(&again)?;
-        // The last assignment goes before the next is made (bounded memory).
-        drop(assignment);
-        assignment = run.solve(solver);
+        let next = run.solve(solver);
+        if let Some((prepared, probs)) = kept {
+            if labelled_evidence(&next, &spans) < labelled_evidence(&assignment, &spans) {
+                // The labels are less sure without those pieces among the neighbours:
+                // the pass is undone.
+                run.prepared = prepared;
+                run.probs = probs;
+                break;
+            }
+        }
+        hidden = aside;
+        assignment = next;
     }
     Ok(assignment)
+}
+
+/// The labelled pieces' evidence: their vote shares weighted by their frames, summed.
+fn labelled_evidence(a: &Assignment, spans: &[(usize, usize)]) -> f64 {
+    a.label
+        .iter()
+        .zip(&a.confidence)
+        .zip(spans)
+        .filter(|((l, _), _)| l.is_some())
+        .map(|((_, c), (f, l))| f64::from(*c) * (l + 1 - f) as f64)
+        .sum()
 }
 
 /// Which pieces to set aside, or `None` when the trial is not crowded enough for the
@@ -173,6 +195,18 @@ mod tests {
             ..s
         };
         assert!(set_aside(&a, &spans, &r, &done, &probs, 3, 2, 10, &strict).is_none());
+    }
+
+    #[test]
+    fn evidence_is_the_labelled_pieces_vote_shares_times_frames() {
+        let a = Assignment {
+            label: vec![Some(0), None, Some(1)],
+            confidence: vec![0.5, 0.9, 1.0],
+            ..Assignment::default()
+        };
+        // 0.5 x 100 frames + 1.0 x 10 frames; the unlabelled piece does not count.
+        let e = labelled_evidence(&a, &[(0, 99), (0, 99), (5, 14)]);
+        assert!((e - 60.0).abs() < 1e-9, "{e}");
     }
 
     #[test]
