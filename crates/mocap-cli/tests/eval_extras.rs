@@ -3,7 +3,24 @@
 
 mod common;
 
-use common::{bin, text};
+use common::{bin, synth, text};
+
+/// A clean 400-frame Plug-in Gait walk at 100 Hz (every marker seen on every frame, no
+/// extraneous point of its own) at `path`.
+fn walk(path: &std::path::Path, seed: &str) {
+    let args = [
+        "--markerset",
+        "plug-in-gait",
+        "--task",
+        "gait",
+        "--frames",
+        "400",
+    ];
+    synth(
+        path,
+        &[&args[..], &["--rate", "100", "--seed", seed, "--clean"]].concat(),
+    );
+}
 
 fn eval(trial: &std::path::Path, extra: &[&str]) -> serde_json::Value {
     let o = bin()
@@ -22,16 +39,7 @@ fn eval(trial: &std::path::Path, extra: &[&str]) -> serde_json::Value {
 fn added_markers_outside_the_set_are_extraneous_frames() {
     let dir = tempfile::tempdir().unwrap();
     let trial = dir.path().join("walk.c3d");
-    // A clean walk: every marker seen on every frame, no extraneous point of its own.
-    let o = bin()
-        .args(["synth", "--markerset", "plug-in-gait", "--task", "gait"])
-        .args([
-            "--frames", "400", "--rate", "100", "--seed", "12", "--clean", "-o",
-        ])
-        .arg(&trial)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    walk(&trial, "12");
     let plain = eval(&trial, &[]);
     let dressed = eval(&trial, &["--extras", "8"]);
     let count = |v: &serde_json::Value, k: &str| v["counts"][k].as_u64().unwrap();
@@ -56,18 +64,9 @@ fn added_markers_outside_the_set_are_extraneous_frames() {
 fn a_pass_that_makes_the_labels_less_sure_is_undone() {
     let dir = tempfile::tempdir().unwrap();
     let trial = dir.path().join("walk.c3d");
-    let o = bin()
-        .args(["synth", "--markerset", "plug-in-gait", "--task", "gait"])
-        .args([
-            "--frames", "400", "--rate", "100", "--seed", "14", "--clean", "-o",
-        ])
-        .arg(&trial)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    walk(&trial, "14");
     let acc = |extra: &[&str]| {
-        let mut args = vec!["--extras", "8"];
-        args.extend_from_slice(extra);
+        let args = [&["--extras", "8"][..], extra].concat();
         eval(&trial, &args)["accuracy"].as_f64().unwrap()
     };
     let without = acc(&[]);

@@ -6,21 +6,27 @@
 
 mod common;
 
-use common::{bin, text};
+use common::{bin, synth, text};
 
 #[test]
 fn a_trial_on_stairs_is_labelled_as_a_level_walk() {
     let dir = tempfile::tempdir().unwrap();
     let trial = dir.path().join("stairs.c3d");
-    let o = bin()
-        .args(["synth", "--markerset", "plug-in-gait", "--tasks", "stairs"])
-        .args([
-            "--frames", "1500", "--rate", "100", "--seed", "880008", "-o",
-        ])
-        .arg(&trial)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    synth(
+        &trial,
+        &[
+            "--markerset",
+            "plug-in-gait",
+            "--tasks",
+            "stairs",
+            "--frames",
+            "1500",
+            "--rate",
+            "100",
+            "--seed",
+            "880008",
+        ],
+    );
     let o = bin()
         .arg("eval")
         .arg("--truth")

@@ -24,6 +24,21 @@ pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+/// Generates a synthetic trial at `out` with `mocap-label synth ARGS -o OUT`.
+///
+/// # Panics
+/// Panics when the binary cannot be started or the generation fails (with its message).
+pub fn synth(out: &Path, args: &[&str]) {
+    let o = bin()
+        .arg("synth")
+        .args(args)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+}
+
 /// The repository's root folder.
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
