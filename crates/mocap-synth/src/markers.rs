@@ -1,5 +1,6 @@
 //! Placing a marker set on a subject: built-in landmarks or `MarkerDef` segment + offset,
-//! soft tissue, placement error and skin-motion parameters.
+//! soft tissue, placement error and skin-motion parameters, and the cluster plates among
+//! the markers given by offset ([`plates`]: one placement error, mostly one skin motion).
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal, UnitSphere};
@@ -82,6 +83,10 @@ pub fn place<R: Rng>(
     rng: &mut R,
 ) -> Result<Vec<Placed>> {
     let mut out = Vec::with_capacity(set.len());
+    // Per marker: given by segment + offset (not a built-in landmark), and the placement
+    // error added to it (for the plates below).
+    let mut by_offset = Vec::with_capacity(set.len());
+    let mut errors = Vec::with_capacity(set.len());
     let err_sd = subject.placement_sd_mm / 1000.0;
     let radius_extra = (diameter_mm - 14.0) / 2000.0;
     for m in &set.markers {
@@ -150,6 +155,8 @@ pub fn place<R: Rng>(
             .abs()
             .min(0.02);
         local = math::add(local, math::scale(e, mag));
+        by_offset.push(from_def.is_some() && landmarks::landmark(&m.label).is_none());
+        errors.push(math::scale(e, mag));
         let side = body::side_of(segment);
         let (sta_coord, amp) = sta_source(segment, region, &m.label);
         let amp = amp * subject.skin_motion * (0.5 + subject.tissue * 0.5);
@@ -178,7 +185,76 @@ pub fn place<R: Rng>(
             breath,
         });
     }
+    for plate in plates(&out, &by_offset) {
+        // One plate: its markers share the first one's placement error (the plate's
+        // shape is kept) and the skin motion is mostly the plate's, a share
+        // [`PLATE_OWN_MOTION`] each marker's own (a plate flexes: the distances between
+        // a real thigh or shank plate's markers vary by 1-4 mm over a walk).
+        let first = plate[0];
+        let (err, lin, quad) = (errors[first], out[first].sta_lin, out[first].sta_quad);
+        let mix = |shared: V3, own: V3| {
+            math::add(
+                math::scale(shared, 1.0 - PLATE_OWN_MOTION),
+                math::scale(own, PLATE_OWN_MOTION),
+            )
+        };
+        for &i in &plate[1..] {
+            out[i].local = math::add(math::sub(out[i].local, errors[i]), err);
+            out[i].sta_coord = out[first].sta_coord;
+            out[i].sta_lin = mix(lin, out[i].sta_lin);
+            out[i].sta_quad = mix(quad, out[i].sta_quad);
+        }
+    }
     Ok(out)
+}
+
+/// Markers of one segment given by offset whose centres lie within this distance of
+/// another of the group, metres: a cluster plate's markers (8-12 cm apart on thigh and
+/// shank plates, 5 cm on a head band).
+pub const PLATE_LINK_M: f64 = 0.15;
+
+/// The share of a plate marker's skin motion that is its own rather than the plate's.
+pub const PLATE_OWN_MOTION: f64 = 0.5;
+
+/// Fewest markers of a plate.
+pub const PLATE_MIN_MARKERS: usize = 3;
+
+/// The plates of `placed` (indices, ascending): groups of at least [`PLATE_MIN_MARKERS`]
+/// markers given by offset (`by_offset`) on one segment, each within [`PLATE_LINK_M`] of
+/// another of its group. Built-in landmarks are never on a plate: they sit on the skin
+/// over bone, each with its own skin motion.
+pub fn plates(placed: &[Placed], by_offset: &[bool]) -> Vec<Vec<usize>> {
+    let n = placed.len().min(by_offset.len());
+    let mut group: Vec<Option<usize>> = vec![None; n];
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    for i in (0..n).filter(|&i| by_offset[i]) {
+        if group[i].is_some() {
+            continue;
+        }
+        // Single linkage from i.
+        let g = groups.len();
+        let mut members = vec![i];
+        group[i] = Some(g);
+        let mut k = 0;
+        while k < members.len() {
+            let a = members[k];
+            for j in 0..n {
+                if by_offset[j]
+                    && group[j].is_none()
+                    && placed[j].segment == placed[a].segment
+                    && math::norm(math::sub(placed[j].local, placed[a].local)) <= PLATE_LINK_M
+                {
+                    group[j] = Some(g);
+                    members.push(j);
+                }
+            }
+            k += 1;
+        }
+        members.sort_unstable();
+        groups.push(members);
+    }
+    groups.retain(|g| g.len() >= PLATE_MIN_MARKERS);
+    groups
 }
 
 /// Region and outward direction of a marker given only by segment and offset.
@@ -230,5 +306,45 @@ fn sta_source(s: usize, region: Region, label: &str) -> (usize, f64) {
             }
         }
         Region::Arm => (arm(q::ELBOW_R), 0.005),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn marker(segment: usize, local: V3) -> Placed {
+        Placed {
+            label: String::new(),
+            description: String::new(),
+            segment,
+            local,
+            region: Region::Thigh,
+            medial: false,
+            side: 1,
+            sta_coord: q::KNEE_R,
+            sta_lin: [0.0; 3],
+            sta_quad: [0.0; 3],
+            breath: [0.0; 3],
+        }
+    }
+
+    /// Four markers 10-12 cm apart on a thigh make a plate (linked in a chain, not all
+    /// within reach of one another); two on the shank are too few; a landmark beside the
+    /// plate and a marker of another segment at the same place stay out of it.
+    #[test]
+    fn plates_are_near_markers_given_by_offset_on_one_segment() {
+        let placed = vec![
+            marker(seg::FEMUR_R, [0.08, -0.28, 0.07]),
+            marker(seg::FEMUR_R, [-0.02, -0.28, 0.08]),
+            marker(seg::FEMUR_R, [-0.02, -0.17, 0.09]),
+            marker(seg::FEMUR_R, [0.08, -0.17, 0.09]),
+            marker(seg::TIBIA_R, [0.0, -0.2, 0.09]),
+            marker(seg::TIBIA_R, [0.0, -0.12, 0.09]),
+            marker(seg::FEMUR_R, [0.03, -0.22, 0.1]),
+            marker(seg::FEMUR_L, [0.08, -0.28, 0.07]),
+        ];
+        let by_offset = [true, true, true, true, true, true, false, true];
+        assert_eq!(plates(&placed, &by_offset), vec![vec![0, 1, 2, 3]]);
     }
 }
