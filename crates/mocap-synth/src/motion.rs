@@ -298,7 +298,9 @@ impl Motion {
 
     /// Walking or running back and forth: straight stretches of 2.5-4.5 s (1.2-2 s running)
     /// joined by 180-degree turns.
-    fn locomotion(&self, t: f64, pose: &mut Pose, run: bool) {
+    /// The timing of [`Motion::locomotion`]: strides per second, and the seconds of the
+    /// straight part and of the whole cycle (straight, then a turn).
+    fn locomotion_timing(&self, run: bool) -> (f64, f64, f64) {
         let v = &self.v;
         let freq = if run {
             (1.3 + 0.2 * v[0]) * self.speed
@@ -311,11 +313,16 @@ impl Motion {
             2.5 + 2.0 * v[1]
         };
         let turn = 2.0 + 1.0 * v[2];
-        let cycle = walk + turn;
+        (freq, walk, walk + turn)
+    }
+
+    fn locomotion(&self, t: f64, pose: &mut Pose, run: bool) {
+        let v = &self.v;
+        let (freq, walk, cycle) = self.locomotion_timing(run);
         let n = (t / cycle).floor();
         let u = t - n * cycle;
         let dir = if v[3] < 0.5 { 1.0 } else { -1.0 };
-        let turning = ramp(u, walk, walk + turn);
+        let turning = ramp(u, walk, cycle);
         let in_turn = (turning * (1.0 - turning) * 4.0).min(1.0);
         let a = self.amp * (1.0 - 0.55 * in_turn);
         let phase = TAU * freq * t;
@@ -383,10 +390,7 @@ impl Motion {
         let riser = 0.14 + 0.05 * v[9];
         let steps = 3.0 + (4.0 * v[10]).floor().min(3.0);
         let down_first = v[11] < 0.5;
-        // The locomotion's timing (its v[0..3], speed): strides per second, straight part.
-        let freq = (0.85 + 0.15 * v[0]) * self.speed;
-        let walk = 2.5 + 2.0 * v[1];
-        let cycle = walk + 2.0 + 1.0 * v[2];
+        let (freq, walk, cycle) = self.locomotion_timing(false);
         let n = (t / cycle).floor();
         let start = n * cycle;
         let down = ((n as i64) % 2 == 0) == down_first;
