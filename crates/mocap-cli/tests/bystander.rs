@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{bin, text};
+use common::{bin, synth, text};
 
 #[test]
 fn a_bystander_is_set_apart_and_the_subject_keeps_plain_labels() {
@@ -12,13 +12,21 @@ fn a_bystander_is_set_apart_and_the_subject_keeps_plain_labels() {
     let trial = dir.path().join("jump.c3d");
     // The generator's default corruptions put a second person's 3-10 markers in this
     // trial (10 here).
-    let o = bin()
-        .args(["synth", "--markerset", "plug-in-gait", "--task", "jump"])
-        .args(["--frames", "600", "--rate", "100", "--seed", "500060", "-o"])
-        .arg(&trial)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    synth(
+        &trial,
+        &[
+            "--markerset",
+            "plug-in-gait",
+            "--task",
+            "jump",
+            "--frames",
+            "600",
+            "--rate",
+            "100",
+            "--seed",
+            "500060",
+        ],
+    );
     let out = dir.path().join("out.c3d");
     let o = bin()
         .arg("label")

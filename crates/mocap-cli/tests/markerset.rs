@@ -3,26 +3,26 @@
 
 mod common;
 
-use common::{bin, text};
+use common::{bin, synth, text};
 
 #[test]
 fn a_static_trial_gives_a_set_that_synth_wears() {
     let dir = tempfile::tempdir().unwrap();
     let stat = dir.path().join("static.c3d");
-    let o = bin()
-        .args([
-            "synth",
+    synth(
+        &stat,
+        &[
             "--markerset",
             "plug-in-gait",
             "--task",
             "static",
             "--clean",
-        ])
-        .args(["--frames", "120", "--seed", "3", "-o"])
-        .arg(&stat)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", text(&o.stderr));
+            "--frames",
+            "120",
+            "--seed",
+            "3",
+        ],
+    );
     let set = dir.path().join("lab.xml");
     let o = bin()
         .arg("markerset")

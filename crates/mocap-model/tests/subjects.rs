@@ -4,6 +4,28 @@ use mocap_features::{SubjectPoints, SubjectSplit};
 use mocap_io::Trial;
 use mocap_model::{LabelSettings, Labeler};
 
+/// A split into two subjects (points `a`, then points `b`, the second named `b_name`),
+/// nothing set apart.
+fn two_subjects(
+    a: std::ops::Range<usize>,
+    b: std::ops::Range<usize>,
+    b_name: Option<&str>,
+) -> SubjectSplit {
+    SubjectSplit {
+        subjects: vec![
+            SubjectPoints {
+                points: a.collect(),
+                name: None,
+            },
+            SubjectPoints {
+                points: b.collect(),
+                name: b_name.map(String::from),
+            },
+        ],
+        apart: Vec::new(),
+    }
+}
+
 /// A labelled trial of two subjects merges with each subject's prefix, unlabelled
 /// pieces numbered across subjects, the model outputs and analog data kept, and the
 /// SUBJECTS group written.
@@ -29,19 +51,7 @@ fn two_subjects_merge_into_one_prefixed_trial() {
         two.labels[p] = format!("*{p}");
     }
     two.labels[2 * n] = "LKneeAngles".into();
-    let split = SubjectSplit {
-        subjects: vec![
-            SubjectPoints {
-                points: (0..n).collect(),
-                name: None,
-            },
-            SubjectPoints {
-                points: (n..2 * n).collect(),
-                name: Some("Ben".into()),
-            },
-        ],
-        apart: Vec::new(),
-    };
+    let split = two_subjects(0..n, n..2 * n, Some("Ben"));
     let m = labeler.label_subjects(&two, &split).unwrap();
     assert_eq!(m.subjects[0].name, "Subject1");
     assert!(m.subjects[1]
@@ -111,19 +121,7 @@ fn a_bystander_given_few_labels_is_set_apart() {
         }
         t.labels[n + k] = format!("*{}", n + k);
     }
-    let split = SubjectSplit {
-        subjects: vec![
-            SubjectPoints {
-                points: (0..n).collect(),
-                name: None,
-            },
-            SubjectPoints {
-                points: (n..n + extra).collect(),
-                name: None,
-            },
-        ],
-        apart: Vec::new(),
-    };
+    let split = two_subjects(0..n, n..n + extra, None);
     let m = labeler.label_subjects(&t, &split).unwrap();
     assert_eq!(m.subjects.len(), 1, "the bystander is not a subject");
     assert_eq!(

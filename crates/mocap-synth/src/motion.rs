@@ -398,9 +398,9 @@ impl Motion {
         // A foot's floor after the step (heel strike of either foot, every half stride)
         // numbered `j` from the trial start: the flat before the flight, then one stair per
         // step, then the landing. Strikes after the straight part stay on the landing.
+        let first = (start * 2.0 * freq).ceil();
+        let last = ((start + walk) * 2.0 * freq).floor();
         let level_after = |j: f64| -> f64 {
-            let first = (start * 2.0 * freq).ceil();
-            let last = ((start + walk) * 2.0 * freq).floor();
             let i = (j.min(last) - first).clamp(-1.0, steps); // -1: before this cycle's walk
             let climbed = i.max(0.0) * riser;
             if down {
