@@ -271,7 +271,10 @@ fn builtin_ior_full_labels_a_held_out_trial_however_it_is_turned() {
 
 /// Adaptive inference (the default) gives the labels of running the network on every
 /// window, on a 12 s generated walk at 200 Hz (clean and with occlusions and ghosts) and
-/// on the real sample, while the network sees far fewer windows of the long walk.
+/// on the real sample, while the network sees far fewer windows of the long walk. The
+/// occluded walk's pieces are short, so its sparse pass would hold most windows: it runs
+/// every window (the labels are those of every window exactly), and adaptively only when
+/// `adaptive.max_sparse_share` allows it.
 #[test]
 fn adaptive_inference_labels_as_every_window_does_with_fewer_windows() {
     let model = Model::builtin("plug-in-gait").expect("built in");
@@ -324,6 +327,20 @@ fn adaptive_inference_labels_as_every_window_does_with_fewer_windows() {
         assert!(a.windows <= b.windows);
         // At most one short piece in a hundred may differ (none does today).
         assert!(differ * 100 <= la.len(), "{name}: {differ} pieces differ");
+        if name == "walk occluded" {
+            assert_eq!(a.windows, a.all_windows, "short pieces: every window runs");
+            assert_eq!(la, lb);
+            let mut always = LabelSettings::default().with_threads(1);
+            always.adaptive.max_sparse_share = 1.0;
+            let forced = Labeler::new(Model::builtin("plug-in-gait").unwrap(), always).unwrap();
+            let f = forced.label(&case.trial).unwrap();
+            assert!(
+                f.windows < f.all_windows,
+                "adaptive when allowed: {} of {} windows",
+                f.windows,
+                f.all_windows
+            );
+        }
         if name == "walk" {
             assert!(
                 a.windows * 10 < b.windows * 6,

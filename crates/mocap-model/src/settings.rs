@@ -215,6 +215,13 @@ pub struct AdaptiveSettings {
     /// dissenting sparse window run before the piece is judged again. 0: every window
     /// has to be sure.
     pub dissent: f64,
+    /// Largest share of a block's windows the sparse first pass may hold for the block to
+    /// be labelled adaptively; above it every window runs, as with `enabled` off. Where
+    /// pieces are short (occlusions, ghosts) most pieces get all their windows in the
+    /// sparse pass anyway, and the windows it ran over still frames run again once the
+    /// direction faced is known: adaptive inference then costs more network time than
+    /// every window and saves nothing. 1: always adaptive.
+    pub max_sparse_share: f64,
 }
 
 /// The two passes over still frames (models whose features have `facing`).
@@ -434,6 +441,7 @@ impl Default for AdaptiveSettings {
             sure: 0.6,
             margin: 0.2,
             dissent: 0.15,
+            max_sparse_share: 0.5,
         }
     }
 }
@@ -589,6 +597,7 @@ impl LabelSettings {
         probability("adaptive.sure", a.sure as f64)?;
         probability("adaptive.margin", a.margin as f64)?;
         probability("adaptive.dissent", a.dissent)?;
+        probability("adaptive.max_sparse_share", a.max_sparse_share)?;
         at_least_one("still.first_pass_stride", self.still.first_pass_stride)?;
         probability("regions.min_share", self.regions.min_share)?;
         probability("subjects.min_label_share", self.subjects.min_label_share)?;

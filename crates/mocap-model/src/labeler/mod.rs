@@ -368,7 +368,8 @@ impl Labeler {
                 .template()
                 .map(|t| t.scaled(0.001 / run.prepared.unit_scale)),
         };
-        let deferred = self.first_pass(&mut run, still.as_deref(), &resolved, pieces.len())?;
+        let (deferred, adaptive) =
+            self.first_pass(&mut run, still.as_deref(), &resolved, pieces.len())?;
         let mut assignment = run.solve(&solver);
         let mut refined = 0;
         let mut faced = false;
@@ -405,7 +406,7 @@ impl Labeler {
                 assignment = run.solve(&solver);
             }
         }
-        if self.settings.adaptive.enabled {
+        if adaptive {
             // A waiting piece is settled when the assignment gave it the class its windows
             // agree on (with the direction, when its still windows ran again) and no check
             // touched it; the others get the rest of their windows.
@@ -486,25 +487,38 @@ impl Labeler {
     }
 
     /// Runs the windows the first assignment needs and returns those that wait for the
-    /// direction the labels face (windows over the `still` frames not run yet).
+    /// direction the labels face (windows over the `still` frames not run yet), and
+    /// whether the block is labelled adaptively.
     ///
     /// Without adaptive inference: every window of moving frames and one in
     /// [`crate::settings::StillSettings::first_pass_stride`] of each piece's still ones
     /// (all windows without `still`). With it: the sparse windows of each piece, then, of
     /// the pieces whose sparse windows do not agree, the other windows of moving frames
-    /// and the same share of still ones.
+    /// and the same share of still ones. A block whose sparse windows are more than
+    /// [`crate::settings::AdaptiveSettings::max_sparse_share`] of its windows is labelled
+    /// without adaptive inference.
     fn first_pass(
         &self,
         run: &mut Passes,
         still: Option<&[bool]>,
         resolved: &Resolved,
         n_pieces: usize,
-    ) -> Result<Vec<usize>> {
+    ) -> Result<(Vec<usize>, bool)> {
         let stride = self.settings.still.first_pass_stride;
         let all = run.wins.len();
         let first_pass = still.map(|mask| first_pass_windows(&run.refs, mask, stride));
-        if !self.settings.adaptive.enabled {
-            return Ok(match &first_pass {
+        let s = &self.settings.adaptive;
+        let sparse = if s.enabled {
+            adaptive::sparse_windows(
+                &run.refs,
+                resolved.adaptive_spacing,
+                resolved.adaptive_min_duration,
+            )
+        } else {
+            Vec::new()
+        };
+        if !s.enabled || sparse.len() as f64 > s.max_sparse_share * all as f64 {
+            let deferred = match &first_pass {
                 Some(fp) => {
                     run.run(fp)?;
                     (0..all).filter(|i| fp.binary_search(i).is_err()).collect()
@@ -513,18 +527,13 @@ impl Labeler {
                     run.run(&(0..all).collect::<Vec<_>>())?;
                     Vec::new()
                 }
-            });
+            };
+            return Ok((deferred, false));
         }
-        let sparse = adaptive::sparse_windows(
-            &run.refs,
-            resolved.adaptive_spacing,
-            resolved.adaptive_min_duration,
-        );
         run.run(&sparse)?;
         // A piece whose sparse windows agree but for a few gets the windows around those
         // few, and is judged again on all it has.
         let c = self.model.meta().architecture.classes;
-        let s = &self.settings.adaptive;
         let mut sure = run.sure_classes(n_pieces);
         let near = adaptive::dissent_neighbourhoods(&run.refs, &sparse, &sure, &run.probs, c, s);
         if !near.is_empty() {
@@ -543,7 +552,7 @@ impl Labeler {
         if !now.is_empty() {
             run.run(&now)?;
         }
-        Ok(later)
+        Ok((later, true))
     }
 }
 
