@@ -321,6 +321,12 @@ pub struct ExtraneousConfig {
     /// Probability that a recipe is worn on both sides rather than one (default 0; the
     /// fifth metatarsal is always on both).
     pub body_markers_both_sides: f64,
+    /// Probability that the subject wears markers the set does not name, each fixed to
+    /// the segment of one of the set's markers ([`crate::worn`]: across the limb from a
+    /// lateral marker, beside a marker on the skin, or out on a wand). Default 0.
+    pub worn_prob: f64,
+    /// Most such markers a trial wears (drawn uniformly from 1 to this; default 8).
+    pub worn_max: usize,
 }
 
 impl Default for ExtraneousConfig {
@@ -334,6 +340,8 @@ impl Default for ExtraneousConfig {
             body_markers_prob: 0.3,
             body_markers_max: 3,
             body_markers_both_sides: 0.0,
+            worn_prob: 0.0,
+            worn_max: 8,
         }
     }
 }
@@ -533,6 +541,7 @@ impl SynthConfig {
                 "extraneous.body_markers_both_sides",
                 self.extraneous.body_markers_both_sides,
             ),
+            ("extraneous.worn_prob", self.extraneous.worn_prob),
         ] {
             if !(0.0..=1.0).contains(&v) {
                 return bad(format!("{n} = {v} (a probability, 0-1)"));

@@ -23,6 +23,7 @@ pub mod mot;
 pub mod motion;
 pub mod subject;
 pub mod truth;
+pub mod worn;
 
 pub use config::{Layout, Side, SynthConfig, Task, TaskWeight, Vertical, FLOOR_TASKS, TASKS};
 pub use fit::{fit_static, FittedSet};

@@ -825,3 +825,68 @@ fn the_range_of_motion_task_turns_the_body_every_way() {
         "trunk up in {up} frames, down in {down}"
     );
 }
+
+/// Markers worn outside the set (`extraneous.worn_prob`): columns `WORN_n` after the
+/// set's, extraneous in the truth, fixed to a segment (their distance to the nearest of
+/// the set's markers changes by at most a few centimetres of skin motion over the
+/// trial, and never falls under 15 mm). Without them (the default) a trial is the one
+/// it always was.
+#[test]
+fn worn_markers_ride_on_a_segment_and_are_extraneous() {
+    let mut c = cfg(Task::Gait, 400).clean();
+    c.extraneous.enabled = true;
+    c.extraneous.static_max = 0;
+    c.extraneous.reflections_max = 0;
+    c.extraneous.second_person_prob = 0.0;
+    c.extraneous.body_markers_prob = 0.0;
+    let plain = generate(&c, 21).unwrap().trial;
+    c.extraneous.worn_prob = 1.0;
+    c.extraneous.worn_max = 6;
+    let m = c.markerset.len();
+    let mut seen = 0;
+    for seed in [21u64, 22, 23] {
+        let s = generate(&c, seed).unwrap();
+        let t = &s.trial;
+        if seed == 21 {
+            // The set's markers move as without worn ones (the same draws before them).
+            assert!((0..m).all(|j| t.labels[j] == plain.labels[j]));
+            let f = 100;
+            for j in 0..m {
+                assert_eq!(t.point(f, j), plain.point(f, j), "{}", t.labels[j]);
+            }
+        }
+        for (j, pt) in s.truth.points.iter().enumerate().skip(m) {
+            if !t.labels[j].starts_with("WORN_") {
+                continue;
+            }
+            seen += 1;
+            assert_eq!(pt.kind, Kind::Extraneous);
+            assert!(pt.spans.iter().all(|sp| sp.label.is_none()));
+            // Its nearest set marker at the first frame keeps nearly its distance.
+            let dist = |f: usize, q: usize| {
+                let (p, q) = (t.point(f, j).unwrap(), t.point(f, q).unwrap());
+                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+            };
+            let q = (0..m)
+                .min_by(|&a, &b| dist(0, a).total_cmp(&dist(0, b)))
+                .unwrap();
+            let d0 = dist(0, q);
+            assert!(
+                d0 > 15.0 && d0 < 200.0,
+                "seed {seed} {}: {d0} mm",
+                t.labels[j]
+            );
+            for f in 0..t.frames() {
+                assert!(
+                    (dist(f, q) - d0).abs() < 60.0,
+                    "seed {seed} {} frame {f}: {} against {d0} mm from {}",
+                    t.labels[j],
+                    dist(f, q),
+                    t.labels[q]
+                );
+            }
+        }
+    }
+    assert!(seen >= 3, "{seen} worn markers in 3 trials");
+    assert!(plain.labels.iter().all(|l| !l.starts_with("WORN_")));
+}

@@ -241,7 +241,7 @@ pub fn run(args: Args) -> CmdResult {
             .trial
             .labels
             .iter()
-            .filter(|l| l.starts_with("EXTRA_"))
+            .filter(|l| l.starts_with("EXTRA_") || l.starts_with("WORN_"))
             .count();
         eprintln!(
             "wrote {} ({} {}, {} frames at {} Hz, {} markers, {} ghost tracks, {} extraneous, {} tracker tracks, seed {})",

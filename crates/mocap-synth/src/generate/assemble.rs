@@ -15,13 +15,15 @@ use crate::{Error, Result};
 use super::extras::{ExtraFill, ExtraSpec};
 use super::render::Rendered;
 
-/// The labelled layout of `frames` (markers of `placed`, then `GHOST_n`, then
-/// `EXTRA_n` or `SACR` for the columns of `extras`) at `rate`, with the truth of every
-/// point in column order. A ghost column none of whose events was seen is dropped.
+/// The labelled layout of `frames` (markers of `placed`, the first `n_set` of the set
+/// and the others worn outside it, then `GHOST_n`, then `EXTRA_n` or `SACR` for the
+/// columns of `extras`) at `rate`, with the truth of every point in column order. A
+/// ghost column none of whose events was seen is dropped.
 pub(super) fn labelled_trial(
     frames: Rendered,
     rate: f64,
     placed: &[Placed],
+    n_set: usize,
     extras: &[ExtraSpec],
 ) -> Result<(Trial, Vec<PointTruth>)> {
     let Rendered {
@@ -51,35 +53,39 @@ pub(super) fn labelled_trial(
     }
     let e0 = g0 + pools.len();
     let mut truth = Vec::with_capacity(trial.n_points());
-    label_markers(&mut trial, placed, &spans, &mut truth);
+    label_markers(&mut trial, placed, n_set, &spans, &mut truth);
     label_ghosts(&mut trial, placed, g0, &pools, &mut truth);
     label_extras(&mut trial, placed, e0, extras, &spans, &mut truth);
     Ok((trial, truth))
 }
 
-/// The set's markers: columns `0..placed.len()`.
+/// The markers: columns `0..placed.len()`, the set's (`..n_set`) and those worn outside
+/// it (extraneous body markers, under their own labels).
 fn label_markers(
     trial: &mut Trial,
     placed: &[Placed],
+    n_set: usize,
     spans: &[Vec<(usize, usize)>],
     truth: &mut Vec<PointTruth>,
 ) {
     for (j, p) in placed.iter().enumerate() {
         trial.labels[j] = p.label.clone();
         trial.descriptions[j] = p.description.clone();
+        let worn = j >= n_set;
+        let kind = if worn { Kind::Extraneous } else { Kind::Marker };
         truth.push(PointTruth {
             index: j,
             label: p.label.clone(),
-            kind: Kind::Marker,
+            kind,
             spans: spans[j]
                 .iter()
                 .map(|&(a, b)| Span {
                     first: a,
                     last: b,
-                    kind: Kind::Marker,
-                    label: Some(p.label.clone()),
+                    kind,
+                    label: (!worn).then(|| p.label.clone()),
                     source: None,
-                    extra: None,
+                    extra: worn.then_some(ExtraKind::BodyMarker),
                 })
                 .collect(),
         });

@@ -77,7 +77,7 @@ pub fn generate_with_motion(
     let plan = Corruption::draw(cfg, &scene, &mut rng);
     let frames = render::render(cfg, &scene, &keys, &plan, &mut fast);
     let (mut trial, points) =
-        assemble::labelled_trial(frames, scene.rate, &scene.placed, &plan.extras)?;
+        assemble::labelled_trial(frames, scene.rate, &scene.placed, scene.n_set, &plan.extras)?;
     let tracks = tracker::fragment(cfg, &keys, &points, &mut rng);
     let mut tracker = if matches!(cfg.layout, Layout::Tracker | Layout::Both) {
         Some(tracker::tracker_trial(&trial, &tracks))

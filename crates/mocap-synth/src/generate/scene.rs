@@ -28,8 +28,11 @@ pub(super) struct Scene {
     pub subject: Subject,
     /// The subject's body model.
     pub body: Body,
-    /// The marker set as placed on this subject.
+    /// The marker set as placed on this subject, then the markers worn outside the set
+    /// ([`crate::worn`]; from index `n_set`).
     pub placed: Vec<Placed>,
+    /// Number of the set's markers (the first of `placed`).
+    pub n_set: usize,
     /// The task's motion.
     pub motion: Motion,
     /// The pelvis's horizontal start position (OpenSim ground x, z; metres).
@@ -38,7 +41,8 @@ pub(super) struct Scene {
 
 impl Scene {
     /// Draws the scene from `rng`, in this order: task, side, frames, rate, vertical,
-    /// subject, marker placement, motion, start. `mot` is the motion replayed when the
+    /// subject, marker placement, motion, start, markers worn outside the set (only when
+    /// their probability is above 0, so that trials without them stay as they were). `mot` is the motion replayed when the
     /// task drawn is [`Task::Replay`] (an error when that task is drawn without one).
     pub fn draw(cfg: &SynthConfig, mot: Option<&MotData>, rng: &mut ChaCha8Rng) -> Result<Scene> {
         let task = pick_task(cfg, mot.is_some(), rng);
@@ -66,7 +70,7 @@ impl Scene {
         };
         let subject = Subject::random(&cfg.subject, rng);
         let body = subject.body();
-        let placed = markers::place(
+        let mut placed = markers::place(
             &cfg.markerset,
             &subject,
             cfg.subject.marker_diameter_mm,
@@ -77,6 +81,13 @@ impl Scene {
             uniform(rng, [-cfg.volume[0], cfg.volume[0]]) * 0.5,
             uniform(rng, [-cfg.volume[1], cfg.volume[1]]) * 0.5,
         ];
+        let n_set = placed.len();
+        let e = &cfg.extraneous;
+        if e.enabled && e.worn_prob > 0.0 && e.worn_max > 0 && rng.random_bool(e.worn_prob) {
+            let n = rng.random_range(1..=e.worn_max);
+            let worn = crate::worn::worn_markers(&placed, n, rng);
+            placed.extend(worn);
+        }
         Ok(Scene {
             task,
             side,
@@ -86,6 +97,7 @@ impl Scene {
             subject,
             body,
             placed,
+            n_set,
             motion,
             start,
         })
