@@ -97,9 +97,15 @@ fn eval_html_page_matches_json_and_escapes_names() {
         ("ghost-rejection", "ghost_rejection"),
         ("ece", "ece"),
     ] {
-        assert_eq!(data_value(&page, id), v[key].as_f64().unwrap(), "{id}");
+        // Exactly, but for serde_json's default float parser, which may read the
+        // shortest round-trip form a unit in the last place off.
+        let (a, b) = (data_value(&page, id), v[key].as_f64().unwrap());
+        assert!(
+            (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(1e-300),
+            "{id}: {a} against {b}"
+        );
     }
-    let acc = v["accuracy"].as_f64().unwrap();
+    let acc = data_value(&page, "accuracy");
     assert!(
         head.contains(&format!("data-value=\"{acc}\">{acc:.4}<")),
         "{head}"
