@@ -40,7 +40,7 @@ pub struct Placed {
 }
 
 /// A random unit direction tangent to the skin of unit normal `n` (one draw).
-fn tangent<R: Rng>(n: V3, rng: &mut R) -> V3 {
+pub(crate) fn tangent<R: Rng>(n: V3, rng: &mut R) -> V3 {
     let e: [f64; 3] = UnitSphere.sample(rng);
     math::normalize(math::sub(e, math::scale(n, math::dot(e, n))))
 }

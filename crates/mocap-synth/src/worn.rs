@@ -12,7 +12,7 @@
 use rand::Rng;
 
 use crate::body::seg;
-use crate::markers::Placed;
+use crate::markers::{tangent, Placed};
 use crate::math::{self, V3};
 
 /// Least distance from a worn marker to every marker on its segment, metres (a marker
@@ -64,21 +64,6 @@ fn outward(local: V3) -> V3 {
     }
 }
 
-/// A random unit vector at right angles to unit `n`.
-fn across<R: Rng>(n: V3, rng: &mut R) -> V3 {
-    loop {
-        let e = [
-            rng.random_range(-1.0..=1.0f64),
-            rng.random_range(-1.0..=1.0f64),
-            rng.random_range(-1.0..=1.0f64),
-        ];
-        let t = math::sub(e, math::scale(n, math::dot(e, n)));
-        if math::dot(t, t) > 1e-4 {
-            return math::normalize(t);
-        }
-    }
-}
-
 /// `n` markers worn outside the set, each placed from a random marker of `placed` (the
 /// set as placed on the subject) by a random recipe, labelled `WORN_1`, `WORN_2`, ...
 /// A worn marker keeps [`WORN_CLEARANCE_M`] from every marker of its segment (the set's
@@ -102,14 +87,14 @@ pub fn worn_markers<R: Rng>(placed: &[Placed], n: usize, rng: &mut R) -> Vec<Pla
             let local = match recipe {
                 Recipe::Medial => {
                     let l = from.local;
-                    let e = across(n_out, rng);
+                    let e = tangent(n_out, rng);
                     math::add(
                         [l[0], l[1], -l[2]],
                         math::scale(e, rng.random_range(0.0..0.01)),
                     )
                 }
                 Recipe::Beside => {
-                    let e = across(n_out, rng);
+                    let e = tangent(n_out, rng);
                     let d = rng.random_range(0.03..=0.10);
                     math::add(
                         math::add(from.local, math::scale(e, d)),
@@ -117,7 +102,7 @@ pub fn worn_markers<R: Rng>(placed: &[Placed], n: usize, rng: &mut R) -> Vec<Pla
                     )
                 }
                 Recipe::Wand => {
-                    let e = across(n_out, rng);
+                    let e = tangent(n_out, rng);
                     math::add(
                         math::add(
                             from.local,

@@ -42,8 +42,9 @@ pub(super) struct Scene {
 impl Scene {
     /// Draws the scene from `rng`, in this order: task, side, frames, rate, vertical,
     /// subject, marker placement, motion, start, markers worn outside the set (only when
-    /// their probability is above 0, so that trials without them stay as they were). `mot` is the motion replayed when the
-    /// task drawn is [`Task::Replay`] (an error when that task is drawn without one).
+    /// their probability is above 0, so that trials without them stay as they were).
+    /// `mot` is the motion replayed when the task drawn is [`Task::Replay`] (an error
+    /// when that task is drawn without one).
     pub fn draw(cfg: &SynthConfig, mot: Option<&MotData>, rng: &mut ChaCha8Rng) -> Result<Scene> {
         let task = pick_task(cfg, mot.is_some(), rng);
         if task == Task::Replay && mot.is_none() {
