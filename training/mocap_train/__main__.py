@@ -1,4 +1,4 @@
-"""Command line: ``python -m mocap_train {train,tune,convert,presets} ...``.
+"""Command line: ``python -m mocap_train {train,tune,convert,interpolate,presets} ...``.
 
 Exit codes: 0 ok, 1 training/settings error, 2 usage or bad data, 3 optional dependency missing
 (ray for ``tune``).
@@ -65,6 +65,13 @@ def main(argv: list[str] | None = None) -> int:
     c.add_argument("--out", type=Path, help="output folder (default: the source's folder)")
     c.add_argument("--windows", type=Path, help="windows folder (required for a checkpoint: manifest gives labels)")
 
+    i = sub.add_parser("interpolate",
+                       help="(1 - alpha) x BASE + alpha x TUNED: a model between a model and its fine-tuned copy")
+    i.add_argument("--base", required=True, type=Path, help="the model folder fine-tuning started from")
+    i.add_argument("--tuned", required=True, type=Path, help="its fine-tuned copy (`train --init BASE`)")
+    i.add_argument("--alpha", required=True, type=float, help="weight of the tuned copy, 0 to 1")
+    i.add_argument("--out", required=True, type=Path, help="model folder to write")
+
     sub.add_parser("presets", help="print the presets as JSON")
 
     a = ap.parse_args(argv)
@@ -100,6 +107,11 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         if a.cmd == "convert":
             return _convert(a)
+        if a.cmd == "interpolate":
+            from .interpolate import interpolate
+            out = interpolate(a.base, a.tuned, a.alpha, a.out)
+            print(json.dumps({"out": str(out), "alpha": a.alpha}))
+            return 0
     except (DataError, ModelError) as e:
         print(f"mocap_train: {e}", file=sys.stderr)
         return 2

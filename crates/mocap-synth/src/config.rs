@@ -323,7 +323,8 @@ pub struct ExtraneousConfig {
     pub body_markers_both_sides: f64,
     /// Probability that the subject wears markers the set does not name, each fixed to
     /// the segment of one of the set's markers ([`crate::worn`]: across the limb from a
-    /// lateral marker, beside a marker on the skin, or out on a wand). Default 0.
+    /// lateral marker, beside a marker on the skin, out on a wand, or between two markers
+    /// of a segment). Default 0.
     pub worn_prob: f64,
     /// Most such markers a trial wears (drawn uniformly from 1 to this; default 8).
     pub worn_max: usize,

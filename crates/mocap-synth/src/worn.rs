@@ -1,7 +1,7 @@
 //! Markers worn on the body that the marker set does not name, fixed to a segment of the
 //! body model: what labs add to a protocol (medial knee, ankle and elbow markers; cluster
-//! and plate markers beside a set's marker; wands standing off the skin; forefoot
-//! markers). Unlike the recipes of [`crate::config::ExtraneousConfig::body_markers_prob`]
+//! and plate markers beside a set's marker; wands standing off the skin; forefoot and
+//! clavicle markers between two of the set's). Unlike the recipes of [`crate::config::ExtraneousConfig::body_markers_prob`]
 //! (points on the line between two named markers), these know no marker set: each is
 //! placed from one of the set's markers as it sits on its segment, so any set gets them.
 //!
@@ -33,7 +33,16 @@ enum Recipe {
     /// Off the skin, 4-10 cm out from the marker's place: a wand or a knee alignment
     /// device.
     Wand,
+    /// Between the marker and another of its segment 5-35 cm away, 25-75 % along the
+    /// line, up to 15 mm beside it and 10 mm off the skin: a clavicle marker between
+    /// the sternum and the shoulder, a fifth metatarsal between heel and toe, the
+    /// middle marker of a plate (as `eval --extras` places its markers on rigid triads).
+    Between,
 }
+
+/// Shortest and longest line from a set's marker to the other marker of its segment
+/// that a [`Recipe::Between`] marker is placed on, metres.
+const BETWEEN_SPAN_M: (f64, f64) = (0.05, 0.35);
 
 /// Whether segment `s` is a limb's long bone, where a lateral marker has a medial
 /// counterpart across the limb.
@@ -78,10 +87,11 @@ pub fn worn_markers<R: Rng>(placed: &[Placed], n: usize, rng: &mut R) -> Vec<Pla
     for k in 0..n {
         for _ in 0..TRIES {
             let from = &placed[rng.random_range(0..placed.len())];
-            let recipe = match rng.random_range(0..3) {
+            let recipe = match rng.random_range(0..4) {
                 0 if is_limb(from.segment) && from.local[2].abs() > 0.02 => Recipe::Medial,
                 0 | 1 => Recipe::Beside,
-                _ => Recipe::Wand,
+                2 => Recipe::Wand,
+                _ => Recipe::Between,
             };
             let n_out = outward(from.local);
             let local = match recipe {
@@ -109,6 +119,31 @@ pub fn worn_markers<R: Rng>(placed: &[Placed], n: usize, rng: &mut R) -> Vec<Pla
                             math::scale(n_out, rng.random_range(0.04..=0.10)),
                         ),
                         math::scale(e, rng.random_range(0.0..=0.03)),
+                    )
+                }
+                Recipe::Between => {
+                    let others: Vec<V3> = placed
+                        .iter()
+                        .filter(|m| m.segment == from.segment)
+                        .map(|m| m.local)
+                        .filter(|l| {
+                            let d = math::norm(math::sub(*l, from.local));
+                            (BETWEEN_SPAN_M.0..=BETWEEN_SPAN_M.1).contains(&d)
+                        })
+                        .collect();
+                    if others.is_empty() {
+                        continue;
+                    }
+                    let to = others[rng.random_range(0..others.len())];
+                    let along = math::sub(to, from.local);
+                    let on_line = math::add(
+                        from.local,
+                        math::scale(along, rng.random_range(0.25..=0.75)),
+                    );
+                    let across = tangent(math::normalize(along), rng);
+                    math::add(
+                        math::add(on_line, math::scale(across, rng.random_range(0.0..=0.015))),
+                        math::scale(outward(on_line), rng.random_range(0.0..=0.01)),
                     )
                 }
             };
@@ -158,8 +193,8 @@ mod tests {
     }
 
     /// Worn markers sit on the segment of a set's marker, clear of every marker there,
-    /// within 12 cm of the marker they came from (or across the limb from it), with labels
-    /// the set does not have.
+    /// within 12 cm of the marker they came from (or across the limb from it), or within
+    /// 2 cm of the line between two of its markers, with labels the set does not have.
     #[test]
     fn worn_markers_keep_clear_of_the_segments_markers() {
         let placed = pig();
@@ -167,6 +202,7 @@ mod tests {
         let worn = worn_markers(&placed, 40, &mut rng);
         assert!(worn.len() >= 30, "{} of 40 placed", worn.len());
         let mut medial = 0;
+        let mut between = 0;
         for (i, w) in worn.iter().enumerate() {
             assert!(!placed.iter().any(|p| p.label == w.label));
             for m in placed.iter().chain(&worn[..i]) {
@@ -190,6 +226,31 @@ mod tests {
                         .min(math::norm(math::sub(mirrored, w.local)))
                 })
                 .fold(f64::INFINITY, f64::min);
+            if w.description.contains("between") {
+                between += 1;
+                let on_segment: Vec<V3> = placed
+                    .iter()
+                    .filter(|p| p.segment == w.segment)
+                    .map(|p| p.local)
+                    .collect();
+                let off_line = on_segment
+                    .iter()
+                    .flat_map(|a| on_segment.iter().map(move |b| (*a, *b)))
+                    .filter(|(a, b)| a != b)
+                    .map(|(a, b)| {
+                        let ab = math::sub(b, a);
+                        let t = math::dot(math::sub(w.local, a), ab) / math::dot(ab, ab);
+                        let foot = math::add(a, math::scale(ab, t));
+                        if (0.2..=0.8).contains(&t) {
+                            math::norm(math::sub(w.local, foot))
+                        } else {
+                            f64::INFINITY
+                        }
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                assert!(off_line <= 0.02, "{}: {} mm off", w.label, off_line * 1e3);
+                continue;
+            }
             assert!(
                 near <= 0.125,
                 "{}: {} mm from its marker",
@@ -199,6 +260,7 @@ mod tests {
             medial += w.medial as usize;
         }
         assert!(medial > 0, "some are medial markers");
+        assert!(between > 0, "some lie between two markers");
         // The same seed places the same markers.
         let again = worn_markers(&placed, 40, &mut ChaCha8Rng::seed_from_u64(11));
         assert_eq!(again.len(), worn.len());
