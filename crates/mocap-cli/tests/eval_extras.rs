@@ -58,13 +58,13 @@ fn added_markers_outside_the_set_are_extraneous_frames() {
 
 /// The pass without the sure extras (`extras.enabled`) is undone when its labels are
 /// less sure than before it (`extras.keep_if_surer`, the default): on this walk wearing
-/// eight added markers the pass, kept, loses a marker's labels (0.846 -> 0.821 at seed
+/// eight added markers the pass, kept, loses a marker's labels (0.795 -> 0.769 at seed
 /// 3); undone, the labels are those without the pass.
 #[test]
 fn a_pass_that_makes_the_labels_less_sure_is_undone() {
     let dir = tempfile::tempdir().unwrap();
     let trial = dir.path().join("walk.c3d");
-    walk(&trial, "14");
+    walk(&trial, "20");
     let acc = |extra: &[&str]| {
         let args = [&["--extras", "8"][..], extra].concat();
         eval(&trial, &args)["accuracy"].as_f64().unwrap()

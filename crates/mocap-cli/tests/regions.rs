@@ -18,8 +18,8 @@ const HEAD_AND_ARMS: [&str; 16] = [
     "RFRM", "RWRA", "RWRB", "RFIN",
 ];
 
-/// A generated lower-body jump (seed 5200: with regions off, one of its extra markers
-/// takes `RWRB`).
+/// A generated lower-body trial wearing markers outside the set (seed 5200,
+/// `extraneous.worn_prob` 1: with regions off, one of them takes `LFRM`).
 fn lower_body_trial(dir: &std::path::Path) -> std::path::PathBuf {
     let set = dir.join("pig-lower.json");
     let markers: Vec<String> = LOWER
@@ -40,7 +40,7 @@ fn lower_body_trial(dir: &std::path::Path) -> std::path::PathBuf {
         .arg("--markerset")
         .arg(&set)
         .args(["--tasks", "gait:3,run,squat,jump", "--frames", "1000"])
-        .args(["--seed", "5200", "-o"])
+        .args(["--seed", "5200", "--set", "extraneous.worn_prob=1", "-o"])
         .arg(&trial)
         .output()
         .unwrap();
