@@ -122,19 +122,23 @@ pub fn worn_markers<R: Rng>(placed: &[Placed], n: usize, rng: &mut R) -> Vec<Pla
                     )
                 }
                 Recipe::Between => {
-                    let others: Vec<V3> = placed
-                        .iter()
-                        .filter(|m| m.segment == from.segment)
-                        .map(|m| m.local)
-                        .filter(|l| {
-                            let d = math::norm(math::sub(*l, from.local));
-                            (BETWEEN_SPAN_M.0..=BETWEEN_SPAN_M.1).contains(&d)
-                        })
-                        .collect();
-                    if others.is_empty() {
+                    let partners = || {
+                        placed
+                            .iter()
+                            .filter(|m| m.segment == from.segment)
+                            .map(|m| m.local)
+                            .filter(|l| {
+                                let d = math::norm(math::sub(*l, from.local));
+                                (BETWEEN_SPAN_M.0..=BETWEEN_SPAN_M.1).contains(&d)
+                            })
+                    };
+                    let count = partners().count();
+                    if count == 0 {
                         continue;
                     }
-                    let to = others[rng.random_range(0..others.len())];
+                    let Some(to) = partners().nth(rng.random_range(0..count)) else {
+                        continue;
+                    };
                     let along = math::sub(to, from.local);
                     let on_line = math::add(
                         from.local,
