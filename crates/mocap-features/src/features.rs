@@ -60,6 +60,14 @@ pub struct FeatureExtractor {
     split_runs: bool,
 }
 
+/// The samples a window's features read, frames x points x 3 each: the window's own
+/// marker from `own`, its neighbours from `others` (the same, or a copy with some hidden).
+#[derive(Clone, Copy)]
+struct Samples<'a> {
+    own: &'a [f64],
+    others: &'a [f64],
+}
+
 impl FeatureExtractor {
     /// An extractor for `cfg` (T = `cfg.window`, F = `cfg.n_features()`, scales from
     /// `cfg.scales`, all 1 when none).
@@ -118,6 +126,22 @@ impl FeatureExtractor {
         windows: &[Window],
         out: &mut [f32],
     ) -> Result<(), Error> {
+        self.compute_among(prepared, prepared, windows, out)
+    }
+
+    /// As [`FeatureExtractor::compute`], but the neighbours are read from `among`, a copy of
+    /// `prepared` (same frames and points) in which some samples are hidden (NaN): each
+    /// window's own marker is read from `prepared`, so a piece hidden from the others'
+    /// neighbourhoods still has its own features, among the points left in `among`.
+    ///
+    /// Errors as [`FeatureExtractor::compute`], and when `among` differs in shape.
+    pub fn compute_among(
+        &mut self,
+        prepared: &Prepared,
+        among: &Prepared,
+        windows: &[Window],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
         let ws = self.window_size();
         if out.len() != windows.len() * ws {
             return Err(Error::Shape(format!(
@@ -130,10 +154,17 @@ impl FeatureExtractor {
         }
         let std = prepared.points.as_standard_layout();
         let data = std.as_slice().unwrap_or(&[]);
+        let std_among = among.points.as_standard_layout();
+        let others = std_among.as_slice().unwrap_or(&[]);
         let (nf, np) = (prepared.frames(), prepared.n_points());
         if data.len() != nf * np * 3 {
             return Err(Error::Shape(
                 "prepared points are not frames x points x 3".into(),
+            ));
+        }
+        if others.len() != data.len() || among.points.dim() != prepared.points.dim() {
+            return Err(Error::Shape(
+                "the neighbours' points differ in shape from the prepared trial's".into(),
             ));
         }
         let body = match (self.cfg.variant, &prepared.body) {
@@ -165,8 +196,59 @@ impl FeatureExtractor {
             self.motion = body
                 .filter(|_| self.cfg.facing)
                 .map(|bf| bf.mean_motion(a, b));
-            self.one(data, np, m, a, b, rate, axes, o);
+            self.one(Samples { own: data, others }, np, m, a, b, rate, axes, o);
         }
+        Ok(())
+    }
+
+    /// Writes into `out` the neighbours the features of `window` of `prepared` are read
+    /// from ([`FeatureExtractor::compute`]), nearest first: per neighbour, its point and
+    /// the trial frames (inclusive) it is taken from (with [`FeatureExtractor::split_runs`],
+    /// one run of the point). A window whose neighbours are all kept computes the same
+    /// features when other points are hidden ([`FeatureExtractor::compute_among`]).
+    ///
+    /// Errors: a window naming a point or frame outside the trial, or longer than T.
+    pub fn neighbours(
+        &mut self,
+        prepared: &Prepared,
+        window: &Window,
+        out: &mut Vec<(usize, usize, usize)>,
+    ) -> Result<(), Error> {
+        out.clear();
+        let std = prepared.points.as_standard_layout();
+        let data = std.as_slice().unwrap_or(&[]);
+        let (nf, np) = (prepared.frames(), prepared.n_points());
+        let (m, a, b) = (
+            window.marker as usize,
+            window.first as usize,
+            window.last as usize,
+        );
+        if data.len() != nf * np * 3 || m >= np || b >= nf || a > b || b - a + 1 > self.t {
+            return Err(Error::Window(format!(
+                "window {window:?} outside a trial of {nf} frames x {np} points or longer than {}",
+                self.t
+            )));
+        }
+        let len = b - a + 1;
+        for t in 0..len {
+            let i = ((a + t) * np + m) * 3;
+            self.vis[t] = data[i].is_finite();
+            self.c[t] = if self.vis[t] {
+                [data[i], data[i + 1], data[i + 2]]
+            } else {
+                [0.0; 3]
+            };
+        }
+        let samples = Samples {
+            own: data,
+            others: data,
+        };
+        let k = self.choose_neighbours(samples, np, a, len, m);
+        out.extend(
+            self.cands[..k]
+                .iter()
+                .map(|c| (c.q as usize, a + c.t0 as usize, a + c.t1 as usize)),
+        );
         Ok(())
     }
 
@@ -178,7 +260,7 @@ impl FeatureExtractor {
     #[allow(clippy::too_many_arguments)]
     fn local_axes(
         &self,
-        data: &[f64],
+        data: Samples<'_>,
         np: usize,
         m: usize,
         a: usize,
@@ -200,9 +282,9 @@ impl FeatureExtractor {
             for t in cand.t0 as usize..=(cand.t1 as usize).min(len - 1) {
                 let i = ((a + t) * np + m) * 3;
                 let j = ((a + t) * np + q) * 3;
-                if data[i].is_finite() && data[j].is_finite() {
+                if data.own[i].is_finite() && data.others[j].is_finite() {
                     for c in 0..3 {
-                        s[c] += data[j + c] - data[i + c];
+                        s[c] += data.others[j + c] - data.own[i + c];
                     }
                     n += 1;
                 }
@@ -244,65 +326,22 @@ impl FeatureExtractor {
         }
     }
 
-    /// Computes one window into `o` (T x F).
-    #[allow(clippy::too_many_arguments)]
-    fn one(
+    /// Fills `self.cands[..k]` with window `a..a+len`'s neighbours of point `m`, in order,
+    /// and returns k; `self.c` and `self.vis` must hold `m`'s own positions over the
+    /// window (they are read, not changed).
+    fn choose_neighbours(
         &mut self,
-        data: &[f64],
+        data: Samples<'_>,
         np: usize,
-        m: usize,
         a: usize,
-        b: usize,
-        rate: f64,
-        axes: Option<[[f64; 3]; 3]>,
-        o: &mut [f32],
-    ) {
-        o.fill(0.0);
-        let len = b - a + 1;
-        let f = self.f;
-        let at = |fr: usize, p: usize| -> [f64; 3] {
-            let i = (fr * np + p) * 3;
-            [data[i], data[i + 1], data[i + 2]]
-        };
-        let s = self.scales;
-        // Own marker block.
-        for t in 0..len {
-            let v = at(a + t, m);
-            self.vis[t] = v[0].is_finite();
-            self.c[t] = if self.vis[t] { v } else { [0.0; 3] };
-        }
-        derivs(
-            &self.c[..len],
-            &self.vis[..len],
-            rate,
-            &mut self.speed,
-            &mut self.acc,
-        );
-        let own = self.cfg.own_features();
-        let height = match (self.cfg.own_height, axes) {
-            (true, Some(ax)) => Some((ax[2], self.floor)),
-            _ => None,
-        };
-        for t in 0..len {
-            let row = &mut o[t * f..t * f + own];
-            if self.cfg.variant == Variant::Absolute {
-                for (r, c) in row.iter_mut().zip(self.c[t]) {
-                    *r = (c / s.position) as f32;
-                }
-            }
-            if let Some((up, floor)) = height {
-                if self.vis[t] {
-                    row[0] = (dot(up, self.c[t]) - floor) as f32;
-                }
-            }
-            row[own - 2] = (self.speed[t] / s.own_velocity) as f32;
-            row[own - 1] = (self.acc[t] / s.own_acceleration) as f32;
-        }
+        len: usize,
+        m: usize,
+    ) -> usize {
         // Candidates (`c` still holds the own positions here): per point, over the
         // window's rows of the trial (a few kilobytes, in cache), distance sums over the
         // frames visible together with m; with `split_runs`, one candidate per run.
         self.cands.clear();
-        let frame_row = |t: usize| &data[(a + t) * np * 3..(a + t + 1) * np * 3];
+        let frame_row = |t: usize| &data.others[(a + t) * np * 3..(a + t + 1) * np * 3];
         for q in 0..np {
             if q == m {
                 continue;
@@ -349,16 +388,78 @@ impl FeatureExtractor {
             }
         }
         let k = self.k.min(self.cands.len());
+        if k > 0 && self.cands.len() > k {
+            self.cands.select_nth_unstable_by(k - 1, cand_order);
+        }
+        self.cands[..k].sort_unstable_by(cand_order);
+        k
+    }
+
+    /// Computes one window into `o` (T x F).
+    #[allow(clippy::too_many_arguments)]
+    fn one(
+        &mut self,
+        data: Samples<'_>,
+        np: usize,
+        m: usize,
+        a: usize,
+        b: usize,
+        rate: f64,
+        axes: Option<[[f64; 3]; 3]>,
+        o: &mut [f32],
+    ) {
+        o.fill(0.0);
+        let len = b - a + 1;
+        let f = self.f;
+        let at = |fr: usize, p: usize| -> [f64; 3] {
+            let i = (fr * np + p) * 3;
+            [data.own[i], data.own[i + 1], data.own[i + 2]]
+        };
+        let other = |fr: usize, p: usize| -> [f64; 3] {
+            let i = (fr * np + p) * 3;
+            [data.others[i], data.others[i + 1], data.others[i + 2]]
+        };
+        let s = self.scales;
+        // Own marker block.
+        for t in 0..len {
+            let v = at(a + t, m);
+            self.vis[t] = v[0].is_finite();
+            self.c[t] = if self.vis[t] { v } else { [0.0; 3] };
+        }
+        derivs(
+            &self.c[..len],
+            &self.vis[..len],
+            rate,
+            &mut self.speed,
+            &mut self.acc,
+        );
+        let own = self.cfg.own_features();
+        let height = match (self.cfg.own_height, axes) {
+            (true, Some(ax)) => Some((ax[2], self.floor)),
+            _ => None,
+        };
+        for t in 0..len {
+            let row = &mut o[t * f..t * f + own];
+            if self.cfg.variant == Variant::Absolute {
+                for (r, c) in row.iter_mut().zip(self.c[t]) {
+                    *r = (c / s.position) as f32;
+                }
+            }
+            if let Some((up, floor)) = height {
+                if self.vis[t] {
+                    row[0] = (dot(up, self.c[t]) - floor) as f32;
+                }
+            }
+            row[own - 2] = (self.speed[t] / s.own_velocity) as f32;
+            row[own - 1] = (self.acc[t] / s.own_acceleration) as f32;
+        }
+        let k = self.choose_neighbours(data, np, a, len, m);
         if k == 0 {
             if let (true, Some(ax)) = (self.cfg.facing, axes) {
                 self.write_facing(ax, len, o);
             }
             return;
         }
-        if self.cands.len() > k {
-            self.cands.select_nth_unstable_by(k - 1, cand_order);
-        }
-        self.cands[..k].sort_unstable_by(cand_order);
         let axes = match axes {
             Some(ax) if self.cfg.variant == Variant::Local => {
                 Some(self.local_axes(data, np, m, a, len, k, ax))
@@ -375,7 +476,7 @@ impl FeatureExtractor {
             // The neighbour's series replaces `c` (own positions are re-read from data).
             for t in 0..len {
                 let pm = at(a + t, m);
-                let pq = at(a + t, q);
+                let pq = other(a + t, q);
                 let vis = pm[0].is_finite() && pq[0].is_finite() && t0 <= t && t <= t1;
                 self.vis[t] = vis;
                 self.c[t] = if !vis {

@@ -704,3 +704,69 @@ fn facing_tells_the_front_of_the_body_from_the_back() {
     let e = rel.validate().unwrap_err().to_string();
     assert!(e.contains("facing"), "{e}");
 }
+
+/// Features among a copy with some points hidden: a window whose chosen neighbours are all
+/// kept is unchanged, one that chose a hidden point reads the next nearest instead, and a
+/// hidden point's own window still has its own block (it is read from the trial itself).
+#[test]
+fn features_among_a_copy_with_points_hidden() {
+    let t = random_trial(11, 14, 60, 0.0);
+    let cfg = local_with_height(4);
+    let p = prepare(&t, &cfg);
+    let hidden_point = 5usize;
+    let mut among = p.clone();
+    for f in 0..among.frames() {
+        for k in 0..3 {
+            among.points[[f, hidden_point, k]] = f64::NAN;
+        }
+    }
+    let mut fx = FeatureExtractor::new(&cfg);
+    let size = fx.window_size();
+    let (mut changed, mut unchanged) = (0, 0);
+    let mut chosen = Vec::new();
+    for m in 0..14u32 {
+        let w = [Window {
+            trial: 0,
+            marker: m,
+            first: 20,
+            last: 29,
+        }];
+        let (mut all, mut some) = (vec![0f32; size], vec![0f32; size]);
+        fx.compute(&p, &w, &mut all).unwrap();
+        fx.compute_among(&p, &among, &w, &mut some).unwrap();
+        fx.neighbours(&p, &w[0], &mut chosen).unwrap();
+        assert_eq!(chosen.len(), 4, "point {m}");
+        assert!(chosen.iter().all(|&(q, a, b)| q != m as usize && (a, b) == (20, 29)));
+        let chose_hidden = chosen.iter().any(|&(q, _, _)| q == hidden_point);
+        let own = cfg.own_features();
+        if m as usize == hidden_point {
+            // Its own block is there (height, speed, acceleration), its neighbours too.
+            assert_eq!(all[..own], some[..own]);
+            assert!(some[0] != 0.0);
+        } else if chose_hidden {
+            assert_ne!(all, some, "point {m} chose the hidden point");
+            changed += 1;
+        } else {
+            assert_eq!(all, some, "point {m} did not choose the hidden point");
+            unchanged += 1;
+        }
+        // No neighbour slot of the window among the copy reads the hidden point: every
+        // slot is full (13 points left for 4 slots).
+        for f in 0..10 {
+            for slot in 0..4 {
+                assert_eq!(some[f * cfg.n_features() + own + slot * PER_NEIGHBOUR + 5], 1.0);
+            }
+        }
+    }
+    assert!(changed > 0 && unchanged > 0, "{changed} changed, {unchanged} unchanged");
+    // A copy of another shape is an error.
+    let mut small = p.clone();
+    small.points = ndarray::Array3::zeros((10, 14, 3));
+    let w = [Window {
+        trial: 0,
+        marker: 0,
+        first: 0,
+        last: 9,
+    }];
+    assert!(fx.compute_among(&p, &small, &w, &mut vec![0f32; size]).is_err());
+}

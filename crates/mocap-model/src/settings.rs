@@ -121,34 +121,55 @@ pub struct BlockSettings {
     pub margin_s: f64,
 }
 
-/// A second pass over a trial crowded with markers outside the set: the pieces the
-/// network is sure are not markers of the set are taken out of every other piece's
-/// neighbours, and those pieces' windows run again.
+/// A second pass over a trial crowded with markers outside the set (or with ghosts): the
+/// pieces the first assignment left unlabelled are taken out of every other piece's
+/// neighbours, and the windows run again (docs/ALGORITHM.md, 10.9).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ExtrasSettings {
-    /// Whether the pass runs (default false; it needs a model with the unlabelled class).
-    /// Measured in docs/HISTORY.md ("Markers outside the set"): it lifts synthetic trials
-    /// crowded with 1-21 extra body markers from 0.76 to 0.91 (Plug-in Gait) and 0.89 to
-    /// 0.98 (CMU set), and leaves the other sets as they were, but on the one real crowded
-    /// lab it gains 0.01-0.02 and leaves more of its extra markers labelled.
+    /// Whether the pass runs (default true; it needs a model with the unlabelled class).
+    /// Measured in docs/HISTORY.md ("The labels again among the labelled markers"): over
+    /// 12 eval seeds it raises every real lab's `--occlude 5 --ghosts 3` figure (pycgm
+    /// 0.73 -> 0.80, HDM05 0.91 -> 0.94) and pycgm's clean one (0.71 -> 0.76), and leaves
+    /// the other clean figures as they were.
     pub enabled: bool,
-    /// An unlabelled piece is set aside when the network's mean probability of the
-    /// unlabelled class over its windows is at least this (default 0.5).
+    /// With `aside = "sure-extras"`: an unlabelled piece is set aside when the network's
+    /// mean probability of the unlabelled class over its windows is at least this
+    /// (default 0.5).
     pub min_prob: f64,
     /// The pass runs when the pieces set aside hold at least this share of the frames
     /// of the labelled pieces (default 0.05: a trial with a few ghosts is left as it is;
     /// five markers added on a trial of 39 hold about 0.1).
     pub min_share: f64,
-    /// Set-aside pieces shorter than this are not counted nor set aside, s (default 0.5).
+    /// With `aside = "sure-extras"`: pieces shorter than this are not counted nor set
+    /// aside, s (default 0.5).
     pub min_duration_s: f64,
-    /// Most passes: each sets aside the pieces the last one left unlabelled and sure, and
-    /// runs only when it sets aside more than the last (default 1).
+    /// Most passes: each sets aside the pieces the last one left unlabelled (and, with
+    /// `sure-extras`, sure), and runs only when it sets aside others than the last
+    /// (default 1).
     pub passes: usize,
     /// Keep a pass only when its labels carry more evidence (vote share x frames,
     /// summed over the labelled pieces) than the labels before it; else undo it
     /// (default true).
     pub keep_if_surer: bool,
+    /// Which pieces the pass takes out of the neighbours (default `unlabelled`).
+    pub aside: ExtrasAside,
+}
+
+/// Which pieces the pass without the markers outside the set takes out of the others'
+/// neighbourhoods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExtrasAside {
+    /// The unlabelled pieces the network is sure are not markers of the set
+    /// (`min_prob`, `min_duration_s`); the other pieces' windows run again.
+    SureExtras,
+    /// Every piece the assignment left unlabelled: every window runs again among the
+    /// labelled pieces alone, the set-aside pieces' own windows too (each piece's own
+    /// samples are kept), so a marker of the set that lost its label to a crowd of
+    /// others is seen among the markers of the set. The default.
+    #[default]
+    Unlabelled,
 }
 
 /// How the network runs.
@@ -403,12 +424,13 @@ impl Default for BlockSettings {
 impl Default for ExtrasSettings {
     fn default() -> Self {
         ExtrasSettings {
-            enabled: false,
+            enabled: true,
             min_prob: 0.5,
             min_share: 0.05,
             min_duration_s: 0.5,
             passes: 1,
             keep_if_surer: true,
+            aside: ExtrasAside::Unlabelled,
         }
     }
 }

@@ -234,6 +234,9 @@ pub struct Summary {
     /// Of those, windows of still frames labelled a second time with the direction the
     /// first pass's labels face (models with the facing feature).
     pub refined_windows: usize,
+    /// Windows run again among the labelled pieces alone (the pass over a trial crowded
+    /// with markers outside the set or ghosts; `extras.*` settings).
+    pub pass_windows: usize,
     /// Blocks of frames the trial was labelled in (1 = at once; `blocks.frames`).
     pub blocks: usize,
     /// The model.
@@ -444,7 +447,8 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
     let (mut not_worn, mut absent_regions) = (Vec::new(), Vec::<String>::new());
     let (mut wsum, mut csum) = (0.0, 0.0);
     let (mut unlabelled, mut linked, mut rigid, mut pieces) = (0, 0, 0, 0);
-    let (mut windows, mut all_windows, mut refined_windows, mut blocks) = (0, 0, 0, 0);
+    let (mut windows, mut all_windows, mut refined_windows, mut pass_windows, mut blocks) =
+        (0, 0, 0, 0, 0);
     let mut agreement: Option<StaticAgreement> = None;
     for &(name, l) in parts {
         let (found, miss, w, c) = found_missing(l);
@@ -480,6 +484,7 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         windows += l.windows;
         all_windows += l.all_windows;
         refined_windows += l.refined_windows;
+        pass_windows += l.pass_windows;
         blocks = blocks.max(l.blocks);
         StaticAgreement::add_to(l.assignment.rigid.static_agreement, &mut agreement);
     }
@@ -498,6 +503,7 @@ fn summarise(parts: &[(Option<&str>, &Labelled)], labeler: &Labeler, chosen: Str
         windows,
         all_windows,
         refined_windows,
+        pass_windows,
         blocks,
         model: ModelSummary {
             name: meta.name.clone(),
@@ -582,7 +588,7 @@ pub fn print_summary(s: &Summary) {
         );
     }
     outln!(
-        "  pieces      {} ({} unlabelled, {} linked across gaps, {} changed by the rigid check), {} of {} windows{}{}",
+        "  pieces      {} ({} unlabelled, {} linked across gaps, {} changed by the rigid check), {} of {} windows{}{}{}",
         s.pieces,
         s.unlabelled,
         s.linked,
@@ -591,6 +597,11 @@ pub fn print_summary(s: &Summary) {
         s.all_windows,
         if s.refined_windows > 0 {
             format!(" ({} again with the direction faced)", s.refined_windows)
+        } else {
+            String::new()
+        },
+        if s.pass_windows > 0 {
+            format!(" ({} again among the labelled)", s.pass_windows)
         } else {
             String::new()
         },

@@ -136,7 +136,7 @@ pub(super) fn label_in_blocks(
         ..Timings::default()
     };
     let mut merged = Assignment::default();
-    let (mut windows, mut all_windows, mut refined) = (0, 0, 0);
+    let (mut windows, mut all_windows, mut refined, mut pass_windows) = (0, 0, 0, 0);
     let mut absent_regions: Vec<String> = Vec::new();
     let mut excluded: Vec<usize> = Vec::new();
     let mut ghosts = Vec::new();
@@ -182,6 +182,7 @@ pub(super) fn label_in_blocks(
         windows += run.windows;
         all_windows += run.all_windows;
         refined += run.refined_windows;
+        pass_windows += run.pass_windows;
         for r in &run.absent_regions {
             if !absent_regions.contains(r) {
                 absent_regions.push(r.clone());
@@ -225,6 +226,7 @@ pub(super) fn label_in_blocks(
         windows,
         all_windows,
         refined_windows: refined,
+        pass_windows,
         timings,
         blocks: plan.len(),
         absent_regions,

@@ -13,13 +13,14 @@ use mocap_features::{Piece, Prepared};
 
 use crate::assign::{Assignment, WindowRef};
 use crate::error::Result;
-use crate::settings::ExtrasSettings;
+use crate::settings::{ExtrasAside, ExtrasSettings};
 
 use super::{Labeler, Passes, Solver};
 
 /// Runs the pass (at most [`ExtrasSettings::passes`] times, each only when it sets aside
-/// pieces the last did not) and returns the assignment it ends with: `assignment` itself
-/// when the trial is not crowded. `column[p]` is piece `p`'s column in the prepared trial.
+/// pieces the last did not) and returns the assignment it ends with (`assignment` itself
+/// when the trial is not crowded) and the windows it ran again. `column[p]` is piece `p`'s
+/// column in the prepared trial.
 pub(super) fn passes(
     labeler: &Labeler,
     run: &mut Passes,
@@ -27,12 +28,16 @@ pub(super) fn passes(
     mut assignment: Assignment,
     pieces: &[Piece],
     column: &[usize],
-) -> Result<Assignment> {
+) -> Result<(Assignment, usize)> {
     let s = &labeler.settings.extras;
     let meta = labeler.model.meta();
     let spans: Vec<(usize, usize)> = pieces.iter().map(|p| (p.first, p.last)).collect();
     let min_frames = ((s.min_duration_s * solver.resolved.rate).ceil() as usize).max(1);
+    if s.aside == ExtrasAside::Unlabelled {
+        return unlabelled_passes(run, solver, assignment, &spans, column, s);
+    }
     let mut hidden = vec![false; pieces.len()];
+    let mut ran = 0;
     for _ in 0..s.passes {
         let Some(aside) = set_aside(
             &assignment,
@@ -63,6 +68,7 @@ pub(super) fn passes(
             .filter(|&i| !aside.get(run.refs[i].piece).copied().unwrap_or(true))
             .collect();
         run.run(&again)?;
+        ran += again.len();
         let next = run.solve(solver);
         if let Some((prepared, probs)) = kept {
             if labelled_evidence(&next, &spans) < labelled_evidence(&assignment, &spans) {
@@ -76,7 +82,97 @@ pub(super) fn passes(
         hidden = aside;
         assignment = next;
     }
-    Ok(assignment)
+    Ok((assignment, ran))
+}
+
+/// The passes with [`ExtrasAside::Unlabelled`]: every window runs again with only the
+/// labelled pieces among its neighbours (each piece's own samples kept), and the
+/// assignment is made again; again while it leaves other pieces unlabelled, at most
+/// `s.passes` times. A pass is undone when the labels are less sure after it
+/// (`keep_if_surer`). Returns the assignment it ends with (`assignment` itself when the
+/// unlabelled pieces hold less than `s.min_share` of the labelled pieces' frames) and the
+/// windows it ran again.
+fn unlabelled_passes(
+    run: &mut Passes,
+    solver: &Solver,
+    mut assignment: Assignment,
+    spans: &[(usize, usize)],
+    column: &[usize],
+    s: &ExtrasSettings,
+) -> Result<(Assignment, usize)> {
+    let mut hidden: Option<Vec<bool>> = None;
+    let mut ran = 0;
+    for _ in 0..s.passes {
+        let Some(aside) = unlabelled(&assignment, spans, s.min_share) else {
+            break;
+        };
+        if hidden.as_ref() == Some(&aside) {
+            break;
+        }
+        let kept = s
+            .keep_if_surer
+            .then(|| (run.among.clone(), run.probs.clone()));
+        let mut among = run.prepared.clone();
+        hide(&mut among, &aside, column, spans);
+        // The windows again, the set-aside pieces' own too (a marker of the set that lost
+        // its label to a crowd is seen among the labelled markers alone): those that chose
+        // a neighbour hidden now or in the last pass; the others' features are the same.
+        let again = changed_windows(run, &among)?;
+        run.among = Some(among);
+        run.run(&again)?;
+        ran += again.len();
+        let next = run.solve(solver);
+        if let Some((among, probs)) = kept {
+            if labelled_evidence(&next, spans) < labelled_evidence(&assignment, spans) {
+                // The labels are less sure among the labelled pieces alone: undone.
+                run.among = among;
+                run.probs = probs;
+                break;
+            }
+        }
+        hidden = Some(aside);
+        assignment = next;
+    }
+    Ok((assignment, ran))
+}
+
+/// The windows run so far whose features differ among `among` from those last computed:
+/// those with a neighbour (chosen among every point) hidden in `among` or in the
+/// neighbours the last pass used.
+fn changed_windows(run: &mut Passes, among: &Prepared) -> Result<Vec<usize>> {
+    let mut chosen = Vec::new();
+    let mut changed = Vec::new();
+    for &i in &run.done {
+        run.extractor
+            .neighbours(&run.prepared, &run.wins[i], &mut chosen)?;
+        let hidden_in = |p: &Prepared| chosen.iter().any(|&(q, a, _)| p.pos(a, q).is_none());
+        if hidden_in(among) || run.among.as_ref().is_some_and(hidden_in) {
+            changed.push(i);
+        }
+    }
+    Ok(changed)
+}
+
+/// The pieces the [`ExtrasAside::Unlabelled`] pass sets aside: those `assignment` left
+/// unlabelled; `None` when they hold less than `min_share` of the labelled pieces' frames
+/// (a trial with a few ghosts is left as it is).
+pub(super) fn unlabelled(
+    assignment: &Assignment,
+    spans: &[(usize, usize)],
+    min_share: f64,
+) -> Option<Vec<bool>> {
+    let frames = |p: usize| (spans[p].1 + 1).saturating_sub(spans[p].0);
+    let aside: Vec<bool> = assignment.label.iter().map(Option::is_none).collect();
+    let (mut aside_frames, mut labelled_frames) = (0usize, 0usize);
+    for (p, a) in aside.iter().enumerate() {
+        if *a {
+            aside_frames += frames(p);
+        } else {
+            labelled_frames += frames(p);
+        }
+    }
+    (labelled_frames > 0 && aside_frames as f64 >= min_share * labelled_frames as f64)
+        .then_some(aside)
 }
 
 /// The labelled pieces' evidence: their vote shares weighted by their frames, summed.

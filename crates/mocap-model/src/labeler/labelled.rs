@@ -61,6 +61,9 @@ pub struct Labelled {
     /// Number of those windows labelled again with the direction the first pass's labels
     /// face (models with `facing`, windows over still frames; 0 otherwise).
     pub refined_windows: usize,
+    /// Number of windows run again among the labelled pieces alone, summed over the
+    /// passes kept or undone ([`crate::settings::ExtrasSettings`]; 0 when no pass ran).
+    pub pass_windows: usize,
     /// Stage timings.
     pub timings: Timings,
     /// Blocks the trial was labelled in ([`crate::settings::BlockSettings`]; 1 = at once).

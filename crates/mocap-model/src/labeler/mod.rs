@@ -244,6 +244,7 @@ impl Labeler {
             windows,
             all_windows,
             refined_windows,
+            pass_windows,
             timings,
             blocks,
             absent_regions,
@@ -299,6 +300,7 @@ impl Labeler {
             windows,
             all_windows,
             refined_windows,
+            pass_windows,
             timings,
             blocks,
             absent_regions,
@@ -456,8 +458,10 @@ impl Labeler {
 
         // A trial crowded with markers outside the set: the labels again without them
         // among the neighbours.
+        let mut pass_windows = 0;
         if self.settings.extras.enabled && meta.unlabelled_class {
-            assignment = extras::passes(self, &mut run, &solver, assignment, &pieces, &column)?;
+            (assignment, pass_windows) =
+                extras::passes(self, &mut run, &solver, assignment, &pieces, &column)?;
         }
         Ok(MarkerRun {
             pieces,
@@ -465,6 +469,7 @@ impl Labeler {
             windows: run.done.len(),
             all_windows: run.wins.len(),
             refined_windows: refined,
+            pass_windows,
             blocks: 1,
             absent_regions,
             excluded: run
@@ -565,6 +570,8 @@ struct MarkerRun {
     windows: usize,
     all_windows: usize,
     refined_windows: usize,
+    /// Windows run again by the passes of [`extras`].
+    pass_windows: usize,
     timings: Timings,
     blocks: usize,
     /// The body regions found absent ([`regions`]), by name.
@@ -587,6 +594,10 @@ struct Solver<'a> {
 struct Passes<'l> {
     labeler: &'l Labeler,
     prepared: Prepared,
+    /// When set, the neighbours' samples: `prepared` with the pieces set aside hidden
+    /// (the pass without the unsure pieces, [`extras`]); each window's own marker is
+    /// still read from `prepared`.
+    among: Option<Prepared>,
     wins: Vec<Window>,
     refs: Vec<WindowRef>,
     extractor: FeatureExtractor,
@@ -611,6 +622,7 @@ impl<'l> Passes<'l> {
         Passes {
             labeler,
             prepared,
+            among: None,
             probs: vec![0f32; wins.len() * c],
             wins,
             refs,
@@ -626,6 +638,7 @@ impl<'l> Passes<'l> {
     fn run(&mut self, which: &[usize]) -> Result<()> {
         self.labeler.run_subset(
             &self.prepared,
+            self.among.as_ref(),
             &self.wins,
             which,
             &mut self.extractor,

@@ -11,10 +11,13 @@ use crate::fused::Output;
 
 impl Labeler {
     /// Runs the network over the windows `wins[i]` for `i` in `which` (ascending) and
-    /// writes their probabilities into rows `i` of `probs`.
+    /// writes their probabilities into rows `i` of `probs`. The neighbours are read from
+    /// `among` when given ([`FeatureExtractor::compute_among`]), else from `prepared`.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn run_subset(
         &self,
         prepared: &Prepared,
+        among: Option<&Prepared>,
         wins: &[Window],
         which: &[usize],
         extractor: &mut FeatureExtractor,
@@ -23,11 +26,11 @@ impl Labeler {
     ) -> Result<()> {
         let c = self.model.meta().architecture.classes;
         if which.len() == wins.len() {
-            return self.run_network(prepared, wins, extractor, probs, tm);
+            return self.run_network(prepared, among, wins, extractor, probs, tm);
         }
         let sub: Vec<Window> = which.iter().map(|&i| wins[i]).collect();
         let mut p = vec![0f32; sub.len() * c];
-        self.run_network(prepared, &sub, extractor, &mut p, tm)?;
+        self.run_network(prepared, among, &sub, extractor, &mut p, tm)?;
         for (&i, row) in which.iter().zip(p.chunks_exact(c)) {
             probs[i * c..(i + 1) * c].copy_from_slice(row);
         }
@@ -40,6 +43,7 @@ impl Labeler {
     fn run_network(
         &self,
         prepared: &Prepared,
+        among: Option<&Prepared>,
         wins: &[Window],
         extractor: &mut FeatureExtractor,
         probs: &mut [f32],
@@ -53,7 +57,7 @@ impl Labeler {
         for (ws, out) in wins.chunks(batch).zip(probs.chunks_mut(batch * c)) {
             let tf = Instant::now();
             let xs = &mut x[..ws.len() * t * f];
-            extractor.compute(prepared, ws, xs)?;
+            extractor.compute_among(prepared, among.unwrap_or(prepared), ws, xs)?;
             tm.features_ms += ms(tf);
             let tn = Instant::now();
             lengths.clear();
