@@ -56,10 +56,10 @@ fn added_markers_outside_the_set_are_extraneous_frames() {
     assert_eq!(dressed["accuracy"], again["accuracy"]);
 }
 
-/// The pass without the sure extras (`extras.enabled`) is undone when its labels are
-/// less sure than before it (`extras.keep_if_surer`, the default): on this walk wearing
-/// eight added markers the pass, kept, loses a marker's labels (0.795 -> 0.769 at seed
-/// 3); undone, the labels are those without the pass.
+/// The pass that sets aside the sure extras (`extras.aside = "sure-extras"`) is undone
+/// when its labels are less sure than before it (`extras.keep_if_surer`, the default): on
+/// this walk wearing eight added markers the pass, kept, loses a marker's labels; undone,
+/// the labels are those without the pass.
 #[test]
 fn a_pass_that_makes_the_labels_less_sure_is_undone() {
     let dir = tempfile::tempdir().unwrap();
@@ -69,14 +69,65 @@ fn a_pass_that_makes_the_labels_less_sure_is_undone() {
         let args = [&["--extras", "8"][..], extra].concat();
         eval(&trial, &args)["accuracy"].as_f64().unwrap()
     };
-    let without = acc(&[]);
-    let undone = acc(&["--set", "extras.enabled=true"]);
-    let kept = acc(&[
-        "--set",
-        "extras.enabled=true",
-        "--set",
-        "extras.keep_if_surer=false",
-    ]);
+    let sure = ["--set", "extras.aside=sure-extras"];
+    let without = acc(&["--set", "extras.enabled=false"]);
+    let undone = acc(&sure);
+    let kept = acc(&[&sure[..], &["--set", "extras.keep_if_surer=false"]].concat());
     assert_eq!(undone, without);
     assert!(kept < without, "kept {kept}, without {without}");
+}
+
+/// The pass among the labelled markers (the default): on a walk wearing eight added
+/// markers, the labels are found again once the pieces left unlabelled are out of the
+/// neighbours (seed 12: 0.821 without the pass, 0.897 with it); the clean walk is
+/// labelled as without it.
+#[test]
+fn the_labels_again_among_the_labelled_mend_a_walk_wearing_added_markers() {
+    let dir = tempfile::tempdir().unwrap();
+    let trial = dir.path().join("walk.c3d");
+    walk(&trial, "12");
+    let acc = |extra: &[&str]| eval(&trial, extra)["accuracy"].as_f64().unwrap();
+    let off = ["--set", "extras.enabled=false"];
+    let dressed = ["--extras", "8"];
+    let (without, with) = (acc(&[&dressed[..], &off[..]].concat()), acc(&dressed));
+    assert!(with >= without + 0.05, "with {with}, without {without}");
+    assert_eq!(acc(&[]), acc(&off));
+}
+
+/// `label --json` reports the windows the pass ran again: a generated walk crowded with
+/// extra body markers runs some again, never more than it ran.
+#[test]
+fn label_reports_the_windows_run_again_among_the_labelled() {
+    let dir = tempfile::tempdir().unwrap();
+    let trial = dir.path().join("crowded.c3d");
+    let crowd = [
+        "--markerset",
+        "plug-in-gait",
+        "--task",
+        "gait",
+        "--frames",
+        "400",
+        "--rate",
+        "100",
+        "--seed",
+        "31",
+        "--set",
+        "extraneous.body_markers_prob=1",
+        "--set",
+        "extraneous.body_markers_max=7",
+    ];
+    synth(&trial, &crowd);
+    let o = bin()
+        .arg("label")
+        .arg(&trial)
+        .arg("-o")
+        .arg(dir.path().join("out.c3d"))
+        .args(["--model", "plug-in-gait", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let again = v["pass_windows"].as_u64().unwrap();
+    let windows = v["windows"].as_u64().unwrap();
+    assert!(again > 0 && again <= windows, "{again} of {windows}");
 }

@@ -78,8 +78,15 @@ fn a_lower_body_trial_gets_no_head_or_arm_label() {
     let trial = lower_body_trial(dir.path());
     let out = dir.path().join("out.c3d");
 
-    // Regions off: an extra marker takes an arm label (what the check is for).
-    let off = label(&trial, &out, &["--set", "regions.enabled=false"]);
+    // Regions off: an extra marker takes an arm label (what the check is for). The pass
+    // among the labelled markers (`extras`, which mends this case too) is off in both runs,
+    // so that the check is seen alone.
+    let alone = ["--set", "extras.enabled=false"];
+    let off = label(
+        &trial,
+        &out,
+        &[&alone[..], &["--set", "regions.enabled=false"]].concat(),
+    );
     let given = strings(&off["labels"]);
     assert!(
         given.iter().any(|l| HEAD_AND_ARMS.contains(&l.as_str())),
@@ -88,7 +95,7 @@ fn a_lower_body_trial_gets_no_head_or_arm_label() {
 
     // On (the default): the head and both arms are found absent, none of their labels
     // is given, they are not reported missing, and the legs keep their labels.
-    let on = label(&trial, &out, &[]);
+    let on = label(&trial, &out, &alone);
     let given = strings(&on["labels"]);
     assert!(
         given.iter().all(|l| !HEAD_AND_ARMS.contains(&l.as_str())),

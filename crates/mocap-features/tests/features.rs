@@ -736,7 +736,9 @@ fn features_among_a_copy_with_points_hidden() {
         fx.compute_among(&p, &among, &w, &mut some).unwrap();
         fx.neighbours(&p, &w[0], &mut chosen).unwrap();
         assert_eq!(chosen.len(), 4, "point {m}");
-        assert!(chosen.iter().all(|&(q, a, b)| q != m as usize && (a, b) == (20, 29)));
+        assert!(chosen
+            .iter()
+            .all(|&(q, a, b)| q != m as usize && (a, b) == (20, 29)));
         let chose_hidden = chosen.iter().any(|&(q, _, _)| q == hidden_point);
         let own = cfg.own_features();
         if m as usize == hidden_point {
@@ -754,11 +756,17 @@ fn features_among_a_copy_with_points_hidden() {
         // slot is full (13 points left for 4 slots).
         for f in 0..10 {
             for slot in 0..4 {
-                assert_eq!(some[f * cfg.n_features() + own + slot * PER_NEIGHBOUR + 5], 1.0);
+                assert_eq!(
+                    some[f * cfg.n_features() + own + slot * PER_NEIGHBOUR + 5],
+                    1.0
+                );
             }
         }
     }
-    assert!(changed > 0 && unchanged > 0, "{changed} changed, {unchanged} unchanged");
+    assert!(
+        changed > 0 && unchanged > 0,
+        "{changed} changed, {unchanged} unchanged"
+    );
     // A copy of another shape is an error.
     let mut small = p.clone();
     small.points = ndarray::Array3::zeros((10, 14, 3));
@@ -768,5 +776,7 @@ fn features_among_a_copy_with_points_hidden() {
         first: 0,
         last: 9,
     }];
-    assert!(fx.compute_among(&p, &small, &w, &mut vec![0f32; size]).is_err());
+    assert!(fx
+        .compute_among(&p, &small, &w, &mut vec![0f32; size])
+        .is_err());
 }

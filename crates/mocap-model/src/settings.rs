@@ -55,7 +55,7 @@ pub struct LabelSettings {
     pub links: LinkSettings,
     /// The rigid check ([`crate::assign::rigid`]).
     pub rigid: RigidSettings,
-    /// The pass without the markers outside the set (docs/ALGORITHM.md, 10.9).
+    /// The labels again among the labelled markers (docs/ALGORITHM.md, 10.9).
     pub extras: ExtrasSettings,
     /// Long trials labelled block by block (memory bounded by a block).
     pub blocks: BlockSettings,

@@ -1,13 +1,16 @@
-//! The pass without the markers outside the set.
+//! The labels again among the labelled markers.
 //!
 //! Labs add markers the set does not name: thigh and shank clusters, medial knee and
-//! ankle markers, multi-segment foot markers. Each piece's features come from its nearest
-//! markers, so a crowd of such markers around a knee gives the knee's piece neighbours the
-//! network never saw in training, and labels go wrong (a Plug-in Gait trial wearing 40 of
-//! them: 0.36 of its marker-frames right). After the assignment, the unlabelled pieces the
-//! network is sure are not markers of the set are *set aside*: removed from every other
-//! piece's neighbours (their samples hidden from the features), and the windows of the
-//! other pieces run again; the assignment is then made again, with every piece.
+//! ankle markers, multi-segment foot markers; and every trial has ghosts. Each piece's
+//! features come from its nearest markers, so a crowd of such markers around a knee gives
+//! the knee's piece neighbours the network never saw in training, and labels go wrong (a
+//! Plug-in Gait trial wearing 40 of them: 0.36 of its marker-frames right). After the
+//! assignment, the pieces it left unlabelled are *set aside*: removed from every piece's
+//! neighbours (their samples hidden from the features, each window's own marker still read
+//! from the trial), and the windows whose neighbours change run again, the set-aside
+//! pieces' own too; the assignment is then made again, with every piece. The older
+//! variant (`aside = "sure-extras"`) sets aside only the unlabelled pieces the network is
+//! sure are not markers of the set, and runs only the other pieces' windows again.
 
 use mocap_features::{Piece, Prepared};
 
@@ -291,6 +294,28 @@ mod tests {
             ..s
         };
         assert!(set_aside(&a, &spans, &r, &done, &probs, 3, 2, 10, &strict).is_none());
+    }
+
+    #[test]
+    fn the_unlabelled_pieces_are_set_aside_when_they_hold_the_share() {
+        // Pieces 0 and 2 labelled (100 + 50 frames); 1 and 3 unlabelled (10 + 5 frames).
+        let a = Assignment {
+            label: vec![Some(0), None, Some(1), None],
+            ..Assignment::default()
+        };
+        let spans = [(0, 99), (0, 9), (50, 99), (3, 7)];
+        // 15 frames against 150 labelled: a share of 0.1.
+        assert_eq!(
+            unlabelled(&a, &spans, 0.1),
+            Some(vec![false, true, false, true])
+        );
+        assert_eq!(unlabelled(&a, &spans, 0.11), None);
+        // Nothing labelled: nothing to see the others among.
+        let none = Assignment {
+            label: vec![None; 4],
+            ..Assignment::default()
+        };
+        assert_eq!(unlabelled(&none, &spans, 0.0), None);
     }
 
     #[test]
