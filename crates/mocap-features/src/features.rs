@@ -283,8 +283,8 @@ impl FeatureExtractor {
                 let i = ((a + t) * np + m) * 3;
                 let j = ((a + t) * np + q) * 3;
                 if data.own[i].is_finite() && data.others[j].is_finite() {
-                    for c in 0..3 {
-                        s[c] += data.others[j + c] - data.own[i + c];
+                    for (c, sc) in s.iter_mut().enumerate() {
+                        *sc += data.others[j + c] - data.own[i + c];
                     }
                     n += 1;
                 }
