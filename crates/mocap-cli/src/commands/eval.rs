@@ -117,6 +117,8 @@ pub(crate) struct NetworkRow {
     pub(crate) windows: usize,
     /// Labelling windows of the trials (all of which it sees with `--set adaptive.enabled=false`).
     pub(crate) all_windows: usize,
+    /// Windows run again among the labelled pieces alone (`extras.*` settings).
+    pub(crate) pass_windows: usize,
     /// Time in the network, ms.
     pub(crate) network_ms: f64,
     /// Time labelling (preprocess, features, network, assignment), ms.
@@ -147,6 +149,7 @@ struct Scored {
     lines: Vec<(mocap_model::PieceLabel, mocap_model::calibration::Evidence)>,
     windows: usize,
     all_windows: usize,
+    pass_windows: usize,
     network_ms: f64,
     label_ms: f64,
 }
@@ -165,6 +168,7 @@ impl Scored {
         let t = &labelled.timings;
         self.windows += labelled.windows;
         self.all_windows += labelled.all_windows;
+        self.pass_windows += labelled.pass_windows;
         self.network_ms += t.network_ms;
         self.label_ms += t.preprocess_ms + t.features_ms + t.network_ms + t.assignment_ms;
         for (i, p) in labelled.pieces.iter().enumerate() {
@@ -366,6 +370,7 @@ pub fn run(args: Args) -> CmdResult {
             };
             network.windows += scored.windows;
             network.all_windows += scored.all_windows;
+            network.pass_windows += scored.pass_windows;
             network.network_ms += scored.network_ms;
             network.label_ms += scored.label_ms;
             let (truth, pred) = (scored.truth, scored.pred);
