@@ -133,9 +133,9 @@ pub struct ExtrasSettings {
     /// 0.73 -> 0.80, HDM05 0.91 -> 0.94) and pycgm's clean one (0.71 -> 0.76), and leaves
     /// the other clean figures as they were.
     pub enabled: bool,
-    /// With `aside = "sure-extras"`: an unlabelled piece is set aside when the network's
-    /// mean probability of the unlabelled class over its windows is at least this
-    /// (default 0.5).
+    /// A piece left unlabelled is set aside when the network's mean probability of the
+    /// unlabelled class over its windows is at least this (default 0.5): a marker of the
+    /// set that lost its label, whose windows want a label, stays among the neighbours.
     pub min_prob: f64,
     /// The pass runs when the pieces set aside hold at least this share of the frames
     /// of the labelled pieces (default 0.05: a trial with a few ghosts is left as it is;
@@ -164,10 +164,10 @@ pub enum ExtrasAside {
     /// The unlabelled pieces the network is sure are not markers of the set
     /// (`min_prob`, `min_duration_s`); the other pieces' windows run again.
     SureExtras,
-    /// Every piece the assignment left unlabelled: every window runs again among the
-    /// labelled pieces alone, the set-aside pieces' own windows too (each piece's own
-    /// samples are kept), so a marker of the set that lost its label to a crowd of
-    /// others is seen among the markers of the set. The default.
+    /// The pieces the assignment left unlabelled (at least `min_prob`): the windows run
+    /// again with them out of the neighbours, the set-aside pieces' own windows too (each
+    /// piece's own samples are kept), so a marker of the set that lost its label to a
+    /// crowd of others is seen among the markers of the set. The default.
     #[default]
     Unlabelled,
 }

@@ -106,7 +106,8 @@ fn unlabelled_passes(
     let mut hidden: Option<Vec<bool>> = None;
     let mut ran = 0;
     for _ in 0..s.passes {
-        let Some(aside) = unlabelled(&assignment, spans, s.min_share) else {
+        let unsure = mean_unlabelled_prob(run, spans.len());
+        let Some(aside) = unlabelled(&assignment, spans, &unsure, s) else {
             break;
         };
         if hidden.as_ref() == Some(&aside) {
@@ -156,25 +157,51 @@ fn changed_windows(run: &mut Passes, among: &Prepared) -> Result<Vec<usize>> {
     Ok(changed)
 }
 
+/// Per piece, the mean probability of the unlabelled class over its windows run so far
+/// (0 for a piece without windows run, or for a model without the class).
+fn mean_unlabelled_prob(run: &Passes, n_pieces: usize) -> Vec<f64> {
+    let meta = run.labeler.model.meta();
+    let (classes, unlabelled) = (meta.architecture.classes, meta.n_markers());
+    let mut sum = vec![0f64; n_pieces];
+    let mut count = vec![0usize; n_pieces];
+    for &i in &run.done {
+        let p = run.refs[i].piece;
+        if p < n_pieces && unlabelled < classes {
+            sum[p] += f64::from(run.probs[i * classes + unlabelled]);
+            count[p] += 1;
+        }
+    }
+    (0..n_pieces)
+        .map(|p| match count[p] {
+            0 => 0.0,
+            n => sum[p] / n as f64,
+        })
+        .collect()
+}
+
 /// The pieces the [`ExtrasAside::Unlabelled`] pass sets aside: those `assignment` left
-/// unlabelled; `None` when they hold less than `min_share` of the labelled pieces' frames
-/// (a trial with a few ghosts is left as it is).
+/// unlabelled whose windows give the unlabelled class a mean probability (`unsure[p]`) of
+/// at least `s.min_prob`; `None` when they hold less than `s.min_share` of the labelled
+/// pieces' frames (a trial with a few ghosts is left as it is).
 pub(super) fn unlabelled(
     assignment: &Assignment,
     spans: &[(usize, usize)],
-    min_share: f64,
+    unsure: &[f64],
+    s: &ExtrasSettings,
 ) -> Option<Vec<bool>> {
     let frames = |p: usize| (spans[p].1 + 1).saturating_sub(spans[p].0);
-    let aside: Vec<bool> = assignment.label.iter().map(Option::is_none).collect();
+    let aside: Vec<bool> = (0..spans.len())
+        .map(|p| assignment.label[p].is_none() && unsure[p] >= s.min_prob)
+        .collect();
     let (mut aside_frames, mut labelled_frames) = (0usize, 0usize);
     for (p, a) in aside.iter().enumerate() {
         if *a {
             aside_frames += frames(p);
-        } else {
+        } else if assignment.label[p].is_some() {
             labelled_frames += frames(p);
         }
     }
-    (labelled_frames > 0 && aside_frames as f64 >= min_share * labelled_frames as f64)
+    (labelled_frames > 0 && aside_frames as f64 >= s.min_share * labelled_frames as f64)
         .then_some(aside)
 }
 
@@ -298,24 +325,36 @@ mod tests {
 
     #[test]
     fn the_unlabelled_pieces_are_set_aside_when_they_hold_the_share() {
-        // Pieces 0 and 2 labelled (100 + 50 frames); 1 and 3 unlabelled (10 + 5 frames).
+        // Pieces 0 and 2 labelled (100 + 50 frames); 1, 3 and 4 unlabelled (10, 5 and 20
+        // frames), 4 with windows that want a label of the set.
         let a = Assignment {
-            label: vec![Some(0), None, Some(1), None],
+            label: vec![Some(0), None, Some(1), None, None],
             ..Assignment::default()
         };
-        let spans = [(0, 99), (0, 9), (50, 99), (3, 7)];
+        let spans = [(0, 99), (0, 9), (50, 99), (3, 7), (0, 19)];
+        let unsure = [0.0, 0.9, 0.1, 0.6, 0.3];
+        let s = |min_prob, min_share| ExtrasSettings {
+            min_prob,
+            min_share,
+            ..ExtrasSettings::default()
+        };
         // 15 frames against 150 labelled: a share of 0.1.
         assert_eq!(
-            unlabelled(&a, &spans, 0.1),
-            Some(vec![false, true, false, true])
+            unlabelled(&a, &spans, &unsure, &s(0.5, 0.1)),
+            Some(vec![false, true, false, true, false])
         );
-        assert_eq!(unlabelled(&a, &spans, 0.11), None);
+        assert_eq!(unlabelled(&a, &spans, &unsure, &s(0.5, 0.11)), None);
+        // Every unlabelled piece at a least probability of 0.
+        assert_eq!(
+            unlabelled(&a, &spans, &unsure, &s(0.0, 0.1)),
+            Some(vec![false, true, false, true, true])
+        );
         // Nothing labelled: nothing to see the others among.
         let none = Assignment {
-            label: vec![None; 4],
+            label: vec![None; 5],
             ..Assignment::default()
         };
-        assert_eq!(unlabelled(&none, &spans, 0.0), None);
+        assert_eq!(unlabelled(&none, &spans, &unsure, &s(0.0, 0.0)), None);
     }
 
     #[test]
