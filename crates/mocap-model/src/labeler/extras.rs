@@ -5,12 +5,13 @@
 //! features come from its nearest markers, so a crowd of such markers around a knee gives
 //! the knee's piece neighbours the network never saw in training, and labels go wrong (a
 //! Plug-in Gait trial wearing 40 of them: 0.36 of its marker-frames right). After the
-//! assignment, the pieces it left unlabelled are *set aside*: removed from every piece's
+//! assignment, the pieces it left unlabelled that the network takes for no marker of the
+//! set are *set aside*: removed from every piece's
 //! neighbours (their samples hidden from the features, each window's own marker still read
 //! from the trial), and the windows whose neighbours change run again, the set-aside
 //! pieces' own too; the assignment is then made again, with every piece. The older
-//! variant (`aside = "sure-extras"`) sets aside only the unlabelled pieces the network is
-//! sure are not markers of the set, and runs only the other pieces' windows again.
+//! variant (`aside = "sure-extras"`) sets aside only such pieces of at least
+//! `min_duration_s`, and runs only the other pieces' windows again.
 
 use mocap_features::{Piece, Prepared};
 
@@ -88,12 +89,12 @@ pub(super) fn passes(
     Ok((assignment, ran))
 }
 
-/// The passes with [`ExtrasAside::Unlabelled`]: every window runs again with only the
-/// labelled pieces among its neighbours (each piece's own samples kept), and the
-/// assignment is made again; again while it leaves other pieces unlabelled, at most
-/// `s.passes` times. A pass is undone when the labels are less sure after it
+/// The passes with [`ExtrasAside::Unlabelled`]: the windows run again without the set-aside
+/// pieces ([`unlabelled`]) among their neighbours (each piece's own samples kept), and the
+/// assignment is made again; again while it sets aside other pieces, at most `s.passes`
+/// times. A pass is undone when the labels are less sure after it
 /// (`keep_if_surer`). Returns the assignment it ends with (`assignment` itself when the
-/// unlabelled pieces hold less than `s.min_share` of the labelled pieces' frames) and the
+/// set-aside pieces hold less than `s.min_share` of the labelled pieces' frames) and the
 /// windows it ran again.
 fn unlabelled_passes(
     run: &mut Passes,
