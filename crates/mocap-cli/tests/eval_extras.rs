@@ -8,6 +8,11 @@ use common::{bin, synth, text};
 /// A clean 400-frame Plug-in Gait walk at 100 Hz (every marker seen on every frame, no
 /// extraneous point of its own) at `path`.
 fn walk(path: &std::path::Path, seed: &str) {
+    walk_with(path, seed, &["--clean"]);
+}
+
+/// A 400-frame Plug-in Gait walk at 100 Hz at `path`, generated with `extra` options.
+fn walk_with(path: &std::path::Path, seed: &str, extra: &[&str]) {
     let args = [
         "--markerset",
         "plug-in-gait",
@@ -15,11 +20,12 @@ fn walk(path: &std::path::Path, seed: &str) {
         "gait",
         "--frames",
         "400",
+        "--rate",
+        "100",
+        "--seed",
+        seed,
     ];
-    synth(
-        path,
-        &[&args[..], &["--rate", "100", "--seed", seed, "--clean"]].concat(),
-    );
+    synth(path, &[&args[..], extra].concat());
 }
 
 fn eval(trial: &std::path::Path, extra: &[&str]) -> serde_json::Value {
@@ -101,22 +107,12 @@ fn label_reports_the_windows_run_again_among_the_labelled() {
     let dir = tempfile::tempdir().unwrap();
     let trial = dir.path().join("crowded.c3d");
     let crowd = [
-        "--markerset",
-        "plug-in-gait",
-        "--task",
-        "gait",
-        "--frames",
-        "400",
-        "--rate",
-        "100",
-        "--seed",
-        "31",
         "--set",
         "extraneous.body_markers_prob=1",
         "--set",
         "extraneous.body_markers_max=7",
     ];
-    synth(&trial, &crowd);
+    walk_with(&trial, "31", &crowd);
     let o = bin()
         .arg("label")
         .arg(&trial)

@@ -230,15 +230,7 @@ impl FeatureExtractor {
             )));
         }
         let len = b - a + 1;
-        for t in 0..len {
-            let i = ((a + t) * np + m) * 3;
-            self.vis[t] = data[i].is_finite();
-            self.c[t] = if self.vis[t] {
-                [data[i], data[i + 1], data[i + 2]]
-            } else {
-                [0.0; 3]
-            };
-        }
+        self.load_own(data, np, m, a, len);
         let samples = Samples {
             own: data,
             others: data,
@@ -323,6 +315,20 @@ impl FeatureExtractor {
         let pair = [dot(motion, ax[0]) as f32, dot(motion, ax[1]) as f32];
         for t in 0..len {
             o[t * self.f + at..t * self.f + at + 2].copy_from_slice(&pair);
+        }
+    }
+
+    /// Loads point `m`'s positions over frames `a..a+len` into `self.c`, and whether each
+    /// is seen into `self.vis` (unseen positions are zero).
+    fn load_own(&mut self, data: &[f64], np: usize, m: usize, a: usize, len: usize) {
+        for t in 0..len {
+            let i = ((a + t) * np + m) * 3;
+            self.vis[t] = data[i].is_finite();
+            self.c[t] = if self.vis[t] {
+                [data[i], data[i + 1], data[i + 2]]
+            } else {
+                [0.0; 3]
+            };
         }
     }
 
@@ -421,11 +427,7 @@ impl FeatureExtractor {
         };
         let s = self.scales;
         // Own marker block.
-        for t in 0..len {
-            let v = at(a + t, m);
-            self.vis[t] = v[0].is_finite();
-            self.c[t] = if self.vis[t] { v } else { [0.0; 3] };
-        }
+        self.load_own(data.own, np, m, a, len);
         derivs(
             &self.c[..len],
             &self.vis[..len],
