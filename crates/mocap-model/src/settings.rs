@@ -146,7 +146,7 @@ pub struct ExtrasSettings {
     pub min_duration_s: f64,
     /// Most passes: each sets aside the pieces the last one left unlabelled (and, with
     /// `sure-extras`, sure), and runs only when it sets aside others than the last
-    /// (default 1).
+    /// (default 2).
     pub passes: usize,
     /// Keep a pass only when its labels carry more evidence (vote share x frames,
     /// summed over the labelled pieces) than the labels before it; else undo it
@@ -428,7 +428,7 @@ impl Default for ExtrasSettings {
             min_prob: 0.5,
             min_share: 0.05,
             min_duration_s: 0.5,
-            passes: 1,
+            passes: 2,
             keep_if_surer: true,
             aside: ExtrasAside::Unlabelled,
         }
