@@ -86,7 +86,7 @@ fn a_pass_that_makes_the_labels_less_sure_is_undone() {
 /// The pass among the labelled markers (the default): on a walk wearing eight added
 /// markers, the labels are found again once the pieces left unlabelled are out of the
 /// neighbours (seed 16: 0.872 without the pass, 0.974 with it; of eight walk seeds
-/// 12-24 it raises four, lowers two); the clean walk is labelled as without it.
+/// 12-24 it raises five, lowers one); the clean walk is labelled as without it.
 #[test]
 fn the_labels_again_among_the_labelled_mend_a_walk_wearing_added_markers() {
     let dir = tempfile::tempdir().unwrap();

@@ -130,7 +130,7 @@ pub struct ExtrasSettings {
     /// Whether the pass runs (default true; it needs a model with the unlabelled class).
     /// Measured in docs/HISTORY.md ("The labels again among the labelled markers"): over
     /// 12 eval seeds it raises every real lab's `--occlude 5 --ghosts 3` figure (sample04
-    /// 0.71 -> 0.74, pycgm 0.73 -> 0.76) and pycgm's clean one (0.71 -> 0.76), and leaves
+    /// 0.71 -> 0.79, pycgm 0.73 -> 0.76) and pycgm's clean one (0.71 -> 0.76), and leaves
     /// the other clean figures as they were.
     pub enabled: bool,
     /// A piece left unlabelled is set aside when the network's mean probability of the
