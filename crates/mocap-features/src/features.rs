@@ -214,10 +214,33 @@ impl FeatureExtractor {
         window: &Window,
         out: &mut Vec<(usize, usize, usize)>,
     ) -> Result<(), Error> {
+        self.neighbours_among(prepared, prepared, window, out)
+    }
+
+    /// As [`FeatureExtractor::neighbours`], among the points of `among` (a copy of
+    /// `prepared` with some samples hidden, as [`FeatureExtractor::compute_among`] reads
+    /// it): two windows' features among two such copies are the same exactly when their
+    /// neighbours are.
+    ///
+    /// Errors as [`FeatureExtractor::neighbours`], and when `among` differs in shape.
+    pub fn neighbours_among(
+        &mut self,
+        prepared: &Prepared,
+        among: &Prepared,
+        window: &Window,
+        out: &mut Vec<(usize, usize, usize)>,
+    ) -> Result<(), Error> {
         out.clear();
         let std = prepared.points.as_standard_layout();
         let data = std.as_slice().unwrap_or(&[]);
+        let std_among = among.points.as_standard_layout();
+        let others = std_among.as_slice().unwrap_or(&[]);
         let (nf, np) = (prepared.frames(), prepared.n_points());
+        if others.len() != data.len() || among.points.dim() != prepared.points.dim() {
+            return Err(Error::Shape(
+                "the neighbours' points differ in shape from the prepared trial's".into(),
+            ));
+        }
         let (m, a, b) = (
             window.marker as usize,
             window.first as usize,
@@ -231,11 +254,7 @@ impl FeatureExtractor {
         }
         let len = b - a + 1;
         self.load_own(data, np, m, a, len);
-        let samples = Samples {
-            own: data,
-            others: data,
-        };
-        let k = self.choose_neighbours(samples, np, a, len, m);
+        let k = self.choose_neighbours(Samples { own: data, others }, np, a, len, m);
         out.extend(
             self.cands[..k]
                 .iter()

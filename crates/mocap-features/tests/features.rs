@@ -740,6 +740,12 @@ fn features_among_a_copy_with_points_hidden() {
             .iter()
             .all(|&(q, a, b)| q != m as usize && (a, b) == (20, 29)));
         let chose_hidden = chosen.iter().any(|&(q, _, _)| q == hidden_point);
+        // Among the copy, the neighbours differ exactly when the hidden point was chosen.
+        let mut among_chosen = Vec::new();
+        fx.neighbours_among(&p, &among, &w[0], &mut among_chosen)
+            .unwrap();
+        assert_eq!(among_chosen != chosen, chose_hidden, "point {m}");
+        assert!(among_chosen.iter().all(|&(q, _, _)| q != hidden_point));
         let own = cfg.own_features();
         if m as usize == hidden_point {
             // Its own block is there (height, speed, acceleration), its neighbours too.

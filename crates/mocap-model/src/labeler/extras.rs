@@ -141,17 +141,20 @@ fn unlabelled_passes(
     Ok((assignment, ran))
 }
 
-/// The windows run so far whose features differ among `among` from those last computed:
-/// those with a neighbour (chosen among every point) hidden in `among` or in the
-/// neighbours the last pass used.
+/// The windows run so far whose features differ among `among` from those last computed
+/// (among the neighbours the last pass used, or every point): those whose chosen
+/// neighbours differ ([`mocap_features::FeatureExtractor::neighbours_among`]).
 fn changed_windows(run: &mut Passes, among: &Prepared) -> Result<Vec<usize>> {
-    let mut chosen = Vec::new();
+    let (mut before, mut now) = (Vec::new(), Vec::new());
     let mut changed = Vec::new();
+    let last = run.among.as_ref().unwrap_or(&run.prepared);
     for &i in &run.done {
+        let w = &run.wins[i];
         run.extractor
-            .neighbours(&run.prepared, &run.wins[i], &mut chosen)?;
-        let hidden_in = |p: &Prepared| chosen.iter().any(|&(q, a, _)| p.pos(a, q).is_none());
-        if hidden_in(among) || run.among.as_ref().is_some_and(hidden_in) {
+            .neighbours_among(&run.prepared, last, w, &mut before)?;
+        run.extractor
+            .neighbours_among(&run.prepared, among, w, &mut now)?;
+        if before != now {
             changed.push(i);
         }
     }
