@@ -152,21 +152,12 @@ impl FeatureExtractor {
                 self.f
             )));
         }
-        let std = prepared.points.as_standard_layout();
-        let data = std.as_slice().unwrap_or(&[]);
-        let std_among = among.points.as_standard_layout();
-        let others = std_among.as_slice().unwrap_or(&[]);
+        let (std, std_among) = (
+            prepared.points.as_standard_layout(),
+            among.points.as_standard_layout(),
+        );
+        let (data, others) = samples(prepared, &std, among, &std_among)?;
         let (nf, np) = (prepared.frames(), prepared.n_points());
-        if data.len() != nf * np * 3 {
-            return Err(Error::Shape(
-                "prepared points are not frames x points x 3".into(),
-            ));
-        }
-        if others.len() != data.len() || among.points.dim() != prepared.points.dim() {
-            return Err(Error::Shape(
-                "the neighbours' points differ in shape from the prepared trial's".into(),
-            ));
-        }
         let body = match (self.cfg.variant, &prepared.body) {
             (v, None) if v.uses_body_frame() => {
                 return Err(Error::Shape(format!(
@@ -184,13 +175,7 @@ impl FeatureExtractor {
             self.cands.reserve(np);
         }
         for (w, o) in windows.iter().zip(out.chunks_exact_mut(ws)) {
-            let (m, a, b) = (w.marker as usize, w.first as usize, w.last as usize);
-            if m >= np || b >= nf || a > b || b - a + 1 > self.t {
-                return Err(Error::Window(format!(
-                    "window {w:?} outside a trial of {nf} frames x {np} points or longer than {}",
-                    self.t
-                )));
-            }
+            let (m, a, b) = window_bounds(w, nf, np, self.t)?;
             let axes = body.map(|bf| bf.axes(a, b));
             self.floor = body.map_or(0.0, |bf| bf.floor_at(a + (b - a) / 2));
             self.motion = body
@@ -231,27 +216,13 @@ impl FeatureExtractor {
         out: &mut Vec<(usize, usize, usize)>,
     ) -> Result<(), Error> {
         out.clear();
-        let std = prepared.points.as_standard_layout();
-        let data = std.as_slice().unwrap_or(&[]);
-        let std_among = among.points.as_standard_layout();
-        let others = std_among.as_slice().unwrap_or(&[]);
-        let (nf, np) = (prepared.frames(), prepared.n_points());
-        if others.len() != data.len() || among.points.dim() != prepared.points.dim() {
-            return Err(Error::Shape(
-                "the neighbours' points differ in shape from the prepared trial's".into(),
-            ));
-        }
-        let (m, a, b) = (
-            window.marker as usize,
-            window.first as usize,
-            window.last as usize,
+        let (std, std_among) = (
+            prepared.points.as_standard_layout(),
+            among.points.as_standard_layout(),
         );
-        if data.len() != nf * np * 3 || m >= np || b >= nf || a > b || b - a + 1 > self.t {
-            return Err(Error::Window(format!(
-                "window {window:?} outside a trial of {nf} frames x {np} points or longer than {}",
-                self.t
-            )));
-        }
+        let (data, others) = samples(prepared, &std, among, &std_among)?;
+        let np = prepared.n_points();
+        let (m, a, b) = window_bounds(window, prepared.frames(), np, self.t)?;
         let len = b - a + 1;
         self.load_own(data, np, m, a, len);
         let k = self.choose_neighbours(Samples { own: data, others }, np, a, len, m);
@@ -553,6 +524,46 @@ impl FeatureExtractor {
 /// Adds point `q`'s candidate over window frames `t0..=t1` (window of `len` frames), with
 /// its distance sum, tie-break sum and count of frames visible together with m, when it
 /// has any.
+/// The flat samples of `prepared` and of `among` (their points in standard layout,
+/// `std` and `std_among`), or an error when they are not frames x points x 3 of one shape.
+fn samples<'a>(
+    prepared: &Prepared,
+    std: &'a ndarray::CowArray<'_, f64, ndarray::Ix3>,
+    among: &Prepared,
+    std_among: &'a ndarray::CowArray<'_, f64, ndarray::Ix3>,
+) -> Result<(&'a [f64], &'a [f64]), Error> {
+    let data = std.as_slice().unwrap_or(&[]);
+    let others = std_among.as_slice().unwrap_or(&[]);
+    if data.len() != prepared.frames() * prepared.n_points() * 3 {
+        return Err(Error::Shape(
+            "prepared points are not frames x points x 3".into(),
+        ));
+    }
+    if others.len() != data.len() || among.points.dim() != prepared.points.dim() {
+        return Err(Error::Shape(
+            "the neighbours' points differ in shape from the prepared trial's".into(),
+        ));
+    }
+    Ok((data, others))
+}
+
+/// Window `w`'s point, first and last frame, or an error when it lies outside a trial of
+/// `nf` frames x `np` points, has `first > last`, or is longer than `t` frames.
+fn window_bounds(
+    w: &Window,
+    nf: usize,
+    np: usize,
+    t: usize,
+) -> Result<(usize, usize, usize), Error> {
+    let (m, a, b) = (w.marker as usize, w.first as usize, w.last as usize);
+    if m >= np || b >= nf || a > b || b - a + 1 > t {
+        return Err(Error::Window(format!(
+            "window {w:?} outside a trial of {nf} frames x {np} points or longer than {t}"
+        )));
+    }
+    Ok((m, a, b))
+}
+
 #[allow(clippy::too_many_arguments)]
 fn push_cand(
     cands: &mut Vec<Cand>,

@@ -25,6 +25,13 @@ use super::{Labeler, Passes, Solver};
 /// pieces the last did not) and returns the assignment it ends with (`assignment` itself
 /// when the trial is not crowded) and the windows it ran again. `column[p]` is piece `p`'s
 /// column in the prepared trial.
+///
+/// Each pass sets pieces aside ([`set_aside`]), hides them from the neighbours
+/// ([`Passes::among`](super::Passes)), runs windows again and makes the assignment again;
+/// with `keep_if_surer` it is undone when the labels are less sure after it. Which windows
+/// run again: with [`ExtrasAside::Unlabelled`] those whose chosen neighbours change, the
+/// set-aside pieces' own too; with [`ExtrasAside::SureExtras`] every window of the other
+/// pieces (and a piece once set aside stays aside).
 pub(super) fn passes(
     labeler: &Labeler,
     run: &mut Passes,
@@ -36,106 +43,64 @@ pub(super) fn passes(
     let s = &labeler.settings.extras;
     let meta = labeler.model.meta();
     let spans: Vec<(usize, usize)> = pieces.iter().map(|p| (p.first, p.last)).collect();
-    let min_frames = ((s.min_duration_s * solver.resolved.rate).ceil() as usize).max(1);
-    if s.aside == ExtrasAside::Unlabelled {
-        return unlabelled_passes(run, solver, assignment, &spans, column, s);
-    }
+    let min_frames = match s.aside {
+        ExtrasAside::SureExtras => {
+            ((s.min_duration_s * solver.resolved.rate).ceil() as usize).max(1)
+        }
+        ExtrasAside::Unlabelled => 1,
+    };
     let mut hidden = vec![false; pieces.len()];
     let mut ran = 0;
     for _ in 0..s.passes {
-        let Some(aside) = set_aside(
-            &assignment,
-            &spans,
+        let unsure = mean_unlabelled_prob(
             &run.refs,
             &run.done,
             &run.probs,
             meta.architecture.classes,
             meta.n_markers(),
-            min_frames,
-            s,
-        ) else {
+            pieces.len(),
+        );
+        let Some(mut aside) = set_aside(&assignment, &spans, &unsure, min_frames, s) else {
             break;
         };
-        // Once set aside, a piece stays aside; a pass runs only for new ones.
-        let aside: Vec<bool> = aside.iter().zip(&hidden).map(|(a, h)| *a || *h).collect();
+        if s.aside == ExtrasAside::SureExtras {
+            // Once set aside, a piece stays aside; a pass runs only for new ones.
+            aside = aside.iter().zip(&hidden).map(|(a, h)| *a || *h).collect();
+        }
         if aside == hidden {
-            break;
-        }
-        let kept = s
-            .keep_if_surer
-            .then(|| (run.prepared.clone(), run.probs.clone()));
-        hide(&mut run.prepared, &aside, column, &spans);
-        let again: Vec<usize> = run
-            .done
-            .iter()
-            .copied()
-            .filter(|&i| !aside.get(run.refs[i].piece).copied().unwrap_or(true))
-            .collect();
-        run.run(&again)?;
-        ran += again.len();
-        let next = run.solve(solver);
-        if let Some((prepared, probs)) = kept {
-            if labelled_evidence(&next, &spans) < labelled_evidence(&assignment, &spans) {
-                // The labels are less sure without those pieces among the neighbours:
-                // the pass is undone.
-                run.prepared = prepared;
-                run.probs = probs;
-                break;
-            }
-        }
-        hidden = aside;
-        assignment = next;
-    }
-    Ok((assignment, ran))
-}
-
-/// The passes with [`ExtrasAside::Unlabelled`]: the windows run again without the set-aside
-/// pieces ([`unlabelled`]) among their neighbours (each piece's own samples kept), and the
-/// assignment is made again; again while it sets aside other pieces, at most `s.passes`
-/// times. A pass is undone when the labels are less sure after it
-/// (`keep_if_surer`). Returns the assignment it ends with (`assignment` itself when the
-/// set-aside pieces hold less than `s.min_share` of the labelled pieces' frames) and the
-/// windows it ran again.
-fn unlabelled_passes(
-    run: &mut Passes,
-    solver: &Solver,
-    mut assignment: Assignment,
-    spans: &[(usize, usize)],
-    column: &[usize],
-    s: &ExtrasSettings,
-) -> Result<(Assignment, usize)> {
-    let mut hidden: Option<Vec<bool>> = None;
-    let mut ran = 0;
-    for _ in 0..s.passes {
-        let unsure = mean_unlabelled_prob(run, spans.len());
-        let Some(aside) = unlabelled(&assignment, spans, &unsure, s) else {
-            break;
-        };
-        if hidden.as_ref() == Some(&aside) {
             break;
         }
         let kept = s
             .keep_if_surer
             .then(|| (run.among.clone(), run.probs.clone()));
         let mut among = run.prepared.clone();
-        hide(&mut among, &aside, column, spans);
-        // The windows again, the set-aside pieces' own too (a marker of the set that lost
-        // its label to a crowd is seen among the labelled markers alone): those that chose
-        // a neighbour hidden now or in the last pass; the others' features are the same.
-        let again = changed_windows(run, &among)?;
+        hide(&mut among, &aside, column, &spans);
+        let again: Vec<usize> = match s.aside {
+            // The windows again, the set-aside pieces' own too (a marker of the set that
+            // lost its label to a crowd is seen among the labelled markers alone): those
+            // whose neighbours change; the others' features are the same.
+            ExtrasAside::Unlabelled => changed_windows(run, &among)?,
+            ExtrasAside::SureExtras => run
+                .done
+                .iter()
+                .copied()
+                .filter(|&i| !aside.get(run.refs[i].piece).copied().unwrap_or(true))
+                .collect(),
+        };
         run.among = Some(among);
         run.run(&again)?;
         ran += again.len();
         let next = run.solve(solver);
         if let Some((among, probs)) = kept {
-            if labelled_evidence(&next, spans) < labelled_evidence(&assignment, spans) {
-                // The labels are less sure among the labelled pieces alone: undone.
+            if labelled_evidence(&next, &spans) < labelled_evidence(&assignment, &spans) {
+                // The labels are less sure without those pieces among the neighbours:
+                // the pass is undone.
                 run.among = among;
                 run.probs = probs;
                 break;
             }
         }
-        hidden = Some(aside);
+        hidden = aside;
         assignment = next;
     }
     Ok((assignment, ran))
@@ -161,48 +126,53 @@ fn changed_windows(run: &mut Passes, among: &Prepared) -> Result<Vec<usize>> {
     Ok(changed)
 }
 
-/// Per piece, the mean probability of the unlabelled class over its windows run so far
-/// (0 for a piece without windows run, or for a model without the class).
-fn mean_unlabelled_prob(run: &Passes, n_pieces: usize) -> Vec<f64> {
-    let meta = run.labeler.model.meta();
-    let (classes, unlabelled) = (meta.architecture.classes, meta.n_markers());
+/// Per piece (of `n_pieces`), the mean probability of the class `unlabelled` over its
+/// windows run so far (`done`, rows of `probs` of `classes` values); `None` for a piece
+/// without windows run, or for a model without the class.
+pub(super) fn mean_unlabelled_prob(
+    refs: &[WindowRef],
+    done: &[usize],
+    probs: &[f32],
+    classes: usize,
+    unlabelled: usize,
+    n_pieces: usize,
+) -> Vec<Option<f64>> {
     let mut sum = vec![0f64; n_pieces];
     let mut count = vec![0usize; n_pieces];
-    for &i in &run.done {
-        let p = run.refs[i].piece;
+    for &i in done {
+        let p = refs[i].piece;
         if p < n_pieces && unlabelled < classes {
-            sum[p] += f64::from(run.probs[i * classes + unlabelled]);
+            sum[p] += f64::from(probs[i * classes + unlabelled]);
             count[p] += 1;
         }
     }
     (0..n_pieces)
-        .map(|p| match count[p] {
-            0 => 0.0,
-            n => sum[p] / n as f64,
-        })
+        .map(|p| (count[p] > 0).then(|| sum[p] / count[p] as f64))
         .collect()
 }
 
-/// The pieces the [`ExtrasAside::Unlabelled`] pass sets aside: those `assignment` left
-/// unlabelled whose windows give the unlabelled class a mean probability (`unsure[p]`) of
-/// at least `s.min_prob`; `None` when they hold less than `s.min_share` of the labelled
-/// pieces' frames (a trial with a few ghosts is left as it is).
-pub(super) fn unlabelled(
+/// Which pieces to set aside, or `None` when the trial is not crowded enough for the
+/// pass ([`ExtrasSettings`]): the pieces `assignment` left unlabelled, of at least
+/// `min_frames` frames, whose windows give the unlabelled class a mean probability
+/// (`unsure[p]`, [`mean_unlabelled_prob`]) of at least `s.min_prob`, when they hold at
+/// least `s.min_share` of the labelled pieces' frames (a trial with a few ghosts is left
+/// as it is).
+pub(super) fn set_aside(
     assignment: &Assignment,
     spans: &[(usize, usize)],
-    unsure: &[f64],
+    unsure: &[Option<f64>],
+    min_frames: usize,
     s: &ExtrasSettings,
 ) -> Option<Vec<bool>> {
     let frames = |p: usize| (spans[p].1 + 1).saturating_sub(spans[p].0);
-    let aside: Vec<bool> = (0..spans.len())
-        .map(|p| assignment.label[p].is_none() && unsure[p] >= s.min_prob)
-        .collect();
+    let mut aside = vec![false; spans.len()];
     let (mut aside_frames, mut labelled_frames) = (0usize, 0usize);
-    for (p, a) in aside.iter().enumerate() {
-        if *a {
-            aside_frames += frames(p);
-        } else if assignment.label[p].is_some() {
+    for p in 0..spans.len() {
+        if assignment.label[p].is_some() {
             labelled_frames += frames(p);
+        } else if frames(p) >= min_frames && unsure[p].is_some_and(|u| u >= s.min_prob) {
+            aside[p] = true;
+            aside_frames += frames(p);
         }
     }
     (labelled_frames > 0 && aside_frames as f64 >= s.min_share * labelled_frames as f64)
@@ -218,49 +188,6 @@ fn labelled_evidence(a: &Assignment, spans: &[(usize, usize)]) -> f64 {
         .filter(|((l, _), _)| l.is_some())
         .map(|((_, c), (f, l))| f64::from(*c) * (l + 1 - f) as f64)
         .sum()
-}
-
-/// Which pieces to set aside, or `None` when the trial is not crowded enough for the
-/// pass ([`ExtrasSettings`]): unlabelled pieces of at least `min_frames` frames whose
-/// mean probability of the unlabelled class `unlabelled` over their windows run so far
-/// (`done`, rows of `probs` of `classes` values) is at least `s.min_prob`, when they hold at
-/// least `s.min_share` of the labelled pieces' frames.
-#[allow(clippy::too_many_arguments)]
-pub(super) fn set_aside(
-    assignment: &Assignment,
-    spans: &[(usize, usize)],
-    refs: &[WindowRef],
-    done: &[usize],
-    probs: &[f32],
-    classes: usize,
-    unlabelled: usize,
-    min_frames: usize,
-    s: &ExtrasSettings,
-) -> Option<Vec<bool>> {
-    let n = spans.len();
-    let mut sum = vec![0f64; n];
-    let mut count = vec![0usize; n];
-    for &i in done {
-        let p = refs[i].piece;
-        if p < n {
-            sum[p] += probs[i * classes + unlabelled] as f64;
-            count[p] += 1;
-        }
-    }
-    let frames = |p: usize| (spans[p].1 + 1).saturating_sub(spans[p].0);
-    let mut aside = vec![false; n];
-    let (mut aside_frames, mut labelled_frames) = (0usize, 0usize);
-    for p in 0..n {
-        if assignment.label[p].is_some() {
-            labelled_frames += frames(p);
-        } else if frames(p) >= min_frames && count[p] > 0 && sum[p] / count[p] as f64 >= s.min_prob
-        {
-            aside[p] = true;
-            aside_frames += frames(p);
-        }
-    }
-    (labelled_frames > 0 && aside_frames as f64 >= s.min_share * labelled_frames as f64)
-        .then_some(aside)
 }
 
 /// Hides the set-aside pieces' samples (`column[p]`, frames `spans[p]`) from the features.
@@ -316,15 +243,22 @@ mod tests {
             0.0, 0.0, 1.0, // piece 4: sure, 5 frames
         ];
         let done: Vec<usize> = (0..6).collect();
+        let unsure = mean_unlabelled_prob(&r, &done, &probs, 3, 2, 5);
+        assert!((unsure[2].unwrap() - 0.7).abs() < 1e-6, "{unsure:?}");
         let s = ExtrasSettings::default();
-        let aside = set_aside(&a, &spans, &r, &done, &probs, 3, 2, 10, &s).unwrap();
+        let aside = set_aside(&a, &spans, &unsure, 10, &s).unwrap();
         assert_eq!(aside, vec![false, false, true, false, false]);
         // 60 frames set aside against 200 labelled: under a share of 0.5, no pass.
         let strict = ExtrasSettings {
             min_share: 0.5,
             ..s
         };
-        assert!(set_aside(&a, &spans, &r, &done, &probs, 3, 2, 10, &strict).is_none());
+        assert!(set_aside(&a, &spans, &unsure, 10, &strict).is_none());
+        // A piece without windows run has no mean, and is not set aside.
+        assert_eq!(
+            mean_unlabelled_prob(&r, &done[..2], &probs, 3, 2, 5)[2],
+            None
+        );
     }
 
     #[test]
@@ -336,7 +270,7 @@ mod tests {
             ..Assignment::default()
         };
         let spans = [(0, 99), (0, 9), (50, 99), (3, 7), (0, 19)];
-        let unsure = [0.0, 0.9, 0.1, 0.6, 0.3];
+        let unsure = [Some(0.0), Some(0.9), Some(0.1), Some(0.6), Some(0.3)];
         let s = |min_prob, min_share| ExtrasSettings {
             min_prob,
             min_share,
@@ -344,13 +278,13 @@ mod tests {
         };
         // 15 frames against 150 labelled: a share of 0.1.
         assert_eq!(
-            unlabelled(&a, &spans, &unsure, &s(0.5, 0.1)),
+            set_aside(&a, &spans, &unsure, 1, &s(0.5, 0.1)),
             Some(vec![false, true, false, true, false])
         );
-        assert_eq!(unlabelled(&a, &spans, &unsure, &s(0.5, 0.11)), None);
+        assert_eq!(set_aside(&a, &spans, &unsure, 1, &s(0.5, 0.11)), None);
         // Every unlabelled piece at a least probability of 0.
         assert_eq!(
-            unlabelled(&a, &spans, &unsure, &s(0.0, 0.1)),
+            set_aside(&a, &spans, &unsure, 1, &s(0.0, 0.1)),
             Some(vec![false, true, false, true, true])
         );
         // Nothing labelled: nothing to see the others among.
@@ -358,7 +292,7 @@ mod tests {
             label: vec![None; 5],
             ..Assignment::default()
         };
-        assert_eq!(unlabelled(&none, &spans, &unsure, &s(0.0, 0.0)), None);
+        assert_eq!(set_aside(&none, &spans, &unsure, 1, &s(0.0, 0.0)), None);
     }
 
     #[test]
